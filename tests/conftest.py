@@ -1,0 +1,96 @@
+"""Fixtures every test may use: free ports, unique fleet names, Zenoh endpoints, leak checks.
+
+Nothing here sleeps for synchronisation and nothing uses a fixed port, so tests run in parallel.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import uuid
+from collections.abc import Iterator
+
+import pytest
+
+
+def _port_is_free(port: int, kind: int) -> bool:
+    with socket.socket(socket.AF_INET, kind) as s:
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+    return True
+
+
+def find_free_port(kind: int = socket.SOCK_DGRAM) -> int:
+    """Return a port the OS just handed out for this socket kind on 127.0.0.1."""
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def find_free_port_block(count: int, stride: int, kind: int = socket.SOCK_DGRAM) -> int:
+    """Return a base port such that base + stride * i is free for every i < count."""
+    for _ in range(200):
+        base = find_free_port(kind)
+        if base + stride * (count - 1) > 65535:
+            continue
+        if all(_port_is_free(base + stride * i, kind) for i in range(count)):
+            return base
+    raise RuntimeError(f"no free block of {count} ports with stride {stride}")
+
+
+@pytest.fixture
+def free_udp_port() -> int:
+    """A free UDP port on 127.0.0.1."""
+    return find_free_port(socket.SOCK_DGRAM)
+
+
+@pytest.fixture
+def free_tcp_port() -> int:
+    """A free TCP port on 127.0.0.1."""
+    return find_free_port(socket.SOCK_STREAM)
+
+
+@pytest.fixture
+def fleet_name() -> str:
+    """A fleet name no other test uses."""
+    return f"t{uuid.uuid4().hex[:12]}"
+
+
+@pytest.fixture
+def zenoh_endpoint(free_tcp_port: int) -> str:
+    """An explicit tcp Zenoh endpoint on a free port."""
+    return f"tcp/127.0.0.1:{free_tcp_port}"
+
+
+def _children_of(pid: int) -> list[int]:
+    """Return the pids of every live descendant of pid, read from /proc."""
+    parent_of: dict[int, int] = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if fields[0] != "Z":
+            parent_of[int(entry)] = int(fields[1])
+    found: list[int] = []
+    frontier = [pid]
+    while frontier:
+        current = frontier.pop()
+        kids = [p for p, pp in parent_of.items() if pp == current]
+        found.extend(kids)
+        frontier.extend(kids)
+    return found
+
+
+@pytest.fixture(scope="session", autouse=True)
+def no_process_left_behind() -> Iterator[None]:
+    """Fail the session if any child process of the test run is still alive at its end."""
+    yield
+    left = _children_of(os.getpid())
+    if left:
+        pytest.fail(f"processes left running after the tests: {left}")

@@ -1,0 +1,88 @@
+"""Every frame conversion of the project: local ENU <-> NED, and local ENU <-> WGS-84.
+
+Scenario and ground-station logic work in local ENU metres (x east, y north, z up) about a geodetic
+origin; MAVLink speaks NED (LOCAL_POSITION_NED, setpoints) and WGS-84 (GLOBAL_POSITION_INT). The
+geodetic conversion is a local tangent plane on the WGS-84 ellipsoid (meridional and prime-vertical
+radii of curvature at the origin), the flat-earth model ArduPilot and PX4 use for their local
+frames; over the few kilometres a fleet flies it is exact to millimetres.
+
+Imports nothing but numpy-free standard library, so both sides and every core can use it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+WGS84_A_M = 6378137.0
+WGS84_F = 1.0 / 298.257223563
+WGS84_E2 = WGS84_F * (2.0 - WGS84_F)
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class GeodeticOrigin:
+    """The geodetic point that local (0, 0, 0) stands on; alt_m is above mean sea level."""
+
+    lat_deg: float
+    lon_deg: float
+    alt_m: float
+
+    def __post_init__(self) -> None:
+        if not -90.0 < self.lat_deg < 90.0:
+            raise ValueError(f"origin lat_deg = {self.lat_deg} is outside (-90, 90)")
+        if not -180.0 <= self.lon_deg <= 180.0:
+            raise ValueError(f"origin lon_deg = {self.lon_deg} is outside [-180, 180]")
+        if not math.isfinite(self.alt_m):
+            raise ValueError(f"origin alt_m = {self.alt_m} is not finite")
+
+    def _radii_m(self) -> tuple[float, float]:
+        """Return (meridional, prime-vertical) radii of curvature at the origin's latitude."""
+        s = math.sin(math.radians(self.lat_deg))
+        w = math.sqrt(1.0 - WGS84_E2 * s * s)
+        return WGS84_A_M * (1.0 - WGS84_E2) / (w**3), WGS84_A_M / w
+
+
+def enu_to_ned(v: Vec3) -> Vec3:
+    """Swap a local ENU vector (position or velocity) into NED."""
+    return (v[1], v[0], -v[2])
+
+
+def ned_to_enu(v: Vec3) -> Vec3:
+    """Swap a local NED vector into ENU (the map is its own inverse up to the sign of z)."""
+    return (v[1], v[0], -v[2])
+
+
+def enu_to_geodetic(pos_enu_m: Vec3, origin: GeodeticOrigin) -> tuple[float, float, float]:
+    """Return (lat_deg, lon_deg, alt_amsl_m) of a local ENU position."""
+    r_meridian, r_normal = origin._radii_m()
+    lat = origin.lat_deg + math.degrees(pos_enu_m[1] / r_meridian)
+    lon = origin.lon_deg + math.degrees(
+        pos_enu_m[0] / (r_normal * math.cos(math.radians(origin.lat_deg)))
+    )
+    return lat, lon, origin.alt_m + pos_enu_m[2]
+
+
+def geodetic_to_enu(lat_deg: float, lon_deg: float, alt_m: float, origin: GeodeticOrigin) -> Vec3:
+    """Return the local ENU position of a geodetic point (alt_m above mean sea level)."""
+    r_meridian, r_normal = origin._radii_m()
+    dlon = (lon_deg - origin.lon_deg + 180.0) % 360.0 - 180.0
+    east = math.radians(dlon) * r_normal * math.cos(math.radians(origin.lat_deg))
+    north = math.radians(lat_deg - origin.lat_deg) * r_meridian
+    return east, north, alt_m - origin.alt_m
+
+
+def yaw_enu_to_ned(yaw_enu_rad: float) -> float:
+    """Heading: ENU yaw (from east, counter-clockwise) to NED yaw (from north, clockwise)."""
+    return wrap_pi(math.pi / 2.0 - yaw_enu_rad)
+
+
+def yaw_ned_to_enu(yaw_ned_rad: float) -> float:
+    """Heading: NED yaw to ENU yaw; the map is its own inverse."""
+    return wrap_pi(math.pi / 2.0 - yaw_ned_rad)
+
+
+def wrap_pi(angle_rad: float) -> float:
+    """Wrap an angle into [-pi, pi)."""
+    return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi

@@ -1,0 +1,75 @@
+"""The fleet telemetry schema: what every vehicle publishes on trisar/<fleet>/vehicle/<id>/state.
+
+Versioned: a consumer that meets another TELEMETRY_SCHEMA_VERSION raises SchemaVersionError rather
+than misreading fields. Positions and velocities are local ENU about the mission's origin; attitude
+is the aviation convention (roll, pitch, yaw of the body in NED), as MAVLink ATTITUDE carries it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from trisar_fleet.contract import _json_wire as wire
+
+TELEMETRY_SCHEMA_VERSION = 1
+_KIND = "vehicle_state"
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleTelemetry:
+    """One vehicle's state at one sim time, as the fleet bus carries it.
+
+    `tick` is the lockstep tick this state completes (-1 in realtime); `mode` is a FlightMode value.
+    """
+
+    vehicle_id: int
+    sim_time_s: float
+    pos_enu_m: Vec3
+    vel_enu_m_s: Vec3
+    accel_enu_m_s2: Vec3
+    attitude_rpy_rad: Vec3
+    battery_pct: float
+    mode: str
+    armed: bool
+    landed: bool
+    tick: int = -1
+
+    def encode(self) -> bytes:
+        """Return the wire payload."""
+        return wire.dump(
+            _KIND,
+            TELEMETRY_SCHEMA_VERSION,
+            {
+                "id": self.vehicle_id,
+                "t": self.sim_time_s,
+                "pos": list(self.pos_enu_m),
+                "vel": list(self.vel_enu_m_s),
+                "acc": list(self.accel_enu_m_s2),
+                "rpy": list(self.attitude_rpy_rad),
+                "bat": self.battery_pct,
+                "mode": self.mode,
+                "armed": self.armed,
+                "landed": self.landed,
+                "tick": self.tick,
+            },
+        )
+
+    @classmethod
+    def decode(cls, payload: bytes) -> VehicleTelemetry:
+        """Parse a wire payload; raise ContractError (or SchemaVersionError) if malformed."""
+        obj = wire.load(payload, _KIND, TELEMETRY_SCHEMA_VERSION)
+        return cls(
+            vehicle_id=wire.field(obj, "id", _KIND, int),
+            sim_time_s=wire.field(obj, "t", _KIND, float),
+            pos_enu_m=wire.vec3(obj, "pos", _KIND),
+            vel_enu_m_s=wire.vec3(obj, "vel", _KIND),
+            accel_enu_m_s2=wire.vec3(obj, "acc", _KIND),
+            attitude_rpy_rad=wire.vec3(obj, "rpy", _KIND),
+            battery_pct=wire.field(obj, "bat", _KIND, float),
+            mode=wire.field(obj, "mode", _KIND, str),
+            armed=wire.field(obj, "armed", _KIND, bool),
+            landed=wire.field(obj, "landed", _KIND, bool),
+            tick=wire.field(obj, "tick", _KIND, int),
+        )

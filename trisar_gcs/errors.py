@@ -1,0 +1,59 @@
+"""Ground-station errors, all under the contract's TrisarError root.
+
+Tree::
+
+    TrisarError                      (trisar_fleet.contract.errors)
+    └── GcsError
+        ├── ScenarioError(path, field, line)   a mission file is malformed
+        ├── LinkError                          a MAVLink vehicle link failed
+        │   ├── ConnectTimeout                 no heartbeat in time
+        │   └── CommandRejected(command, result, reason)
+        └── ClockStalled(tick, missing_ids)    lockstep vehicles did not answer a tick
+"""
+
+from __future__ import annotations
+
+from trisar_fleet.contract.errors import TrisarError
+
+
+class GcsError(TrisarError):
+    """Anything the ground station raises on purpose."""
+
+
+class ScenarioError(GcsError):
+    """A mission file is malformed: names the file, the field and, where known, the line."""
+
+    def __init__(self, path: str, field: str, message: str, line: int | None = None) -> None:
+        where = f"{path}:{line}" if line is not None else path
+        super().__init__(f"{where}: {field}: {message}" if field else f"{where}: {message}")
+        self.path = path
+        self.field = field
+        self.line = line
+
+
+class LinkError(GcsError):
+    """A MAVLink link to a vehicle failed."""
+
+
+class ConnectTimeout(LinkError):
+    """No heartbeat arrived from a vehicle within the wait."""
+
+
+class CommandRejected(LinkError):
+    """A vehicle answered a command with a non-accepted COMMAND_ACK."""
+
+    def __init__(self, command: str, result: str, reason: str = "") -> None:
+        text = f"{command} rejected: {result}"
+        super().__init__(f"{text} ({reason})" if reason else text)
+        self.command = command
+        self.result = result
+        self.reason = reason
+
+
+class ClockStalled(GcsError):
+    """Lockstep vehicles did not publish their state for a tick within the bound."""
+
+    def __init__(self, tick: int, missing_ids: list[int]) -> None:
+        super().__init__(f"lockstep tick {tick}: no state from vehicles {missing_ids}")
+        self.tick = tick
+        self.missing_ids = missing_ids
