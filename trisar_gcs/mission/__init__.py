@@ -1,1 +1,1 @@
-"""mission."""
+"""Mission: the scenario loaded from a mission file (and, with the episode, the task blackboard)."""
