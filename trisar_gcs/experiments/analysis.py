@@ -1,0 +1,131 @@
+"""Every statistic of the study, computed from the per-episode frame into one typed result.
+
+Pure: takes summary.study_frame(rows), calls stats.py, returns StudyAnalysis; report.py renders it.
+Comparisons follow the paper: GA - greedy within each repulsion level (Welch), repulsion off vs on
+within each allocator (Mann-Whitney, Fisher), plus the interaction models it did not fit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from trisar_gcs.experiments import stats
+from trisar_gcs.experiments.design import CELLS, Cell, cell_of
+
+CONTINUOUS: tuple[tuple[str, str], ...] = (
+    ("steps", "Steps"), ("path_length_m", "Path (m)"), ("energy_pct", "Energy (%)"))
+COUNT_METRIC = "violation_steps"
+
+
+@dataclass(frozen=True, slots=True)
+class VariantSummary:
+    """The four-variant table's row for one variant."""
+
+    cell: Cell
+    n: int
+    completed: int
+    metrics: dict[str, stats.Describe]  # CONTINUOUS keys and COUNT_METRIC
+    with_violation: int
+
+
+@dataclass(frozen=True, slots=True)
+class WelchRow:
+    """GA - greedy for one metric at one repulsion level."""
+
+    metric: str
+    repulsion: str
+    result: stats.WelchResult
+
+
+@dataclass(frozen=True, slots=True)
+class RepulsionRow:
+    """Repulsion off vs on within one allocator: violation-steps and episodes with a violation."""
+
+    allocator: str
+    mann_whitney: stats.MannWhitneyResult
+    fisher: stats.FisherResult
+
+
+@dataclass(frozen=True, slots=True)
+class AllocationTiming:
+    """Allocation wall time per allocator over every episode, and the GA's generations."""
+
+    time_ms: dict[str, stats.Describe]
+    ratio_of_means: float
+    ga_generations: stats.Describe
+
+
+@dataclass(frozen=True, slots=True)
+class StudyAnalysis:
+    """Everything report.md says, as numbers."""
+
+    variants: tuple[VariantSummary, ...]
+    welch: tuple[WelchRow, ...]
+    repulsion: tuple[RepulsionRow, ...]
+    interactions: dict[str, stats.InteractionResult]  # continuous metrics (OLS) and the count
+    violation_additive: stats.InteractionResult  # OLS on violation-steps: difference of differences
+    timing: AllocationTiming
+
+    @property
+    def n_episodes(self) -> int:
+        """Episodes in the analysis, all variants."""
+        return sum(v.n for v in self.variants)
+
+
+def _cell_rows(frame: pd.DataFrame, cell: Cell) -> pd.DataFrame:
+    return frame[frame["variant"] == cell.key]
+
+
+def _variant_summary(frame: pd.DataFrame, cell: Cell) -> VariantSummary:
+    rows = _cell_rows(frame, cell)
+    metrics = {m: stats.describe(rows[m].to_numpy(float)) for m, _ in CONTINUOUS}
+    metrics[COUNT_METRIC] = stats.describe(rows[COUNT_METRIC].to_numpy(float))
+    return VariantSummary(cell, len(rows), int(rows["completed"].sum()), metrics,
+                          int(rows["any_violation"].sum()))
+
+
+def _values(frame: pd.DataFrame, allocator: str, repulsion: str, metric: str) -> np.ndarray:
+    return _cell_rows(frame, cell_of(allocator, repulsion))[metric].to_numpy(float)
+
+
+def _welch_rows(frame: pd.DataFrame) -> tuple[WelchRow, ...]:
+    return tuple(
+        WelchRow(metric, rep, stats.welch(_values(frame, "ga", rep, metric),
+                                          _values(frame, "greedy", rep, metric)))
+        for metric, _ in CONTINUOUS for rep in ("on", "off"))
+
+
+def _repulsion_rows(frame: pd.DataFrame) -> tuple[RepulsionRow, ...]:
+    out = []
+    for alloc in ("greedy", "ga"):
+        off = _values(frame, alloc, "off", COUNT_METRIC)
+        on = _values(frame, alloc, "on", COUNT_METRIC)
+        fisher = stats.fisher(int(np.sum(off > 0)), off.size, int(np.sum(on > 0)), on.size)
+        out.append(RepulsionRow(alloc, stats.mann_whitney(off, on), fisher))
+    return tuple(out)
+
+
+def _timing(frame: pd.DataFrame) -> AllocationTiming:
+    times = {a: stats.describe(frame[frame["allocator"] == a]["alloc_time_ms"].to_numpy(float))
+             for a in ("ga", "greedy")}
+    greedy_mean = times["greedy"].mean
+    ratio = times["ga"].mean / greedy_mean if greedy_mean > 0 else stats.NAN
+    gens = stats.describe(frame[frame["allocator"] == "ga"]["generations"].to_numpy(float))
+    return AllocationTiming(times, ratio, gens)
+
+
+def analyse(frame: pd.DataFrame) -> StudyAnalysis:
+    """Compute the whole study's statistics from summary.study_frame(rows)."""
+    interactions = {m: stats.ols_interaction(frame, m) for m, _ in CONTINUOUS}
+    interactions[COUNT_METRIC] = stats.count_interaction(frame, COUNT_METRIC)
+    return StudyAnalysis(
+        variants=tuple(_variant_summary(frame, c) for c in CELLS),
+        welch=_welch_rows(frame),
+        repulsion=_repulsion_rows(frame),
+        interactions=interactions,
+        violation_additive=stats.ols_interaction(frame, COUNT_METRIC),
+        timing=_timing(frame),
+    )

@@ -1,0 +1,135 @@
+"""summary.csv: one row per episode, built from the episodes' JSON records, written atomically.
+
+Owns the row type and the CSV format; reads record dicts (the episode.json fields of issue 2), so
+it needs no episode code. Writes go to a temporary file in the same directory and os.replace it.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from collections.abc import Iterable
+from dataclasses import astuple, dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from trisar_gcs.experiments.design import CELL_BY_KEY, CELLS
+
+RECORD_FILE = "episode.json"
+
+
+@dataclass(frozen=True, slots=True)
+class SummaryRow:
+    """One episode's figures, the columns of summary.csv in order."""
+
+    variant: str
+    seed: int
+    completed: bool
+    steps: int
+    path_length_m: float
+    energy_pct: float
+    violations_drone_drone: int
+    violations_drone_obstacle: int
+    alloc_time_ms: float
+    generations: int
+
+
+SUMMARY_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(SummaryRow))
+
+
+def variant_key(raw: str) -> str:
+    """Normalise a record's variant spelling (FULL, no_ga, No-GA, ...) to a design key."""
+    key = raw.strip().lower().replace("_", "-")
+    if key not in CELL_BY_KEY:
+        raise ValueError(f"unknown variant {raw!r}; expected one of {sorted(CELL_BY_KEY)}")
+    return key
+
+
+def row_from_record(record: dict[str, Any]) -> SummaryRow:
+    """Extract the summary row from one episode.json record (a dict)."""
+    violations = record["violations"]
+    allocation = record["allocation"]
+    return SummaryRow(
+        variant=variant_key(str(record["variant"])),
+        seed=int(record["seed"]),
+        completed=bool(record["completed"]),
+        steps=int(record["steps"]),
+        path_length_m=float(record["path_length_m"]),
+        energy_pct=float(record["energy_pct"]),
+        violations_drone_drone=int(violations["drone_drone"]),
+        violations_drone_obstacle=int(violations["drone_obstacle"]),
+        alloc_time_ms=float(allocation["time_ms"]),
+        generations=int(allocation["generations"]),
+    )
+
+
+def read_record(episode_dir: Path) -> dict[str, Any]:
+    """Load one episode directory's record."""
+    with (episode_dir / RECORD_FILE).open(encoding="utf-8") as f:
+        data: dict[str, Any] = json.load(f)
+    return data
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write text to path so a reader (or a crash) only ever sees the old or the new whole file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _sort_key(row: SummaryRow) -> tuple[int, int]:
+    order = [c.key for c in CELLS].index(row.variant)
+    return order, row.seed
+
+
+def summary_csv(rows: Iterable[SummaryRow]) -> str:
+    """Render rows (sorted by variant, then seed) as CSV text with the header."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(SUMMARY_COLUMNS)
+    for row in sorted(rows, key=_sort_key):
+        writer.writerow(astuple(row))
+    return buf.getvalue()
+
+
+def write_summary(rows: Iterable[SummaryRow], path: Path) -> None:
+    """Write summary.csv atomically."""
+    atomic_write_text(path, summary_csv(rows))
+
+
+def read_summary(path: Path) -> list[SummaryRow]:
+    """Read summary.csv back into rows (inverse of write_summary)."""
+    with path.open(encoding="utf-8", newline="") as f:
+        reader = csv.DictReader(f)
+        return [SummaryRow(
+            variant=r["variant"], seed=int(r["seed"]), completed=r["completed"] == "True",
+            steps=int(r["steps"]), path_length_m=float(r["path_length_m"]),
+            energy_pct=float(r["energy_pct"]),
+            violations_drone_drone=int(r["violations_drone_drone"]),
+            violations_drone_obstacle=int(r["violations_drone_obstacle"]),
+            alloc_time_ms=float(r["alloc_time_ms"]), generations=int(r["generations"]),
+        ) for r in reader]
+
+
+def study_frame(rows: Iterable[SummaryRow]) -> pd.DataFrame:
+    """Rows as a DataFrame with the design's factors; violation_steps = drone-drone + obstacle."""
+    frame = pd.DataFrame([dict(zip(SUMMARY_COLUMNS, astuple(r), strict=True)) for r in rows],
+                         columns=list(SUMMARY_COLUMNS))
+    frame["allocator"] = [CELL_BY_KEY[v].allocator for v in frame["variant"]]
+    frame["repulsion"] = [CELL_BY_KEY[v].repulsion for v in frame["variant"]]
+    frame["violation_steps"] = frame["violations_drone_drone"] + frame["violations_drone_obstacle"]
+    frame["any_violation"] = frame["violation_steps"] > 0
+    return frame
