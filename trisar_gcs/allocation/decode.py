@@ -1,0 +1,58 @@
+"""The round-based decoder: a priority order of tasks -> per-agent queues and their cost.
+
+Walk the order; give each task to the lowest-cost agent not yet used in the current round; once
+every agent has one task in the round, a new round begins (TriSAR paper, GA chromosome). Since
+every cost is finite, each step uses exactly one agent, so rounds are the fixed blocks of A
+consecutive steps. Vectorised over a population of orders: the loop runs over the T genes, never
+over individuals. A task is left unassigned (penalty) only when there is no agent at all.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+UNASSIGNED = -1
+
+
+def decode(
+    costs: np.ndarray, orders: np.ndarray, unassigned_penalty: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Decode every order of a population at once.
+
+    Args:
+        costs: c(a, t), shape (A, T).
+        orders: permutations of range(T), shape (P, T).
+        unassigned_penalty: added per task that no agent takes.
+
+    Returns:
+        agent_of: (P, T) agent index taking the task at each step of the order (-1: none);
+        total: (P,) fitness, the sum of the chosen costs plus the penalties.
+    """
+    n_agents = costs.shape[0]
+    n_pop, n_steps = orders.shape
+    if n_agents == 0:
+        return (np.full((n_pop, n_steps), UNASSIGNED, dtype=np.intp),
+                np.full(n_pop, unassigned_penalty * n_steps))
+    by_task = np.ascontiguousarray(costs.T)
+    rows = np.arange(n_pop)
+    agent_of = np.empty((n_pop, n_steps), dtype=np.intp)
+    total = np.zeros(n_pop)
+    blocked = np.zeros((n_pop, n_agents))
+    for j in range(n_steps):
+        if j % n_agents == 0:
+            blocked.fill(0.0)
+        masked = by_task[orders[:, j]] + blocked
+        chosen = masked.argmin(axis=1)
+        total += masked[rows, chosen]
+        blocked[rows, chosen] = np.inf
+        agent_of[:, j] = chosen
+    return agent_of, total
+
+
+def queues(order: np.ndarray, agent_of: np.ndarray, n_agents: int) -> list[list[int]]:
+    """Return each agent's task indices in decode order, from one order and its agent_of row."""
+    out: list[list[int]] = [[] for _ in range(n_agents)]
+    for task, agent in zip(order.tolist(), agent_of.tolist(), strict=True):
+        if agent != UNASSIGNED:
+            out[agent].append(task)
+    return out

@@ -1,0 +1,130 @@
+"""The paper's GA over priority orders, vectorised over the population with numpy.
+
+Permutation chromosome, round-based decode (decode.py), tournament of 3, PMX with probability
+0.85, per-gene swap mutation with probability 0.15, elitism of the best 2, population 40, at most
+100 generations, stop after 15 generations without improvement of the best (GaParams). Every draw
+comes from the generator passed in, so one seed gives one result. Operators loop over genes (T),
+never over individuals.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from trisar_gcs.allocation.base import Allocation, timed_allocation
+from trisar_gcs.allocation.decode import decode
+from trisar_gcs.allocation.params import GaParams
+from trisar_gcs.allocation.problem import AllocationProblem
+
+IMPROVEMENT_REL_TOL = 1e-12
+
+
+def tournament(fitness: np.ndarray, count: int, size: int, rng: np.random.Generator) -> np.ndarray:
+    """Return ``count`` indices, each the fittest (lowest) of ``size`` drawn with replacement."""
+    aspirants = rng.integers(0, fitness.shape[0], size=(count, size))
+    return aspirants[np.arange(count), fitness[aspirants].argmin(axis=1)]
+
+
+def pmx(
+    first: np.ndarray, second: np.ndarray, prob: float, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """Partially matched crossover (Goldberg and Lingle 1985) of parent pairs, shapes (M, T).
+
+    Each pair crosses with probability ``prob`` over the segment [c1, c2), cut points drawn as
+    DEAP draws them (c1 in [0, T], c2 in [0, T - 1], bumped past c1, sorted). A child keeps the
+    other parent's segment and its own parent's genes elsewhere, each collision replaced by
+    following the segment's value mapping until it leaves the segment.
+    """
+    n_pairs, n_genes = first.shape
+    a = rng.integers(0, n_genes + 1, size=n_pairs)
+    b = rng.integers(0, n_genes, size=n_pairs)
+    b = np.where(b >= a, b + 1, b)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    crossing = rng.random(n_pairs) < prob
+    genes = np.arange(n_genes)
+    in_segment = (genes >= lo[:, None]) & (genes < hi[:, None]) & crossing[:, None]
+    keep = np.concatenate([first, second])
+    give = np.concatenate([second, first])
+    in_segment = np.concatenate([in_segment, in_segment])
+    children = _pmx_children(keep, give, in_segment)
+    return children[:n_pairs], children[n_pairs:]
+
+
+def _pmx_children(keep: np.ndarray, give: np.ndarray, in_segment: np.ndarray) -> np.ndarray:
+    """Child = ``give`` on the segment, ``keep`` elsewhere with collisions mapped away."""
+    n_rows, n_genes = keep.shape
+    mapping = np.tile(np.arange(n_genes), (n_rows, 1))
+    rows = np.broadcast_to(np.arange(n_rows)[:, None], keep.shape)
+    mapping[rows[in_segment], give[in_segment]] = keep[in_segment]
+    for _ in range(max(1, math.ceil(math.log2(n_genes)))):
+        mapping = np.take_along_axis(mapping, mapping, axis=1)
+    return np.where(in_segment, give, np.take_along_axis(mapping, keep, axis=1))
+
+
+def swap_mutation(population: np.ndarray, prob: float, rng: np.random.Generator) -> None:
+    """Mutate in place: gene i (in order) swaps with a uniformly drawn other gene w.p. ``prob``."""
+    n_pop, n_genes = population.shape
+    if n_genes < 2:
+        return
+    hits = rng.random((n_pop, n_genes)) < prob
+    partners = rng.integers(0, n_genes - 1, size=(n_pop, n_genes))
+    for i in range(n_genes):
+        rows = np.flatnonzero(hits[:, i])
+        if rows.size == 0:
+            continue
+        j = partners[rows, i]
+        j += j >= i
+        held = population[rows, i]
+        population[rows, i] = population[rows, j]
+        population[rows, j] = held
+
+
+def evolve(
+    costs: np.ndarray, params: GaParams, unassigned_penalty: float, rng: np.random.Generator
+) -> tuple[np.ndarray, int]:
+    """Return the best order found over ``costs`` (A, T) and the generations run."""
+    n_tasks = costs.shape[1]
+    if n_tasks < 2:
+        return np.arange(n_tasks), 0
+    n_pop = params.population
+    population = np.argsort(rng.random((n_pop, n_tasks)), axis=1)
+    fitness = decode(costs, population, unassigned_penalty)[1]
+    best = float(fitness.min())
+    n_children = n_pop - params.elites
+    n_pairs = (n_children + 1) // 2
+    generations = stale = 0
+    while generations < params.max_generations and stale < params.stall_generations:
+        elites = np.argsort(fitness, kind="stable")[: params.elites]
+        parents = tournament(fitness, 2 * n_pairs, params.tournament, rng)
+        first, second = pmx(population[parents[0::2]], population[parents[1::2]],
+                            params.crossover_prob, rng)
+        children = np.concatenate([first, second])[:n_children]
+        swap_mutation(children, params.mutation_prob, rng)
+        population = np.concatenate([population[elites], children])
+        fitness = np.concatenate(
+            [fitness[elites], decode(costs, children, unassigned_penalty)[1]])
+        generations += 1
+        new_best = float(fitness.min())
+        if best - new_best > IMPROVEMENT_REL_TOL * max(1.0, abs(best)):
+            best, stale = new_best, 0
+        else:
+            stale += 1
+    return population[int(fitness.argmin())], generations
+
+
+class GaAllocator:
+    """The paper's GA behind the Allocator interface."""
+
+    name = "ga"
+
+    def __init__(self, params: GaParams | None = None) -> None:
+        self.params = params if params is not None else GaParams()
+
+    def allocate(self, problem: AllocationProblem, rng: np.random.Generator) -> Allocation:
+        """Return the GA's best allocation, its generations and wall time."""
+        penalty = problem.cost.unassigned_penalty
+        return timed_allocation(
+            self.name, problem, rng, lambda costs, r: evolve(costs, self.params, penalty, r)
+        )
