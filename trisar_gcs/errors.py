@@ -7,6 +7,7 @@ Tree::
         ├── ScenarioError(path, field, line)   a mission file is malformed
         ├── LinkError                          a MAVLink vehicle link failed
         │   ├── ConnectTimeout                 no heartbeat in time
+        │   ├── CommandTimeout                 no COMMAND_ACK / PARAM_VALUE in time
         │   └── CommandRejected(command, result, reason)
         └── ClockStalled(tick, missing_ids)    lockstep vehicles did not answer a tick
 """
@@ -37,6 +38,10 @@ class LinkError(GcsError):
 
 class ConnectTimeout(LinkError):
     """No heartbeat arrived from a vehicle within the wait."""
+
+
+class CommandTimeout(LinkError):
+    """A vehicle did not answer a command (COMMAND_ACK) or a PARAM_SET within the wait."""
 
 
 class CommandRejected(LinkError):

@@ -1,0 +1,451 @@
+"""One MAVLink 2 link to one vehicle: the only ground-side importer of pymavlink.
+
+Written against the MAVLink protocol as ArduPilot Copter and PX4 speak it (see
+shared/reference/mavlink-contract.md), never against the project's own vehicles: the personality
+comes from HEARTBEAT.autopilot, modes go through the contract's mode tables, take-off follows
+each stack's own recipe (ArduCopter: GUIDED, arm, NAV_TAKEOFF p7 = relative altitude; PX4: arm,
+MIS_TAKEOFF_ALT, NAV_TAKEOFF with p7 NaN, then stream setpoints before OFFBOARD), and velocity
+setpoints are SET_POSITION_TARGET_LOCAL_NED with the velocity-only type_mask.
+
+Commands are transactions (`begin`), pumped by whoever owns the loop, so a lockstep stack can
+drive them tick by tick; `command` runs one to its end with a wall-clock bound. Only the message
+ids the link uses are decoded (see mavframe); every frame goes to the optional tlog.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import struct
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, BinaryIO
+
+from pymavlink.dialects.v20 import common as mavlink2
+
+from trisar_fleet.contract.errors import ContractError
+from trisar_fleet.contract.frames import Vec3, enu_to_ned
+from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
+from trisar_gcs.errors import CommandRejected, CommandTimeout, ConnectTimeout, LinkError
+from trisar_gcs.links.mavframe import split_frames
+from trisar_gcs.links.transport import MavlinkUrl, Transport
+
+logger = logging.getLogger(__name__)
+
+#: SET_POSITION_TARGET_LOCAL_NED type_mask that uses vx, vy, vz only (ArduPilot's 0x0DC7).
+VELOCITY_ONLY_TYPE_MASK = 3527
+GCS_SYSTEM_ID = 255
+GCS_COMPONENT_ID = mavlink2.MAV_COMP_ID_MISSIONPLANNER
+AUTOPILOT_COMPONENT_ID = mavlink2.MAV_COMP_ID_AUTOPILOT1
+ARM_FORCE_MAGIC = 21196
+PX4_TAKEOFF_ALT_PARAM = "MIS_TAKEOFF_ALT"
+DEFAULT_ACK_TIMEOUT_S = 0.5
+DEFAULT_RETRY_INTERVAL_S = 0.5
+STATUSTEXT_GRACE_S = 0.2
+_STATUSTEXT_KEEP = 32
+
+_RESULT_NAMES = {
+    value: entry.name.removeprefix("MAV_RESULT_")
+    for value, entry in mavlink2.enums["MAV_RESULT"].items()
+}
+_DECODED_IDS = frozenset(
+    {
+        mavlink2.MAVLINK_MSG_ID_HEARTBEAT,
+        mavlink2.MAVLINK_MSG_ID_SYS_STATUS,
+        mavlink2.MAVLINK_MSG_ID_COMMAND_ACK,
+        mavlink2.MAVLINK_MSG_ID_STATUSTEXT,
+        mavlink2.MAVLINK_MSG_ID_PARAM_VALUE,
+        mavlink2.MAVLINK_MSG_ID_EXTENDED_SYS_STATE,
+    }
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Heartbeat:
+    """What the vehicle's last HEARTBEAT said; `mode` is None for a mode the GCS does not fly."""
+
+    system_id: int
+    personality: Personality
+    custom_mode: int
+    mode: FlightMode | None
+    armed: bool
+    system_status: int
+
+
+@dataclass(frozen=True, slots=True)
+class CommandSpec:
+    """One COMMAND_LONG to send: its id, a name for messages, and its seven parameters."""
+
+    name: str
+    command_id: int
+    params: tuple[float, float, float, float, float, float, float]
+
+
+def _spec(name: str, command_id: int, *params: float) -> CommandSpec:
+    padded = (*params, *(0.0,) * (7 - len(params)))
+    return CommandSpec(name, command_id, padded)  # type: ignore[arg-type]
+
+
+def arm_command(force: bool = False) -> CommandSpec:
+    """MAV_CMD_COMPONENT_ARM_DISARM p1 = 1 (p2 = 21196 forces it)."""
+    return _spec("ARM", mavlink2.MAV_CMD_COMPONENT_ARM_DISARM, 1.0, ARM_FORCE_MAGIC if force else 0)
+
+
+def disarm_command(force: bool = False) -> CommandSpec:
+    """MAV_CMD_COMPONENT_ARM_DISARM p1 = 0."""
+    force_p2 = ARM_FORCE_MAGIC if force else 0
+    return _spec("DISARM", mavlink2.MAV_CMD_COMPONENT_ARM_DISARM, 0.0, force_p2)
+
+
+def mode_command(personality: Personality, mode: FlightMode) -> CommandSpec:
+    """MAV_CMD_DO_SET_MODE: p1 custom-mode flag, p2 custom (ArduCopter) or main mode, p3 PX4 sub."""
+    custom = mode_table(personality).custom_mode(mode)
+    flag = float(mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED)
+    name = f"SET_MODE {mode.name}"
+    if personality is Personality.PX4:
+        return _spec(name, mavlink2.MAV_CMD_DO_SET_MODE, flag, (custom >> 16) & 0xFF, custom >> 24)
+    return _spec(name, mavlink2.MAV_CMD_DO_SET_MODE, flag, float(custom))
+
+
+def takeoff_command(personality: Personality, alt_m: float) -> CommandSpec:
+    """MAV_CMD_NAV_TAKEOFF: ArduCopter p7 = altitude above home; PX4 p7 NaN (MIS_TAKEOFF_ALT)."""
+    if personality is Personality.PX4:
+        nan = math.nan
+        return _spec("TAKEOFF", mavlink2.MAV_CMD_NAV_TAKEOFF, -1.0, 0.0, 0.0, nan, nan, nan, nan)
+    return _spec("TAKEOFF", mavlink2.MAV_CMD_NAV_TAKEOFF, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, alt_m)
+
+
+def land_command() -> CommandSpec:
+    """MAV_CMD_NAV_LAND at the current position."""
+    return _spec("LAND", mavlink2.MAV_CMD_NAV_LAND, 0.0, 0.0, 0.0, math.nan, math.nan, math.nan)
+
+
+def rtl_command() -> CommandSpec:
+    """MAV_CMD_NAV_RETURN_TO_LAUNCH."""
+    return _spec("RTL", mavlink2.MAV_CMD_NAV_RETURN_TO_LAUNCH)
+
+
+def message_interval_command(msg_id: int, rate_hz: float) -> CommandSpec:
+    """MAV_CMD_SET_MESSAGE_INTERVAL: p2 in microseconds, -1 disables the stream."""
+    interval_us = -1.0 if rate_hz <= 0.0 else 1e6 / rate_hz
+    return _spec("SET_MESSAGE_INTERVAL", mavlink2.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, interval_us)
+
+
+class CommandTransaction:
+    """One command in flight: resent on a missing ACK, and on TEMPORARILY_REJECTED, until a bound.
+
+    States: pending -> accepted | rejected | timed out. `pump(now_s)` advances it (wall monotonic
+    seconds); `check()` raises what a final failure means.
+    """
+
+    def __init__(self, link: MavlinkLink, spec: CommandSpec, deadline_s: float, now_s: float,
+                 ack_timeout_s: float = DEFAULT_ACK_TIMEOUT_S) -> None:
+        self.spec = spec
+        self._link = link
+        self._deadline_s = deadline_s
+        self._ack_timeout_s = ack_timeout_s
+        self._confirmation = 0
+        self._statustexts_at_start = link.statustext_count
+        self._rejected: tuple[int, float] | None = None
+        self.result: int | None = None
+        self.reason = ""
+        self._send(now_s)
+
+    def _send(self, now_s: float) -> None:
+        self._link.send_command(self.spec, self._confirmation)
+        self._sent_at_s = now_s
+        self._confirmation = min(self._confirmation + 1, 255)
+
+    @property
+    def done(self) -> bool:
+        """True once the command is accepted, finally rejected or out of time."""
+        return self.result is not None
+
+    def on_ack(self, result: int, now_s: float) -> None:
+        """Take one COMMAND_ACK for this command id."""
+        if self.done:
+            return
+        if result == mavlink2.MAV_RESULT_ACCEPTED:
+            self.result = result
+        elif result == mavlink2.MAV_RESULT_IN_PROGRESS:
+            self._sent_at_s = now_s + 2.5  # a final ack must follow; give it 3 s as MAVSDK does
+        elif result == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED and now_s < self._deadline_s:
+            self._rejected = None
+            self._sent_at_s = now_s - self._ack_timeout_s + DEFAULT_RETRY_INTERVAL_S
+        else:
+            self._rejected = (result, now_s)
+
+    def pump(self, now_s: float) -> None:
+        """Resend if due, finish a rejection once its STATUSTEXT had time to arrive."""
+        if self.done:
+            return
+        if self._rejected is not None:
+            texts = self._link.statustexts_since(self._statustexts_at_start)
+            if texts or now_s - self._rejected[1] >= STATUSTEXT_GRACE_S:
+                self.result = self._rejected[0]
+                self.reason = texts[-1] if texts else ""
+            return
+        if now_s >= self._deadline_s:
+            self.result = -1
+            return
+        if now_s - self._sent_at_s >= self._ack_timeout_s:
+            self._send(now_s)
+
+    def check(self) -> None:
+        """Raise CommandRejected or CommandTimeout unless the command was accepted."""
+        if self.result == mavlink2.MAV_RESULT_ACCEPTED:
+            return
+        sysid = self._link.system_id
+        if self.result == -1:
+            raise CommandTimeout(f"vehicle {sysid}: {self.spec.name}: no COMMAND_ACK in time")
+        if self.result is None:
+            raise LinkError(f"vehicle {sysid}: {self.spec.name} still pending")
+        result = _RESULT_NAMES.get(self.result, str(self.result))
+        raise CommandRejected(f"{self.spec.name} (vehicle {sysid})", result, self.reason)
+
+
+class _Writer:
+    """The file pymavlink's MAVLink object writes packed messages to: socket plus tlog."""
+
+    def __init__(self, link: MavlinkLink) -> None:
+        self._link = link
+
+    def write(self, buf: bytes | bytearray) -> None:
+        self._link._transmit(bytes(buf))
+
+
+class MavlinkLink:
+    """A ground station's link to one vehicle (system id learnt from its first heartbeat).
+
+    Not thread-safe: one owner calls poll/begin/send. Context manager; `close()` ends it.
+    """
+
+    def __init__(self, url: str, *, system_id: int | None = None, tlog_path: Path | None = None,
+                 on_message: Callable[[Any], None] | None = None,
+                 extra_msg_ids: frozenset[int] = frozenset()) -> None:
+        self.url = MavlinkUrl.parse(url)
+        self.system_id = system_id
+        self._transport = Transport(self.url)
+        self._mav = mavlink2.MAVLink(_Writer(self), GCS_SYSTEM_ID, GCS_COMPONENT_ID)
+        self._mav.robust_parsing = True
+        self._tlog: BinaryIO | None = open(tlog_path, "wb") if tlog_path else None  # noqa: SIM115
+        self._decoded = _DECODED_IDS | extra_msg_ids
+        self._on_message = on_message
+        self._residual = b""
+        self.heartbeat: Heartbeat | None = None
+        self.last_heartbeat_s = -math.inf
+        self.prearm_ok: bool | None = None
+        self.landed_state: int | None = None
+        self.params: dict[str, float] = {}
+        self._statustexts: deque[str] = deque(maxlen=_STATUSTEXT_KEEP)
+        self.statustext_count = 0
+        self._transactions: dict[int, CommandTransaction] = {}
+        self.last_setpoint_seq: int | None = None
+        self.frames_in = 0
+        self.frames_bad = 0
+
+    # -- receiving -------------------------------------------------------------------------
+
+    def poll(self, timeout_s: float = 0.0) -> int:
+        """Read all waiting datagrams, waiting up to timeout_s for the first; return frames read."""
+        if timeout_s > 0.0 and not self._transport.wait_readable(timeout_s):
+            return 0
+        count = 0
+        while (data := self._transport.receive()) is not None:
+            count += self._take(data)
+        return count
+
+    def _take(self, data: bytes) -> int:
+        if self._transport.stream:
+            data = self._residual + data
+        end = 0
+        count = 0
+        now_s = time.monotonic()
+        for frame in split_frames(data):
+            end = frame.end
+            count += 1
+            raw = data[frame.start : frame.end]
+            self._log(raw)
+            if self.system_id is not None and frame.system_id != self.system_id:
+                continue
+            if frame.msg_id in self._decoded:
+                self._dispatch(raw, now_s)
+        if self._transport.stream:
+            self._residual = data[end:][-280:]
+        self.frames_in += count
+        return count
+
+    def _dispatch(self, raw: bytes, now_s: float) -> None:
+        try:
+            msg = self._mav.decode(bytearray(raw))
+        except (mavlink2.MAVError, struct.error) as exc:
+            self.frames_bad += 1
+            logger.debug("vehicle %s: undecodable frame dropped: %s", self.system_id, exc)
+            return
+        msg_id = msg.get_msgId()
+        if msg_id == mavlink2.MAVLINK_MSG_ID_HEARTBEAT:
+            self._on_heartbeat(msg, now_s)
+        elif msg_id == mavlink2.MAVLINK_MSG_ID_COMMAND_ACK:
+            txn = self._transactions.get(msg.command)
+            if txn is not None:
+                txn.on_ack(msg.result, now_s)
+        elif msg_id == mavlink2.MAVLINK_MSG_ID_STATUSTEXT:
+            text = msg.text.rstrip("\x00") if isinstance(msg.text, str) else str(msg.text)
+            self._statustexts.append(text)
+            self.statustext_count += 1
+            logger.info("vehicle %s says: %s", self.system_id, text)
+        elif msg_id == mavlink2.MAVLINK_MSG_ID_SYS_STATUS:
+            bit = mavlink2.MAV_SYS_STATUS_PREARM_CHECK
+            if msg.onboard_control_sensors_present & bit:
+                self.prearm_ok = bool(msg.onboard_control_sensors_health & bit)
+        elif msg_id == mavlink2.MAVLINK_MSG_ID_EXTENDED_SYS_STATE:
+            self.landed_state = msg.landed_state
+        elif msg_id == mavlink2.MAVLINK_MSG_ID_PARAM_VALUE:
+            name = msg.param_id.rstrip("\x00") if isinstance(msg.param_id, str) else ""
+            self.params[name] = float(msg.param_value)
+        if self._on_message is not None:
+            self._on_message(msg)
+
+    def _on_heartbeat(self, msg: Any, now_s: float) -> None:
+        if msg.type == mavlink2.MAV_TYPE_GCS or msg.get_srcComponent() != AUTOPILOT_COMPONENT_ID:
+            return
+        sysid = msg.get_srcSystem()
+        if self.system_id is None:
+            self.system_id = sysid
+            logger.info("link %s: vehicle has system id %d", self.url, sysid)
+        personality = Personality.from_mav_autopilot(msg.autopilot)
+        table = mode_table(personality)
+        try:
+            mode: FlightMode | None = table.decode(msg.custom_mode)
+        except ContractError:  # a mode the GCS does not fly (ACRO, CIRCLE, ...)
+            mode = None
+        self.heartbeat = Heartbeat(
+            system_id=sysid,
+            personality=personality,
+            custom_mode=msg.custom_mode,
+            mode=mode,
+            armed=bool(msg.base_mode & mavlink2.MAV_MODE_FLAG_SAFETY_ARMED),
+            system_status=msg.system_status,
+        )
+        self.last_heartbeat_s = now_s
+
+    def statustexts_since(self, count: int) -> list[str]:
+        """Return the STATUSTEXTs received after the first `count` (those still kept)."""
+        fresh = self.statustext_count - count
+        return list(self._statustexts)[-fresh:] if fresh > 0 else []
+
+    def wait_heartbeat(self, timeout_s: float) -> Heartbeat:
+        """Block until the vehicle's first heartbeat; raise ConnectTimeout after timeout_s."""
+        deadline = time.monotonic() + timeout_s
+        while self.heartbeat is None:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0.0:
+                raise ConnectTimeout(f"no HEARTBEAT on {self.url} within {timeout_s:.1f} s")
+            self.poll(min(remaining, 0.1))
+        return self.heartbeat
+
+    @property
+    def personality(self) -> Personality:
+        """The flight stack the vehicle presents; raise LinkError before its first heartbeat."""
+        if self.heartbeat is None:
+            raise LinkError(f"link {self.url}: no heartbeat yet")
+        return self.heartbeat.personality
+
+    # -- sending ---------------------------------------------------------------------------
+
+    def _transmit(self, buf: bytes) -> None:
+        self._transport.send(buf)
+        self._log(buf)
+
+    def _log(self, raw: bytes) -> None:
+        if self._tlog is not None:
+            self._tlog.write(struct.pack(">Q", time.time_ns() // 1000))
+            self._tlog.write(raw)
+
+    def _target(self) -> int:
+        if self.system_id is None:
+            raise LinkError(f"link {self.url}: no vehicle heard yet")
+        return self.system_id
+
+    def send_heartbeat(self) -> None:
+        """Send the GCS heartbeat the vehicle's GCS-loss failsafe watches (1 Hz is customary)."""
+        self._mav.heartbeat_send(
+            mavlink2.MAV_TYPE_GCS, mavlink2.MAV_AUTOPILOT_INVALID, 0, 0, mavlink2.MAV_STATE_ACTIVE
+        )
+
+    def send_command(self, spec: CommandSpec, confirmation: int = 0) -> None:
+        """Send one COMMAND_LONG (no wait); `begin` is what waits for its ACK."""
+        self._mav.command_long_send(
+            self._target(), AUTOPILOT_COMPONENT_ID, spec.command_id, confirmation, *spec.params
+        )
+
+    def send_velocity(self, vel_enu_m_s: Vec3, time_boot_ms: int = 0) -> int:
+        """Send a velocity-only SET_POSITION_TARGET_LOCAL_NED; return its MAVLink header seq."""
+        vn, ve, vd = enu_to_ned(vel_enu_m_s)
+        seq = self._mav.seq
+        self._mav.set_position_target_local_ned_send(
+            time_boot_ms & 0xFFFFFFFF, self._target(), AUTOPILOT_COMPONENT_ID,
+            mavlink2.MAV_FRAME_LOCAL_NED, VELOCITY_ONLY_TYPE_MASK,
+            0.0, 0.0, 0.0, vn, ve, vd, 0.0, 0.0, 0.0, 0.0, 0.0,
+        )
+        self.last_setpoint_seq = seq
+        return seq
+
+    def send_param_set(self, name: str, value: float) -> None:
+        """Send PARAM_SET of a REAL32 parameter (no wait); see set_param."""
+        self.params.pop(name, None)
+        self._mav.param_set_send(
+            self._target(), AUTOPILOT_COMPONENT_ID, name.encode(), value,
+            mavlink2.MAV_PARAM_TYPE_REAL32,
+        )
+
+    # -- waiting ---------------------------------------------------------------------------
+
+    def begin(self, spec: CommandSpec, timeout_s: float = 5.0) -> CommandTransaction:
+        """Start a command transaction; the caller polls the link and pumps it (or uses run)."""
+        now_s = time.monotonic()
+        txn = CommandTransaction(self, spec, now_s + timeout_s, now_s)
+        self._transactions[spec.command_id] = txn
+        return txn
+
+    def run(self, txn: CommandTransaction) -> None:
+        """Drive a transaction to its end; raise CommandRejected or CommandTimeout on failure."""
+        while not txn.done:
+            self.poll(0.02)
+            txn.pump(time.monotonic())
+        txn.check()
+
+    def command(self, spec: CommandSpec, timeout_s: float = 5.0) -> None:
+        """Send a command and wait for its acceptance (blocking, bounded by timeout_s)."""
+        self.run(self.begin(spec, timeout_s))
+
+    def set_param(self, name: str, value: float, timeout_s: float = 3.0) -> None:
+        """Set a REAL32 parameter and wait for the PARAM_VALUE echo, resending every 0.5 s."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            self.send_param_set(name, value)
+            resend_at = min(deadline, time.monotonic() + DEFAULT_RETRY_INTERVAL_S)
+            while name not in self.params and (left := resend_at - time.monotonic()) > 0.0:
+                self.poll(left)
+            if name in self.params:
+                if not math.isclose(self.params[name], value, rel_tol=1e-6, abs_tol=1e-6):
+                    raise CommandRejected(f"PARAM_SET {name}", "DENIED",
+                                          f"vehicle kept {self.params[name]}")
+                return
+        raise CommandTimeout(f"vehicle {self.system_id}: PARAM_SET {name}: no PARAM_VALUE in time")
+
+    def close(self) -> None:
+        """Close the socket and the tlog."""
+        self._transport.close()
+        if self._tlog is not None:
+            self._tlog.close()
+            self._tlog = None
+
+    def __enter__(self) -> MavlinkLink:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
