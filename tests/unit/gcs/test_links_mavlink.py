@@ -128,8 +128,8 @@ def test_temporary_rejection_is_retried_until_accepted(port: int) -> None:
         if m.get_type() != "COMMAND_LONG":
             return []
         tries.append(m.confirmation)
-        ok = len(tries) >= 3
-        return [ack(m.command, mav.MAV_RESULT_ACCEPTED if ok else mav.MAV_RESULT_TEMPORARILY_REJECTED)]
+        later = mav.MAV_RESULT_TEMPORARILY_REJECTED
+        return [ack(m.command, mav.MAV_RESULT_ACCEPTED if len(tries) >= 3 else later)]
 
     for link, _ in _link_with(port, answer):
         link.command(arm_command(), timeout_s=5.0)
