@@ -9,6 +9,8 @@ over individuals. A task is left unassigned (penalty) only when there is no agen
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 UNASSIGNED = -1
@@ -56,3 +58,52 @@ def queues(order: np.ndarray, agent_of: np.ndarray, n_agents: int) -> list[list[
         if agent != UNASSIGNED:
             out[agent].append(task)
     return out
+
+
+MAX_TABLE_ROWS = 1 << 14
+
+
+class RoundTable:
+    """Fitness by lookup: the decode's rounds are independent, so precompute every round.
+
+    Each round is the greedy pick of up to A consecutive tasks among all A agents, and its cost
+    depends only on those tasks in order. With T tasks padded by a zero-cost dummy (index T) to
+    whole rounds, every round is one of (T + 1)^A tuples, decoded once here with ``decode``
+    itself; an order's fitness is then the sum of its rounds' table entries. Exact (up to float
+    summation order) and used only while the table stays small.
+    """
+
+    def __init__(self, costs: np.ndarray, unassigned_penalty: float) -> None:
+        n_agents, n_tasks = costs.shape
+        self.n_agents = n_agents
+        self.n_tasks = n_tasks
+        self.rounds = -(-n_tasks // n_agents)
+        base = n_tasks + 1
+        padded = np.concatenate([costs, np.zeros((n_agents, 1))], axis=1)
+        tuples = np.indices((base,) * n_agents).reshape(n_agents, -1).T
+        self.table = decode(padded, tuples, unassigned_penalty)[1]
+        self.weights = base ** np.arange(n_agents - 1, -1, -1)
+
+    @staticmethod
+    def fits(n_agents: int, n_tasks: int) -> bool:
+        """Return whether a table for this size is small enough to pay off."""
+        return n_agents >= 1 and (n_tasks + 1) ** n_agents <= MAX_TABLE_ROWS
+
+    def __call__(self, orders: np.ndarray) -> np.ndarray:
+        """Return the fitness (P,) of orders (P, T)."""
+        n_pop = orders.shape[0]
+        pad = self.rounds * self.n_agents - self.n_tasks
+        if pad:
+            orders = np.concatenate([orders, np.full((n_pop, pad), self.n_tasks)], axis=1)
+        codes = orders.reshape(n_pop, self.rounds, self.n_agents) @ self.weights
+        return self.table[codes].sum(axis=1)
+
+
+def fitness_function(
+    costs: np.ndarray, unassigned_penalty: float
+) -> Callable[[np.ndarray], np.ndarray]:
+    """Return orders (P, T) -> fitness (P,): the round table when it fits, else ``decode``."""
+    n_agents, n_tasks = costs.shape
+    if RoundTable.fits(n_agents, n_tasks):
+        return RoundTable(costs, unassigned_penalty)
+    return lambda orders: decode(costs, orders, unassigned_penalty)[1]

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from trisar_gcs.allocation.base import Allocation, timed_allocation
-from trisar_gcs.allocation.decode import decode
+from trisar_gcs.allocation.decode import fitness_function
 from trisar_gcs.allocation.params import GaParams
 from trisar_gcs.allocation.problem import AllocationProblem
 
@@ -23,8 +23,13 @@ IMPROVEMENT_REL_TOL = 1e-12
 
 def tournament(fitness: np.ndarray, count: int, size: int, rng: np.random.Generator) -> np.ndarray:
     """Return ``count`` indices, each the fittest (lowest) of ``size`` drawn with replacement."""
-    aspirants = rng.integers(0, fitness.shape[0], size=(count, size))
+    aspirants = _uniform_ints(rng, fitness.shape[0], (count, size))
     return aspirants[np.arange(count), fitness[aspirants].argmin(axis=1)]
+
+
+def _uniform_ints(rng: np.random.Generator, high: int, shape: tuple[int, ...]) -> np.ndarray:
+    """Return integers uniform on [0, high) as floor(U * high), cheaper than Generator.integers."""
+    return (rng.random(shape) * high).astype(np.intp)
 
 
 def pmx(
@@ -38,11 +43,12 @@ def pmx(
     following the segment's value mapping until it leaves the segment.
     """
     n_pairs, n_genes = first.shape
-    a = rng.integers(0, n_genes + 1, size=n_pairs)
-    b = rng.integers(0, n_genes, size=n_pairs)
-    b = np.where(b >= a, b + 1, b)
+    u = rng.random((3, n_pairs))
+    a = (u[0] * (n_genes + 1)).astype(np.intp)
+    b = (u[1] * n_genes).astype(np.intp)
+    b += b >= a
     lo, hi = np.minimum(a, b), np.maximum(a, b)
-    crossing = rng.random(n_pairs) < prob
+    crossing = u[2] < prob
     genes = np.arange(n_genes)
     in_segment = (genes >= lo[:, None]) & (genes < hi[:, None]) & crossing[:, None]
     keep = np.concatenate([first, second])
@@ -53,32 +59,41 @@ def pmx(
 
 
 def _pmx_children(keep: np.ndarray, give: np.ndarray, in_segment: np.ndarray) -> np.ndarray:
-    """Child = ``give`` on the segment, ``keep`` elsewhere with collisions mapped away."""
+    """Child = ``give`` on the segment, ``keep`` elsewhere with collisions mapped away.
+
+    mapping[v] = keep[k] for each segment value v = give[k], identity elsewhere; composing it
+    with itself ceil(log2 T) times follows every chain to its end (chains are shorter than T).
+    Rows are addressed through flat offsets, cheaper than take_along_axis at these sizes.
+    """
     n_rows, n_genes = keep.shape
-    mapping = np.tile(np.arange(n_genes), (n_rows, 1))
-    rows = np.broadcast_to(np.arange(n_rows)[:, None], keep.shape)
-    mapping[rows[in_segment], give[in_segment]] = keep[in_segment]
+    offsets = (np.arange(n_rows) * n_genes)[:, None]
+    mapping = np.tile(np.arange(n_genes), n_rows)
+    mapping[(offsets + give)[in_segment]] = keep[in_segment]
+    mapping = mapping.reshape(n_rows, n_genes)
     for _ in range(max(1, math.ceil(math.log2(n_genes)))):
-        mapping = np.take_along_axis(mapping, mapping, axis=1)
-    return np.where(in_segment, give, np.take_along_axis(mapping, keep, axis=1))
+        mapping = mapping.ravel()[offsets + mapping]
+    return np.where(in_segment, give, mapping.ravel()[offsets + keep])
 
 
 def swap_mutation(population: np.ndarray, prob: float, rng: np.random.Generator) -> None:
-    """Mutate in place: gene i (in order) swaps with a uniformly drawn other gene w.p. ``prob``."""
+    """Mutate in place: gene i (in order) swaps with a uniformly drawn other gene w.p. ``prob``.
+
+    The same sequential swaps as DEAP's mutShuffleIndexes; the few hits (about P * T * prob) are
+    applied on a flat Python list, which beats a numpy pass per gene at these sizes.
+    """
     n_pop, n_genes = population.shape
     if n_genes < 2:
         return
-    hits = rng.random((n_pop, n_genes)) < prob
-    partners = rng.integers(0, n_genes - 1, size=(n_pop, n_genes))
-    for i in range(n_genes):
-        rows = np.flatnonzero(hits[:, i])
-        if rows.size == 0:
-            continue
-        j = partners[rows, i]
-        j += j >= i
-        held = population[rows, i]
-        population[rows, i] = population[rows, j]
-        population[rows, j] = held
+    u = rng.random((2, n_pop, n_genes))
+    rows, genes = np.nonzero(u[0] < prob)
+    partners = (u[1][rows, genes] * (n_genes - 1)).astype(np.intp)
+    partners += partners >= genes
+    base = rows * n_genes
+    flat = population.ravel().tolist()
+    for i, j in zip((base + genes).tolist(), (base + partners).tolist(), strict=True):
+        flat[i], flat[j] = flat[j], flat[i]
+    population[...] = np.fromiter(flat, dtype=population.dtype, count=len(flat)).reshape(
+        n_pop, n_genes)
 
 
 def evolve(
@@ -90,7 +105,8 @@ def evolve(
         return np.arange(n_tasks), 0
     n_pop = params.population
     population = np.argsort(rng.random((n_pop, n_tasks)), axis=1)
-    fitness = decode(costs, population, unassigned_penalty)[1]
+    evaluate = fitness_function(costs, unassigned_penalty)
+    fitness = evaluate(population)
     best = float(fitness.min())
     n_children = n_pop - params.elites
     n_pairs = (n_children + 1) // 2
@@ -104,7 +120,7 @@ def evolve(
         swap_mutation(children, params.mutation_prob, rng)
         population = np.concatenate([population[elites], children])
         fitness = np.concatenate(
-            [fitness[elites], decode(costs, children, unassigned_penalty)[1]])
+            [fitness[elites], evaluate(children)])
         generations += 1
         new_best = float(fitness.min())
         if best - new_best > IMPROVEMENT_REL_TOL * max(1.0, abs(best)):
