@@ -1,4 +1,4 @@
-"""Vectorised geometry shared by controller and metrics: boxes, close pairs, neighbour counts.
+"""Vectorised geometry shared by controller and metrics: boxes, close pairs, speed clamps.
 
 Pure: numpy and scipy only (no sockets, no clock). Points are local ENU metres.
 """
@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-# Above this many agents a k-d tree beats the dense (N, P, N) distance tensor; both give the same
+# Above this many agents a k-d tree beats the dense (N, N) distance matrix; both give the same
 # answer (tested), the switch only trades memory and time.
 DENSE_NEIGHBOUR_LIMIT = 200
 
@@ -73,34 +73,6 @@ def close_pairs(positions_enu_m: np.ndarray, radius_m: float) -> tuple[np.ndarra
     diff = positions_enu_m[pairs[:, 0]] - positions_enu_m[pairs[:, 1]]
     keep = np.einsum("ij,ij->i", diff, diff) < radius_m * radius_m
     return pairs[keep, 0], pairs[keep, 1]
-
-
-def neighbour_counts(
-    query_enu_m: np.ndarray, positions_enu_m: np.ndarray, owner: np.ndarray, radius_m: float
-) -> np.ndarray:
-    """Count, for each query point, the agents other than its owner strictly within radius_m.
-
-    Args:
-        query_enu_m: (R, P, 3) points; row r belongs to agent owner[r].
-        positions_enu_m: (N, 3) positions of every agent that counts as a neighbour.
-        owner: (R,) index into positions_enu_m of each row's own agent (never counted).
-        radius_m: the neighbourhood radius.
-
-    Returns:
-        Integer array (R, P).
-    """
-    rows, p, _ = query_enu_m.shape
-    r2 = radius_m * radius_m
-    if positions_enu_m.shape[0] <= DENSE_NEIGHBOUR_LIMIT:
-        diff = query_enu_m[:, :, None, :] - positions_enu_m[None, None, :, :]
-        close = np.einsum("ijkl,ijkl->ijk", diff, diff) < r2
-        close[np.arange(rows), :, owner] = False
-        return close.sum(axis=2)
-    tree = cKDTree(positions_enu_m)
-    counts = tree.query_ball_point(query_enu_m.reshape(-1, 3), radius_m, return_length=True)
-    # The tree counts d <= r and includes the owner; remove the owner where the tree counted it.
-    own = query_enu_m - positions_enu_m[owner][:, None, :]
-    return counts.reshape(rows, p) - (np.einsum("ijk,ijk->ij", own, own) <= r2)
 
 
 def norms(vectors: np.ndarray) -> np.ndarray:

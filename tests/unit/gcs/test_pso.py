@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from trisar_gcs.control.config import ControlConfig
-from trisar_gcs.control.geometry import BoxArrays, close_pairs, neighbour_counts
+from trisar_gcs.control.geometry import BoxArrays, clamp_speed, close_pairs
 from trisar_gcs.control.params import AvoidanceParams, PsoParams
-from trisar_gcs.control.pso import pso_velocities, target_heading
+from trisar_gcs.control.pso import PenaltyPairs, pso_velocities, target_heading
 
 V_MAX = 15.0
 DT = 0.1
@@ -107,17 +107,29 @@ def test_same_seed_same_velocities_and_every_agent_gets_its_own_best() -> None:
     assert np.all(np.einsum("ij,ij->i", a, heading) > 0.9 * V_MAX)
 
 
-def test_dense_and_tree_neighbour_queries_agree(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_dense_and_tree_pair_queries_agree(monkeypatch: pytest.MonkeyPatch) -> None:
     from trisar_gcs.control import geometry
 
-    rng = np.random.default_rng(5)
-    pos = rng.uniform(0, 20, (60, 3))
-    query = pos[:, None, :] + rng.normal(0, 1.5, (60, 10, 3))
-    owner = np.arange(60)
-    dense_counts = neighbour_counts(query, pos, owner, 2.5)
-    dense_pairs = close_pairs(pos, 2.5)
+    pos = np.random.default_rng(5).uniform(0, 20, (60, 3))
+    dense = close_pairs(pos, 2.5)
     monkeypatch.setattr(geometry, "DENSE_NEIGHBOUR_LIMIT", 0)
-    np.testing.assert_array_equal(neighbour_counts(query, pos, owner, 2.5), dense_counts)
-    tree_pairs = close_pairs(pos, 2.5)
-    assert dense_counts.sum() > 0 and dense_pairs[0].size > 0
-    assert sorted(zip(*dense_pairs, strict=True)) == sorted(zip(*tree_pairs, strict=True))
+    tree = close_pairs(pos, 2.5)
+    assert dense[0].size > 0
+    assert sorted(zip(*dense, strict=True)) == sorted(zip(*tree, strict=True))
+
+
+def test_prefiltered_penalties_equal_brute_force_counts() -> None:
+    rng = np.random.default_rng(11)
+    pos = rng.uniform(0, 25, (40, 3))
+    boxes = BoxArrays.from_corners([((5.0, 5.0, 0.0), (12.0, 12.0, 10.0))])
+    cfg = ControlConfig(V_MAX, DT, PsoParams(), AvoidanceParams(), boxes)
+    owner = np.arange(0, 40, 2)
+    vel = clamp_speed(rng.normal(0, 12, (owner.size, 10, 3)), V_MAX)
+    q = pos[owner][:, None, :] + vel * DT
+    got = PenaltyPairs.find(pos, owner, cfg).hits(q, 2.5)
+    d = np.linalg.norm(q[:, :, None, :] - pos[None, None, :, :], axis=-1) < 2.5
+    d[np.arange(owner.size), :, owner] = False
+    lo, hi = np.array([2.5, 2.5, -2.5]), np.array([14.5, 14.5, 12.5])
+    expected = d.sum(-1) + np.all((q >= lo) & (q <= hi), axis=-1)
+    assert expected.sum() > 0
+    np.testing.assert_array_equal(got, expected)

@@ -1,0 +1,91 @@
+"""The trajectory plot of one episode: top-down paths over the obstacles and targets, and altitude.
+
+matplotlib with the Agg backend (no display); imported only when a plot is written.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from trisar_gcs.episode.loop import EpisodeResult
+
+FIGSIZE_IN = (13.0, 6.0)
+DPI = 110
+MARGIN_M = 8.0
+
+
+def plot_episode(result: EpisodeResult, path: Path) -> Path:
+    """Draw the episode into a PNG at path (written via a temp name and os.replace)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Rectangle
+
+    from trisar_gcs.mission.scenario import load_scenario
+
+    rec, tr = result.record, result.trajectories
+    scenario = load_scenario(rec.scenario.path)
+    fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
+    top, alt = fig.subplots(1, 2, width_ratios=(1.15, 1.0))
+    colours = plt.get_cmap("tab10")
+    for box in scenario.obstacles:
+        (x0, y0, _), (x1, y1, z1) = box.min_enu_m, box.max_enu_m
+        top.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.75", zorder=0))
+        top.text(
+            (x0 + x1) / 2,
+            (y0 + y1) / 2,
+            f"{box.name}\n{z1:.0f} m",
+            ha="center",
+            va="center",
+            fontsize=7,
+            color="0.35",
+        )
+    pos, t_s, alive = tr["pos_enu_m"], tr["t_s"], tr["alive"]
+    for i, vid in enumerate(tr["vehicle_ids"]):
+        c = colours(i)
+        p = pos[:, i, :]
+        top.plot(p[:, 0], p[:, 1], color=c, lw=1.4, label=str(vid))
+        top.plot(*p[0, :2], "o", color=c, ms=6)
+        top.plot(*p[-1, :2], "s", color=c, ms=6, mfc="white" if not alive[-1, i] else c)
+        alt.plot(t_s - t_s[0], p[:, 2], color=c, lw=1.4, label=str(vid))
+    for tid, tpos in zip(tr["target_ids"], tr["target_pos_enu_m"], strict=True):
+        reached = rec.targets[str(tid)].reached_step is not None
+        top.plot(tpos[0], tpos[1], "*", ms=13, color="gold" if reached else "red", mec="k")
+        top.annotate(
+            f"{tid} ({tpos[2]:.0f} m)",
+            tpos[:2],
+            textcoords="offset points",
+            xytext=(6, 5),
+            fontsize=8,
+        )
+    extent = np.abs(np.concatenate([pos[..., :2].reshape(-1, 2), tr["target_pos_enu_m"][:, :2]]))
+    lim = float(extent.max()) + MARGIN_M
+    top.set(
+        xlim=(-lim, lim),
+        ylim=(-lim, lim),
+        aspect="equal",
+        xlabel="x east (m)",
+        ylabel="y north (m)",
+        title="top-down: o start, s end, * target (gold = reached)",
+    )
+    top.grid(alpha=0.3)
+    top.legend(loc="upper right", fontsize=8)
+    alt.set(xlabel="time since start (s)", ylabel="altitude z (m)", title="altitude")
+    alt.grid(alpha=0.3)
+    v = rec.violations
+    fig.suptitle(
+        f"{rec.scenario.name}  variant {rec.variant}  seed {rec.seed}  backend {rec.backend}: "
+        f"{'completed' if rec.completed else 'NOT completed'} in {rec.steps} steps, "
+        f"path {rec.path_length_m:.1f} m, energy {rec.energy_pct:.1f} %, "
+        f"violations {v['drone_drone']} dd / {v['drone_obstacle']} do"
+    )
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp)
+    tmp.replace(path)
+    return path
