@@ -85,17 +85,20 @@ class LockstepClock:
         return round(self._steps * self.dt_s, 9)
 
     def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int]) -> StepStates:
-        """Publish the tick and wait for the states of it; raise ClockStalled past the bound."""
+        """Publish the tick and wait for the states of it; raise ClockStalled past the bound.
+
+        After ClockStalled the tick counts as done: the states that did arrive are in the view.
+        """
         tick = self._tick
         wanted = tuple(ids)
         t_next = round((self._steps + 1) * self.dt_s, 9)
         self._control.tick(ClockTick(tick, t_next, dict(setpoint_seqs)))
         states, lost = self._view.wait_tick(tick, wanted, self._stall_timeout_s)
+        self._tick += 1
+        self._steps += 1  # the tick is spent even if some vehicles did not answer it
         missing = [v for v in wanted if v not in states and v not in lost]
         if missing:
             raise ClockStalled(tick, missing)
-        self._tick += 1
-        self._steps += 1
         return StepStates(t_next, states, lost)
 
     def restart(self) -> None:

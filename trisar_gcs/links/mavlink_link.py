@@ -237,7 +237,8 @@ class MavlinkLink:
         self._residual = b""
         self.heartbeat: Heartbeat | None = None
         self.last_heartbeat_s = -math.inf
-        self.prearm_ok: bool | None = None
+        self.prearm_ok: bool | None = None  # None: SYS_STATUS does not report the PREARM bit
+        self.sys_status_seen = False
         self.landed_state: int | None = None
         self.params: dict[str, float] = {}
         self._statustexts: deque[str] = deque(maxlen=_STATUSTEXT_KEEP)
@@ -299,6 +300,7 @@ class MavlinkLink:
             logger.info("vehicle %s says: %s", self.system_id, text)
         elif msg_id == mavlink2.MAVLINK_MSG_ID_SYS_STATUS:
             bit = mavlink2.MAV_SYS_STATUS_PREARM_CHECK
+            self.sys_status_seen = True
             if msg.onboard_control_sensors_present & bit:
                 self.prearm_ok = bool(msg.onboard_control_sensors_health & bit)
         elif msg_id == mavlink2.MAVLINK_MSG_ID_EXTENDED_SYS_STATE:
@@ -346,6 +348,11 @@ class MavlinkLink:
                 raise ConnectTimeout(f"no HEARTBEAT on {self.url} within {timeout_s:.1f} s")
             self.poll(min(remaining, 0.1))
         return self.heartbeat
+
+    @property
+    def ready_to_arm(self) -> bool:
+        """True once SYS_STATUS says the pre-arm checks pass (or does not report them)."""
+        return self.sys_status_seen and self.prearm_ok is not False
 
     @property
     def personality(self) -> Personality:
