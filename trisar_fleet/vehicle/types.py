@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import enum
+import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from trisar_fleet.contract.personality import FlightMode
 
@@ -54,3 +57,58 @@ class Refused:
 
 
 CommandOutcome = Accepted | Refused
+
+
+class Severity(enum.IntEnum):
+    """How loud a vehicle event is; the numbers are MAVLink's MAV_SEVERITY (STATUSTEXT)."""
+
+    EMERGENCY = 0
+    ALERT = 1
+    CRITICAL = 2
+    ERROR = 3
+    WARNING = 4
+    NOTICE = 5
+    INFO = 6
+    DEBUG = 7
+
+
+class VehicleEvent(NamedTuple):
+    """Something a person should read (mode change, failsafe, refusal), stamped in sim time."""
+
+    sim_time_s: float
+    severity: Severity
+    text: str
+
+
+@dataclass(frozen=True, slots=True)
+class Geofence:
+    """An inclusion box in local ENU metres; max_enu_m[2] is the ceiling (above local z = 0)."""
+
+    min_enu_m: Vec3
+    max_enu_m: Vec3
+
+    def __post_init__(self) -> None:
+        for lo, hi, axis in zip(self.min_enu_m, self.max_enu_m, "xyz", strict=True):
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError(f"geofence {axis}: [{lo}, {hi}] is not a finite, non-empty range")
+
+    def contains(self, pos_enu_m: Vec3) -> bool:
+        """Return True when the position is inside the box (the floor is not enforced)."""
+        x, y, z = pos_enu_m
+        return (
+            self.min_enu_m[0] <= x <= self.max_enu_m[0]
+            and self.min_enu_m[1] <= y <= self.max_enu_m[1]
+            and z <= self.max_enu_m[2]
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class FdmSample:
+    """The FDM's truth at one instant: local ENU, SI units, attitude NED (aviation)."""
+
+    sim_time_s: float
+    pos_enu_m: Vec3
+    vel_enu_m_s: Vec3
+    attitude_rpy_rad: Vec3
+    body_rates_rad_s: Vec3
+    height_agl_m: float

@@ -1,0 +1,380 @@
+"""The onboard autopilot: flight modes, navigation targets, land detection, failsafe actions.
+
+Pure and stepped in sim time: each control period it takes the FDM's truth (`FdmSample`) and the
+battery charge, and returns the inner loops' setpoints (`AttitudeCommand`) or None for motors
+stopped or idling on the ground. Commands (arm, modes, takeoff, setpoints) are checked by
+`trisar_fleet.vehicle.commands`, which drives the transitions defined here.
+
+Chain: mode -> velocity setpoint (ENU) -> PI -> acceleration -> roll, pitch, thrust; heading hold
+or yaw rate -> body yaw rate. Takeoff semantics: `takeoff()` reports TAKEOFF while climbing; at
+the altitude the vehicle goes back to GUIDED (holding until a setpoint arrives) when it was
+GUIDED before, otherwise to HOLD (PX4's AUTO.TAKEOFF -> AUTO.LOITER).
+"""
+
+from __future__ import annotations
+
+import enum
+import logging
+import math
+
+from trisar_fleet.contract.frames import wrap_pi
+from trisar_fleet.contract.personality import FlightMode
+from trisar_fleet.vehicle.control import (
+    AttitudeCommand,
+    Gains,
+    VelocityController,
+    accel_to_attitude,
+    clip,
+    sqrt_speed,
+    yaw_rate_to_hold,
+)
+from trisar_fleet.vehicle.failsafe import FailsafeMonitor, FailsafeTrigger
+from trisar_fleet.vehicle.params import FailsafeAction, ParamTable
+from trisar_fleet.vehicle.types import (
+    FdmSample,
+    Geofence,
+    Severity,
+    Vec3,
+    VehicleEvent,
+    VelocitySetpoint,
+)
+
+logger = logging.getLogger(__name__)
+
+LIFTOFF_AGL_M = 0.3
+TOUCHDOWN_AGL_M = 0.15
+TOUCHDOWN_VZ_M_S = 0.3
+TOUCHDOWN_S = 0.4
+BRAKED_SPEED_M_S = 0.3
+Z_LEASH_M = 2.0
+ARRIVED_M = 0.5
+_ACTION_MODE = {
+    FailsafeAction.HOLD: FlightMode.HOLD,
+    FailsafeAction.RTL: FlightMode.RTL,
+    FailsafeAction.LAND: FlightMode.LAND,
+}
+_MODE_RANK = {FlightMode.HOLD: 1, FlightMode.RTL: 2, FlightMode.LAND: 3}
+
+
+class RtlPhase(enum.Enum):
+    """Where a return to home is: climbing, flying back, descending."""
+
+    CLIMB = "climb"
+    RETURN = "return"
+    LAND = "land"
+
+
+class Autopilot:
+    """Mode state machine and navigation of one vehicle; mutable, owned by `Vehicle`."""
+
+    def __init__(self, params: ParamTable, mass_kg: float, thrust_max_n: float,
+                 geofence: Geofence | None = None) -> None:
+        self.params = params
+        self.mass_kg = mass_kg
+        self.thrust_max_n = thrust_max_n
+        self.geofence = geofence
+        self.failsafes = FailsafeMonitor()
+        self.events: list[VehicleEvent] = []
+        self._vel_ctrl = VelocityController()
+        self._gains_version = -1
+        self.gains = self._read_gains()
+        self.nav = FdmSample(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                             (0.0, 0.0, 0.0), 0.0)
+        self.boot(self.nav)
+
+    # ----- lifecycle -------------------------------------------------------------------------
+    def boot(self, nav: FdmSample) -> None:
+        """Start over as after power-up: disarmed, MANUAL, home here, nothing latched."""
+        self.nav = nav
+        self.boot_time_s = nav.sim_time_s
+        self.mode = FlightMode.MANUAL
+        self.armed = False
+        self.landed = True
+        self.home_enu_m: Vec3 = nav.pos_enu_m
+        self.failsafes.reset()
+        self._vel_ctrl.reset()
+        self._sp: VelocitySetpoint | None = None
+        self.last_sp_s = nav.sim_time_s
+        self._guided_braking = False
+        self._after_takeoff = FlightMode.HOLD
+        self._takeoff_z = 0.0
+        self._rtl_phase = RtlPhase.CLIMB
+        self._rtl_z = 0.0
+        self._ground_s = 0.0
+        self._touch_s = 0.0
+        self._latch_targets()
+
+    def emit(self, severity: Severity, text: str) -> None:
+        """Queue an event for STATUSTEXT and log it."""
+        self.events.append(VehicleEvent(self.nav.sim_time_s, severity, text))
+        level = logging.INFO if severity >= Severity.NOTICE else logging.WARNING
+        logger.log(level, "t=%.2f %s", self.nav.sim_time_s, text)
+
+    @property
+    def yaw_ned_rad(self) -> float:
+        """Current heading, NED radians."""
+        return self.nav.attitude_rpy_rad[2]
+
+    def _latch_targets(self) -> None:
+        """Brake and hold where the vehicle is: xy latched once slow, z and heading now."""
+        self._hold_xy: tuple[float, float] | None = None
+        self._z_target = self.nav.pos_enu_m[2]
+        self._yaw_target = self.yaw_ned_rad
+
+    # ----- transitions (checked by commands.py) ----------------------------------------------
+    def enter_mode(self, mode: FlightMode, why: str = "") -> None:
+        """Switch mode and set up its targets; no checks here."""
+        if mode is self.mode and mode is not FlightMode.RTL:
+            return
+        self.mode = mode
+        self._latch_targets()
+        self._guided_braking = False
+        if mode is FlightMode.GUIDED:
+            self._sp = None
+        if mode is FlightMode.RTL:
+            self._start_rtl()
+        self.emit(Severity.INFO, f"Mode {mode.name}" + (f" ({why})" if why else ""))
+
+    def set_armed(self, armed: bool, why: str) -> None:
+        """Arm (home here, integrators cleared, heading held) or disarm (motors stop)."""
+        if armed == self.armed:
+            return
+        self.armed = armed
+        self._ground_s = 0.0
+        self._vel_ctrl.reset()
+        if armed:
+            self.home_enu_m = self.nav.pos_enu_m
+            self._latch_targets()
+        self.emit(Severity.INFO, ("Armed" if armed else "Disarmed") + f" ({why})")
+
+    def start_takeoff(self, alt_m: float) -> None:
+        """Climb to alt_m above home, reporting TAKEOFF; then GUIDED or HOLD (module doc)."""
+        guided = self.mode is FlightMode.GUIDED
+        self._after_takeoff = FlightMode.GUIDED if guided else FlightMode.HOLD
+        self._takeoff_z = self.home_enu_m[2] + alt_m
+        self.enter_mode(FlightMode.TAKEOFF, f"to {alt_m:.1f} m")
+        self._hold_xy = (self.nav.pos_enu_m[0], self.nav.pos_enu_m[1])
+
+    def accept_setpoint(self, sp: VelocitySetpoint) -> None:
+        """Take a checked GUIDED setpoint; it restarts the setpoint timeout."""
+        if self._guided_braking:
+            self.emit(Severity.INFO, "Guided: setpoints resumed")
+        self._sp = sp
+        self.last_sp_s = self.nav.sim_time_s
+        self._guided_braking = False
+        self._hold_xy = None
+        if sp.yaw_enu_rad is None and sp.yaw_rate_rad_s is None:
+            return
+        if sp.yaw_enu_rad is not None:
+            self._yaw_target = wrap_pi(math.pi / 2.0 - sp.yaw_enu_rad)
+
+    def _start_rtl(self) -> None:
+        v = self.params.values
+        z = max(self.home_enu_m[2] + v["RTL_ALT"], self.nav.pos_enu_m[2])
+        if self.geofence is not None and v["FENCE_ENABLE"]:
+            z = min(z, self.geofence.max_enu_m[2] - 1.0)
+        self._rtl_z = z
+        self._rtl_phase = RtlPhase.CLIMB
+        self._z_target = self._rtl_z
+
+    # ----- the control period ----------------------------------------------------------------
+    def update(self, dt_s: float, nav: FdmSample, battery_pct: float) -> AttitudeCommand | None:
+        """Run one control period; return the inner loops' setpoints, None when motors idle."""
+        self.nav = nav
+        if self.params.version != self._gains_version:
+            self.gains = self._read_gains()
+        self._detect_ground(dt_s)
+        if not self.armed:
+            return None
+        for trig in self.failsafes.check(
+            nav.sim_time_s, pos_enu_m=nav.pos_enu_m, battery_pct=battery_pct,
+            airborne=not self.landed, fence=self.geofence, params=self.params,
+        ):
+            self._apply_failsafe(trig)
+        self._auto_disarm(dt_s)
+        if not self.armed:
+            return None
+        demand = self._mode_velocity(dt_s)
+        if demand is None:
+            self._vel_ctrl.reset()
+            return None
+        vel_sp, yaw_rate = demand
+        acc = self._vel_ctrl.update(dt_s, vel_sp, nav.vel_enu_m_s, self.gains)
+        roll, pitch, thrust = accel_to_attitude(
+            acc, self.yaw_ned_rad, self.mass_kg, self.gains.tilt_max_rad, self.thrust_max_n
+        )
+        return AttitudeCommand(roll, pitch, yaw_rate, thrust)
+
+    def _read_gains(self) -> Gains:
+        v = self.params.values
+        self._gains_version = self.params.version
+        return Gains(
+            vel_xy_p=v["VEL_XY_P"], vel_xy_i=v["VEL_XY_I"], vel_z_p=v["VEL_Z_P"],
+            vel_z_i=v["VEL_Z_I"], acc_max_xy=v["ACC_MAX_XY"], acc_max_z=v["ACC_MAX_Z"],
+            tilt_max_rad=math.radians(v["ANGLE_MAX"]), yaw_p=v["YAW_P"],
+            yaw_rate_max_rad_s=math.radians(v["YAW_RATE_MAX"]),
+        )
+
+    def _detect_ground(self, dt_s: float) -> None:
+        """Landed <-> airborne from height above ground and vertical speed."""
+        agl, vz = self.nav.height_agl_m, self.nav.vel_enu_m_s[2]
+        if self.landed:
+            if agl > LIFTOFF_AGL_M:
+                self.landed = False
+                self._touch_s = 0.0
+            return
+        if agl < TOUCHDOWN_AGL_M and abs(vz) < TOUCHDOWN_VZ_M_S and self._descending():
+            self._touch_s += dt_s
+            if self._touch_s >= TOUCHDOWN_S:
+                self.landed = True
+                self._ground_s = 0.0
+                self.emit(Severity.INFO, f"Landed at ({self.nav.pos_enu_m[0]:.1f}, "
+                                         f"{self.nav.pos_enu_m[1]:.1f}) m")
+        else:
+            self._touch_s = 0.0
+
+    def _descending(self) -> bool:
+        """True when the mode is not asking to climb (touchdown may be declared)."""
+        if not self.armed:
+            return True
+        if self.mode is FlightMode.TAKEOFF:
+            return False
+        if self.mode is FlightMode.RTL:
+            return self._rtl_phase is RtlPhase.LAND
+        return self._z_target <= self.nav.pos_enu_m[2] + 0.1 or self.mode is FlightMode.LAND
+
+    def _auto_disarm(self, dt_s: float) -> None:
+        if not self.landed or self.mode is FlightMode.TAKEOFF:
+            self._ground_s = 0.0
+            return
+        self._ground_s += dt_s
+        v = self.params.values
+        if self.mode in (FlightMode.LAND, FlightMode.RTL):
+            if self._ground_s >= v["LAND_DISARM_S"]:
+                self.set_armed(False, "landed")
+        elif v["DISARM_DELAY"] > 0.0 and self._ground_s >= v["DISARM_DELAY"]:
+            self.set_armed(False, "idle on the ground")
+
+    def _apply_failsafe(self, trig: FailsafeTrigger) -> None:
+        """Do what the trigger's parameter says; never climb out of a landing, never fall."""
+        self.emit(trig.severity, f"{trig.text}: {trig.action.name}")
+        if trig.action is FailsafeAction.NONE:
+            return
+        if self.landed:
+            if self.mode is not FlightMode.TAKEOFF:
+                self.set_armed(False, f"failsafe {trig.name} on the ground")
+            return
+        target = _ACTION_MODE[trig.action]
+        if _MODE_RANK[target] > _MODE_RANK.get(self.mode, 0):
+            self.enter_mode(target, f"failsafe {trig.name}")
+
+    # ----- per-mode navigation ---------------------------------------------------------------
+    def _mode_velocity(self, dt_s: float) -> tuple[Vec3, float] | None:
+        """Return (velocity setpoint ENU, yaw rate NED) for the mode, None to idle on ground."""
+        mode = self.mode
+        if self.landed and mode is not FlightMode.TAKEOFF:
+            return None
+        if mode is FlightMode.TAKEOFF:
+            return self._takeoff_velocity()
+        if mode is FlightMode.GUIDED:
+            return self._guided_velocity(dt_s)
+        if mode is FlightMode.LAND:
+            return self._land_velocity()
+        if mode is FlightMode.RTL:
+            return self._rtl_velocity()
+        return self._hold_velocity(0.0, dt_s)  # HOLD, and MANUAL airborne (no RC: hold)
+
+    def _yaw_rate(self) -> float:
+        return yaw_rate_to_hold(self._yaw_target, self.yaw_ned_rad, self.gains)
+
+    def _xy_towards(self, x: float, y: float, speed_max: float) -> tuple[float, float]:
+        """Velocity towards (x, y) along the sqrt braking curve, at most speed_max."""
+        v = self.params.values
+        dx, dy = x - self.nav.pos_enu_m[0], y - self.nav.pos_enu_m[1]
+        d = math.hypot(dx, dy)
+        if d < 1e-6:
+            return 0.0, 0.0
+        s = sqrt_speed(d, speed_max, 0.5 * v["ACC_MAX_XY"], v["POS_XY_P"]) / d
+        return dx * s, dy * s
+
+    def _hold_xy_velocity(self) -> tuple[float, float]:
+        """Brake until slow, then latch the point and hold it."""
+        if self._hold_xy is None:
+            vx, vy = self.nav.vel_enu_m_s[0], self.nav.vel_enu_m_s[1]
+            if math.hypot(vx, vy) > BRAKED_SPEED_M_S:
+                return 0.0, 0.0
+            self._hold_xy = (self.nav.pos_enu_m[0], self.nav.pos_enu_m[1])
+        return self._xy_towards(*self._hold_xy, self.params.values["SPD_MAX_XY"])
+
+    def _z_velocity(self, vz_ff: float, dt_s: float) -> float:
+        """Climb rate holding the altitude target, which moves with vz_ff on a leash."""
+        v = self.params.values
+        z = self.nav.pos_enu_m[2]
+        self._z_target = clip(self._z_target + vz_ff * dt_s, z - Z_LEASH_M, z + Z_LEASH_M)
+        return clip(vz_ff + v["POS_Z_P"] * (self._z_target - z), -v["SPD_MAX_DN"], v["SPD_MAX_UP"])
+
+    def _hold_velocity(self, vz_ff: float, dt_s: float) -> tuple[Vec3, float]:
+        vx, vy = self._hold_xy_velocity()
+        return (vx, vy, self._z_velocity(vz_ff, dt_s)), self._yaw_rate()
+
+    def _takeoff_velocity(self) -> tuple[Vec3, float]:
+        v = self.params.values
+        z = self.nav.pos_enu_m[2]
+        if z >= self._takeoff_z - 0.1:
+            after = self._after_takeoff
+            self.enter_mode(after, "takeoff complete")
+            self._z_target = self._takeoff_z
+            return self._hold_velocity(0.0, 0.0)
+        vz = clip(v["POS_Z_P"] * (self._takeoff_z - z), 0.2, v["TKOFF_SPEED"])
+        vx, vy = self._hold_xy_velocity()
+        return (vx, vy, vz), self._yaw_rate()
+
+    def _guided_velocity(self, dt_s: float) -> tuple[Vec3, float]:
+        sp, v = self._sp, self.params.values
+        if sp is None or self._guided_braking:
+            return self._hold_velocity(0.0, dt_s)
+        timeout = v["GUID_TIMEOUT"]
+        if timeout > 0.0 and self.nav.sim_time_s - self.last_sp_s > timeout:
+            self._guided_braking = True
+            self._latch_targets()
+            self.emit(Severity.WARNING, f"Guided: no setpoint for {timeout:.1f} s, braking")
+            return self._hold_velocity(0.0, dt_s)
+        ve, vn, vu = sp.vel_enu_m_s
+        lim = v["SPD_MAX_XY"]
+        n = math.hypot(ve, vn)
+        if n > lim:
+            ve, vn = ve * lim / n, vn * lim / n
+        vz = self._z_velocity(clip(vu, -v["SPD_MAX_DN"], v["SPD_MAX_UP"]), dt_s)
+        if sp.yaw_rate_rad_s is not None and sp.yaw_enu_rad is None:
+            self._yaw_target = self.yaw_ned_rad
+            lim_r = self.gains.yaw_rate_max_rad_s
+            return (ve, vn, vz), clip(-sp.yaw_rate_rad_s, -lim_r, lim_r)
+        return (ve, vn, vz), self._yaw_rate()
+
+    def _descent_speed(self) -> float:
+        v = self.params.values
+        return v["LAND_SPEED_HI"] if self.nav.height_agl_m > v["LAND_ALT_LOW"] else v["LAND_SPEED"]
+
+    def _land_velocity(self) -> tuple[Vec3, float]:
+        vx, vy = self._hold_xy_velocity()
+        self._z_target = self.nav.pos_enu_m[2]
+        return (vx, vy, -self._descent_speed()), self._yaw_rate()
+
+    def _rtl_velocity(self) -> tuple[Vec3, float]:
+        v = self.params.values
+        pos = self.nav.pos_enu_m
+        hx, hy = self.home_enu_m[0], self.home_enu_m[1]
+        if self._rtl_phase is RtlPhase.CLIMB:
+            if pos[2] >= self._rtl_z - 0.5:
+                self._rtl_phase = RtlPhase.RETURN
+                self.emit(Severity.INFO, "RTL: returning home")
+            return self._hold_velocity(0.0, 0.0)
+        if self._rtl_phase is RtlPhase.RETURN:
+            if math.hypot(hx - pos[0], hy - pos[1]) < ARRIVED_M:
+                self._rtl_phase = RtlPhase.LAND
+                self._hold_xy = (hx, hy)
+                self.emit(Severity.INFO, "RTL: landing")
+            vx, vy = self._xy_towards(hx, hy, v["RTL_SPEED"])
+            return (vx, vy, self._z_velocity(0.0, 0.0)), self._yaw_rate()
+        self._hold_xy = (hx, hy)
+        return self._land_velocity()

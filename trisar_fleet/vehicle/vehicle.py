@@ -1,0 +1,216 @@
+"""The `Vehicle` facade: one JSBSim quadcopter with its autopilot, stepped in sim time.
+
+Owns the FDM (through `fdm.QuadFdm`), the autopilot, the battery and the parameter table. Knows
+nothing of sockets or wall clocks: the MAVLink endpoint calls the command methods, feeds
+`gcs_heartbeat()`, drains `events` into STATUSTEXT, and calls `advance_to()` with sim time.
+
+Timing: physics at `physics_hz` (default 200 Hz, JSBSim runs the attitude and rate loops and the
+mixer there), the Python outer loops at `control_hz` (default 50 Hz). Sim time advances in whole
+control periods: `advance_to(t)` stops at the last period boundary <= t.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+from trisar_fleet.contract.energy import EnergyModel
+from trisar_fleet.contract.personality import FlightMode
+from trisar_fleet.vehicle import commands
+from trisar_fleet.vehicle.autopilot import Autopilot
+from trisar_fleet.vehicle.battery import Battery
+from trisar_fleet.vehicle.fdm import DEFAULT_PHYSICS_HZ, QuadFdm
+from trisar_fleet.vehicle.params import ParamTable
+from trisar_fleet.vehicle.types import (
+    CommandOutcome,
+    FdmSample,
+    Geofence,
+    Severity,
+    Vec3,
+    VehicleEvent,
+    VehicleState,
+    VelocitySetpoint,
+)
+
+DEFAULT_CONTROL_HZ = 50.0
+VehicleParams = ParamTable
+"""The interface's name for the parameter table a Vehicle is built with."""
+_EPS_S = 1e-9
+_SETPOINT_EVENT_GAP_S = 1.0
+
+
+class Vehicle:
+    """One simulated quadcopter; a context manager, `close()` releases the FDM."""
+
+    def __init__(
+        self,
+        params: ParamTable | Mapping[str, float] | None = None,
+        start_enu_m: Vec3 = (0.0, 0.0, 0.0),
+        yaw_enu_rad: float = 0.0,
+        geofence: Geofence | None = None,
+        *,
+        energy: EnergyModel | None = None,
+        physics_hz: float = DEFAULT_PHYSICS_HZ,
+        control_hz: float = DEFAULT_CONTROL_HZ,
+    ) -> None:
+        """Build the vehicle resting on the ground at start_enu_m, disarmed, in MANUAL.
+
+        params: a ParamTable to share, or a mapping of overrides onto the defaults.
+        Raises ValueError for rates that do not divide, FdmError if JSBSim fails, ParamError.
+        """
+        self.params = params if isinstance(params, ParamTable) else ParamTable()
+        if isinstance(params, Mapping):
+            for name, value in params.items():
+                self.params.set(name, value)
+        n_sub = physics_hz / control_hz
+        if not (math.isfinite(n_sub) and n_sub >= 1.0 and abs(n_sub - round(n_sub)) < 1e-9):
+            raise ValueError(f"physics_hz {physics_hz} is no multiple of control_hz {control_hz}")
+        self._n_sub = round(n_sub)
+        self._fdm = QuadFdm(physics_hz)
+        self.period_s = self._n_sub * self._fdm.dt_s
+        self.battery = Battery(energy)
+        self.autopilot = Autopilot(self.params, self._fdm.mass_kg, 4.0 * self._fdm.motor_max_n,
+                                   geofence)
+        self._fcs_version = -1
+        self._last_sp_event_s = -math.inf
+        self.reset(start_enu_m, yaw_enu_rad)
+
+    # ----- time ------------------------------------------------------------------------------
+    @property
+    def sim_time_s(self) -> float:
+        """Simulated seconds since the last reset."""
+        return self._k * self.period_s
+
+    def advance_to(self, sim_time_s: float) -> None:
+        """Step physics and autopilot up to sim_time_s (whole control periods; never back)."""
+        if not math.isfinite(sim_time_s):
+            raise ValueError(f"sim_time_s = {sim_time_s} is not finite")
+        n = math.floor((sim_time_s + _EPS_S) / self.period_s) - self._k
+        for _ in range(n):
+            self._control_period()
+
+    def _control_period(self) -> None:
+        ap, fdm, s = self.autopilot, self._fdm, self._sample
+        if self.params.version != self._fcs_version:
+            v = self.params.values
+            fdm.set_gains(v["ATT_P"], v["RATE_RP_P"], v["RATE_Y_P"])
+            self._fcs_version = self.params.version
+        cmd = ap.update(self.period_s, s, self.battery.pct)
+        if cmd is None:
+            fdm.command(0.0, 0.0, 0.0, 0.0, armed=False)
+        else:
+            fdm.command(cmd.roll_rad, cmd.pitch_rad, cmd.yaw_rate_rad_s, cmd.thrust_n, armed=True)
+        fdm.step(self._n_sub)
+        self._k += 1
+        new = fdm.sample(self._k * self.period_s)
+        v0, v1 = s.vel_enu_m_s, new.vel_enu_m_s
+        k = 1.0 / self.period_s
+        self._accel = ((v1[0] - v0[0]) * k, (v1[1] - v0[1]) * k, (v1[2] - v0[2]) * k)
+        if ap.armed:
+            self.battery.drain(_norm(v1), _norm(self._accel), self.period_s)
+        self._sample = new
+        ap.nav = new  # commands between periods see the state at the current time
+
+    # ----- state -----------------------------------------------------------------------------
+    def state(self) -> VehicleState:
+        """Return the vehicle's state now; accel is the FDM velocity's last-period difference."""
+        s, ap = self._sample, self.autopilot
+        return VehicleState(
+            sim_time_s=s.sim_time_s,
+            pos_enu_m=s.pos_enu_m,
+            vel_enu_m_s=s.vel_enu_m_s,
+            accel_enu_m_s2=self._accel,
+            attitude_rpy_rad=s.attitude_rpy_rad,
+            body_rates_rad_s=s.body_rates_rad_s,
+            battery_pct=self.battery.pct,
+            mode=ap.mode,
+            armed=ap.armed,
+            landed=ap.landed,
+            ready_to_arm=commands.prearm_failure(ap, self.battery.pct) is None and not ap.armed,
+            home_enu_m=ap.home_enu_m,
+        )
+
+    def fdm_sample(self) -> FdmSample:
+        """Return the FDM's truth at the current time (height above ground included)."""
+        return self._sample
+
+    @property
+    def events(self) -> list[VehicleEvent]:
+        """Drain and return the events queued since the last read (oldest first)."""
+        out = self.autopilot.events
+        self.autopilot.events = []
+        return out
+
+    # ----- commands --------------------------------------------------------------------------
+    def arm(self, force: bool = False) -> CommandOutcome:
+        """Arm the motors after the pre-arm checks; force skips them."""
+        return commands.arm(self.autopilot, self.battery.pct, force)
+
+    def disarm(self, force: bool = False) -> CommandOutcome:
+        """Disarm on the ground; force cuts the motors in flight too."""
+        return commands.disarm(self.autopilot, force)
+
+    def set_mode(self, mode: FlightMode) -> CommandOutcome:
+        """Change flight mode (TAKEOFF means take off to TKOFF_ALT)."""
+        return commands.set_mode(self.autopilot, mode)
+
+    def takeoff(self, alt_m: float) -> CommandOutcome:
+        """Take off to alt_m above home (reports TAKEOFF while climbing)."""
+        return commands.takeoff(self.autopilot, alt_m)
+
+    def land(self) -> CommandOutcome:
+        """Land where the vehicle is, then disarm."""
+        return commands.set_mode(self.autopilot, FlightMode.LAND)
+
+    def rtl(self) -> CommandOutcome:
+        """Return to home at RTL_ALT and land there."""
+        return commands.set_mode(self.autopilot, FlightMode.RTL)
+
+    def set_velocity(self, sp: VelocitySetpoint) -> CommandOutcome:
+        """Take a GUIDED velocity setpoint; a bad one is refused, reported and ignored."""
+        outcome = commands.set_velocity(self.autopilot, sp)
+        reason = getattr(outcome, "reason", None)
+        if reason is not None and self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
+            self._last_sp_event_s = self.sim_time_s
+            self.autopilot.emit(Severity.WARNING, reason)
+        return outcome
+
+    def gcs_heartbeat(self) -> None:
+        """Note that the ground station was heard now (feeds the GCS-loss failsafe)."""
+        notice = self.autopilot.failsafes.gcs_heartbeat(self.sim_time_s)
+        if notice is not None:
+            self.autopilot.emit(Severity.NOTICE, notice)
+
+    def reset(
+        self, start_enu_m: Vec3, yaw_enu_rad: float = 0.0, battery_pct: float = 100.0
+    ) -> None:
+        """Start over at rest on the ground at start_enu_m: disarmed, MANUAL, sim time 0."""
+        if not all(math.isfinite(c) for c in (*start_enu_m, yaw_enu_rad)):
+            raise ValueError(f"reset: start {start_enu_m}, yaw {yaw_enu_rad} must be finite")
+        self.battery.reset(battery_pct)
+        self._fdm.reset(start_enu_m, yaw_enu_rad)
+        self._k = 0
+        self._accel: Vec3 = (0.0, 0.0, 0.0)
+        self._sample = self._fdm.sample(0.0)
+        self.autopilot.boot(self._sample)
+        self._last_sp_event_s = -math.inf
+
+    def set_wind(self, wind_enu_m_s: Vec3) -> None:
+        """Set the steady wind (air velocity, local ENU m/s) the vehicle flies in."""
+        if not all(math.isfinite(c) for c in wind_enu_m_s):
+            raise ValueError(f"wind {wind_enu_m_s} must be finite")
+        self._fdm.set_wind(wind_enu_m_s)
+
+    def close(self) -> None:
+        """Release the FDM."""
+        self._fdm.close()
+
+    def __enter__(self) -> Vehicle:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _norm(v: Vec3) -> float:
+    return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
