@@ -11,11 +11,15 @@ from __future__ import annotations
 import logging
 from collections.abc import Mapping, Sequence
 from types import TracebackType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from trisar_fleet.contract.energy import EnergyModel
 from trisar_gcs.episode.fleet import FleetSnapshot
+
+if TYPE_CHECKING:
+    from trisar_gcs.mission.scenario import Scenario
 
 logger = logging.getLogger(__name__)
 
@@ -61,6 +65,19 @@ class KinematicFleet:
         self._alive = np.ones(n, dtype=bool)
         self._time_s = 0.0
         self._steps = 0
+
+    @classmethod
+    def for_scenario(
+        cls, scenario: Scenario, *, failures: Mapping[str, int] | None = None
+    ) -> KinematicFleet:
+        """Build the scenario's fleet at its spawn positions with its dt and energy model."""
+        return cls(
+            [a.agent_id for a in scenario.agents],
+            np.array([a.spawn_enu_m for a in scenario.agents], dtype=float),
+            scenario.thresholds.dt_s,
+            scenario.energy,
+            failures=failures,
+        )
 
     @property
     def vehicle_ids(self) -> tuple[str, ...]:

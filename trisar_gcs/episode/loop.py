@@ -52,10 +52,11 @@ Progress = Callable[[int, int, int], None]
 
 @dataclass(frozen=True, slots=True)
 class EpisodeResult:
-    """The record and the trajectories of one episode (arrays as in record.TRAJECTORY_KEYS)."""
+    """The record and trajectories (arrays as in record.TRAJECTORY_KEYS) of one episode."""
 
     record: EpisodeRecord
     trajectories: dict[str, np.ndarray]
+    scenario: Scenario
 
 
 def control_config(scenario: Scenario, variant: Variant) -> ControlConfig:
@@ -223,7 +224,7 @@ def run_episode(
         "completed" if record.completed else "not completed",
         record.steps,
     )
-    return EpisodeResult(record, _trajectories(ep, history))
+    return EpisodeResult(record, _trajectories(ep, history), scenario)
 
 
 def _timing(wall0: int, alloc_ms: float, control_ns: list[int], step_ns: list[int]) -> TimingRecord:

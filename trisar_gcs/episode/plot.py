@@ -27,10 +27,7 @@ def plot_episode(result: EpisodeResult, path: Path) -> Path:
     from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle
 
-    from trisar_gcs.mission.scenario import load_scenario
-
-    rec, tr = result.record, result.trajectories
-    scenario = load_scenario(rec.scenario.path)
+    rec, tr, scenario = result.record, result.trajectories, result.scenario
     fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
     top, alt = fig.subplots(1, 2, width_ratios=(1.15, 1.0))
     colours = plt.get_cmap("tab10")
@@ -39,30 +36,34 @@ def plot_episode(result: EpisodeResult, path: Path) -> Path:
         top.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.75", zorder=0))
         top.text(
             (x0 + x1) / 2,
-            (y0 + y1) / 2,
-            f"{box.name}\n{z1:.0f} m",
+            y0 + 0.8,
+            f"{box.name}, {z1:.0f} m",
             ha="center",
-            va="center",
+            va="bottom",
             fontsize=7,
-            color="0.35",
+            color="0.3",
         )
     pos, t_s, alive = tr["pos_enu_m"], tr["t_s"], tr["alive"]
-    for i, vid in enumerate(tr["vehicle_ids"]):
+    for i, agent in enumerate(scenario.agents):
         c = colours(i)
         p = pos[:, i, :]
-        top.plot(p[:, 0], p[:, 1], color=c, lw=1.4, label=str(vid))
+        label = f"{agent.agent_id} ({agent.role.value})"
+        top.plot(p[:, 0], p[:, 1], color=c, lw=1.4, label=label)
+        if agent.station_enu_m is not None:
+            top.plot(*agent.station_enu_m[:2], "^", color=c, ms=9, mfc="none", mew=1.5)
         top.plot(*p[0, :2], "o", color=c, ms=6)
         top.plot(*p[-1, :2], "s", color=c, ms=6, mfc="white" if not alive[-1, i] else c)
-        alt.plot(t_s - t_s[0], p[:, 2], color=c, lw=1.4, label=str(vid))
+        alt.plot(t_s - t_s[0], p[:, 2], color=c, lw=1.4, label=label)
     for tid, tpos in zip(tr["target_ids"], tr["target_pos_enu_m"], strict=True):
         reached = rec.targets[str(tid)].reached_step is not None
         top.plot(tpos[0], tpos[1], "*", ms=13, color="gold" if reached else "red", mec="k")
         top.annotate(
-            f"{tid} ({tpos[2]:.0f} m)",
+            f"{tid} z {tpos[2]:.0f} m",
             tpos[:2],
             textcoords="offset points",
-            xytext=(6, 5),
+            xytext=(7, 4),
             fontsize=8,
+            weight="bold",
         )
     extent = np.abs(np.concatenate([pos[..., :2].reshape(-1, 2), tr["target_pos_enu_m"][:, :2]]))
     lim = float(extent.max()) + MARGIN_M
@@ -72,7 +73,8 @@ def plot_episode(result: EpisodeResult, path: Path) -> Path:
         aspect="equal",
         xlabel="x east (m)",
         ylabel="y north (m)",
-        title="top-down: o start, s end, * target (gold = reached)",
+        title="top-down: o start, s end (hollow = lost), ^ relay station, "
+        "* target (gold = reached)",
     )
     top.grid(alpha=0.3)
     top.legend(loc="upper right", fontsize=8)
@@ -83,7 +85,7 @@ def plot_episode(result: EpisodeResult, path: Path) -> Path:
         f"{rec.scenario.name}  variant {rec.variant}  seed {rec.seed}  backend {rec.backend}: "
         f"{'completed' if rec.completed else 'NOT completed'} in {rec.steps} steps, "
         f"path {rec.path_length_m:.1f} m, energy {rec.energy_pct:.1f} %, "
-        f"violations {v['drone_drone']} dd / {v['drone_obstacle']} do"
+        f"violations {v['drone_drone']} drone-drone / {v['drone_obstacle']} drone-obstacle"
     )
     tmp = path.with_name(f".{path.name}.tmp.png")
     fig.savefig(tmp)

@@ -1,0 +1,153 @@
+"""`trisar run`: fly one episode of a scenario as one ablation variant and write its record.
+
+Writes DIR/episode.json (the record), DIR/trajectories.npz and DIR/trajectory.png, prints a
+one-line summary on stdout and progress on stderr. Backends are entries of `BACKENDS`: each
+names how to open a fleet for a scenario and which extra options it takes, so a new backend is
+one entry (its options appear under its own argument group).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from trisar_gcs.mission.scenario import Scenario
+
+TTY_EVERY_STEPS = 10
+LOG_EVERY_STEPS = 100
+DEFAULT_SEED = 1
+DEFAULT_OUT_ROOT = Path("runs")
+
+
+@dataclass(frozen=True, slots=True)
+class Backend:
+    """A way to fly episodes.
+
+    `open_fleet(args, scenario)` returns a context manager yielding an `episode.fleet.Fleet`;
+    `add_arguments(group)` registers the backend's own options (imports stay inside both).
+    """
+
+    name: str
+    help: str
+    open_fleet: Callable[[argparse.Namespace, Scenario], Any]
+    add_arguments: Callable[[argparse._ArgumentGroup], None] | None = None
+
+
+def _open_kinematic(args: argparse.Namespace, scenario: Scenario) -> Any:
+    from trisar_gcs.episode.kinematic import KinematicFleet
+
+    return KinematicFleet.for_scenario(scenario)
+
+
+BACKENDS: dict[str, Backend] = {
+    b.name: b
+    for b in (Backend("kinematic", "point masses, p += v dt (the paper's setup)", _open_kinematic),)
+}
+DEFAULT_BACKEND = "kinematic"
+VARIANTS = ("full", "no-ga", "no-repulsion", "floor")  # episode.variants.Variant values
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register the subcommand and every backend's options."""
+    parser = sub.add_parser(
+        "run",
+        help="fly one episode and write its record",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="example: trisar run --backend kinematic --variant no-ga --seed 7 --out runs/s7",
+    )
+    parser.add_argument(
+        "--backend",
+        choices=sorted(BACKENDS),
+        default=DEFAULT_BACKEND,
+        help="; ".join(f"{b.name}: {b.help}" for b in BACKENDS.values()) + " (default %(default)s)",
+    )
+    parser.add_argument(
+        "--scenario",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="mission file (TOML; default the shipped metropolis)",
+    )
+    parser.add_argument(
+        "--variant",
+        choices=VARIANTS,
+        default="full",
+        help="ablation cell: allocator ga/greedy x avoidance on/off (default %(default)s)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=DEFAULT_SEED,
+        help="episode seed: jitter, GA and PSO draws (default %(default)s)",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help=f"output directory (default {DEFAULT_OUT_ROOT}/SCENARIO-VARIANT-sSEED)",
+    )
+    parser.add_argument("--no-plot", action="store_true", help="skip the PNG (default: draw it)")
+    for b in BACKENDS.values():
+        if b.add_arguments is not None:
+            b.add_arguments(parser.add_argument_group(f"{b.name} backend"))
+    parser.set_defaults(run=run)
+
+
+def _progress(quiet: bool) -> Callable[[int, int, int], None] | None:
+    if quiet:
+        return None
+    tty = sys.stderr.isatty()
+    every = TTY_EVERY_STEPS if tty else LOG_EVERY_STEPS
+
+    def show(step: int, reached: int, total: int) -> None:
+        if step % every == 0 or reached == total:
+            end = "\r" if tty and reached < total else "\n"
+            print(
+                f"step {step:5d}  targets {reached}/{total}", end=end, file=sys.stderr, flush=True
+            )
+
+    return show
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load the scenario, open the backend's fleet, fly, write, summarise."""
+    from trisar_gcs.episode.loop import run_episode, write_episode
+    from trisar_gcs.episode.variants import Variant
+    from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
+
+    scenario = load_scenario(args.scenario or default_scenario_path())
+    variant = Variant(args.variant)
+    out = args.out or DEFAULT_OUT_ROOT / f"{scenario.name}-{variant.value}-s{args.seed}"
+    backend = BACKENDS[args.backend]
+    with backend.open_fleet(args, scenario) as fleet:
+        result = run_episode(
+            scenario,
+            variant,
+            args.seed,
+            fleet,
+            backend=backend.name,
+            progress=_progress(getattr(args, "quiet", False)),
+        )
+    path = write_episode(result, out, plot=not args.no_plot)
+    print(summary_line(result.record.to_dict(), path))
+    return 0
+
+
+def summary_line(rec: dict[str, Any], path: Path) -> str:
+    """Return the one-line summary of an episode record."""
+    v, a = rec["violations"], rec["allocation"]
+    state = "completed" if rec["completed"] else "NOT completed"
+    return (
+        f"{rec['scenario']['name']} {rec['variant']} seed {rec['seed']} ({rec['backend']}): "
+        f"{state} in {rec['steps']} steps, path {rec['path_length_m']:.1f} m, "
+        f"energy {rec['energy_pct']:.1f} %, violations {v['drone_drone']} drone-drone / "
+        f"{v['drone_obstacle']} drone-obstacle, {a['allocator']} cost {a['cost']:.2f} "
+        f"({a['generations']} gen, {a['time_ms']:.1f} ms) -> {path}"
+    )
