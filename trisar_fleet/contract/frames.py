@@ -86,3 +86,13 @@ def yaw_ned_to_enu(yaw_ned_rad: float) -> float:
 def wrap_pi(angle_rad: float) -> float:
     """Wrap an angle into [-pi, pi)."""
     return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def body_to_ned(v_body: Vec3, yaw_ned_rad: float) -> Vec3:
+    """Rotate a body-frame vector (forward, right, down; MAV_FRAME_BODY_NED) into local NED.
+
+    Only the heading is applied, as ArduPilot and PX4 do for BODY_NED velocity setpoints: the
+    vector is taken in the yaw-rotated, level frame of the vehicle.
+    """
+    c, s = math.cos(yaw_ned_rad), math.sin(yaw_ned_rad)
+    return (c * v_body[0] - s * v_body[1], s * v_body[0] + c * v_body[1], v_body[2])

@@ -4,6 +4,7 @@ Layout::
 
     trisar/<fleet>/vehicle/<id>/state   VehicleTelemetry, published by vehicle <id> (its sysid)
     trisar/<fleet>/vehicle/<id>/alive   liveliness token held while the drone process lives
+    trisar/<fleet>/vehicle/<id>/stats   LinkStats: the drone's MAVLink link counters, ~1 Hz wall
     trisar/<fleet>/sim/clock            ClockTick, published by the ground station in lockstep
     trisar/<fleet>/sim/reset            SimReset: put vehicles back at an episode's start
     trisar/<fleet>/sim/wind             SimWind: the steady wind every vehicle flies in
@@ -46,6 +47,11 @@ def vehicle_alive(fleet: str, vehicle_id: int) -> str:
 def vehicles_alive(fleet: str) -> str:
     """Key expression matching every drone's liveliness token."""
     return f"{ROOT}/{check_fleet_name(fleet)}/vehicle/*/alive"
+
+
+def vehicle_stats(fleet: str, vehicle_id: int) -> str:
+    """Key one drone publishes its MAVLink link counters on (contract/linkstats.py)."""
+    return f"{ROOT}/{check_fleet_name(fleet)}/vehicle/{vehicle_id}/stats"
 
 
 def sim_clock(fleet: str) -> str:

@@ -1,0 +1,102 @@
+"""`python -m trisar_fleet`: run one drone process (what the launcher and `trisar drone` start).
+
+Exit codes: 0 stopped by SIGINT/SIGTERM, 1 the run failed (e.g. the lockstep clock stopped past
+--clock-timeout), 2 bad options.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import sys
+import threading
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from trisar_fleet.contract.errors import TrisarError
+from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.launcher import add_drone_arguments, parse_vec3
+from trisar_fleet.contract.personality import Personality
+
+if TYPE_CHECKING:
+    from trisar_fleet.drone import DroneConfig
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_USAGE = 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the drone's parser (options shared with `trisar drone`)."""
+    parser = argparse.ArgumentParser(
+        prog="python -m trisar_fleet",
+        description="One simulated quadcopter: JSBSim + autopilot behind MAVLink 2 over UDP.",
+        epilog="example: python -m trisar_fleet --instance 0 --personality px4 --speedup 2",
+    )
+    add_drone_arguments(parser)
+    parser.add_argument("--log-level", default="INFO", help="log level (default %(default)s)")
+    return parser
+
+
+def config_from_args(args: argparse.Namespace) -> DroneConfig:
+    """Return the DroneConfig the options describe; raise ValueError for a bad one."""
+    from trisar_fleet.drone import DEFAULT_ORIGIN, ClockMode, DroneConfig
+
+    origin = DEFAULT_ORIGIN
+    if args.origin:
+        origin = GeodeticOrigin(*parse_vec3(args.origin, "--origin"))
+    return DroneConfig(
+        instance=args.instance,
+        personality=Personality(args.personality),
+        fleet=args.fleet,
+        clock=ClockMode(args.clock),
+        speedup=args.speedup,
+        mavlink_host=args.mavlink_host,
+        mavlink_port_base=args.mavlink_port_base,
+        zenoh_connect=tuple(args.zenoh_connect),
+        spawn_enu_m=parse_vec3(args.spawn, "--spawn"),
+        yaw_enu_rad=args.yaw,
+        origin=origin,
+        tlog=Path(args.tlog) if args.tlog else None,
+        loop_hz=args.loop_hz,
+        clock_timeout_s=args.clock_timeout,
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one drone until SIGINT or SIGTERM."""
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(
+        level=args.log_level.upper(),
+        stream=sys.stderr,
+        format=f"%(asctime)s %(levelname)s drone{args.instance + 1} %(name)s: %(message)s",
+    )
+    log = logging.getLogger("trisar_fleet")
+    try:
+        config = config_from_args(args)
+    except (ValueError, TrisarError) as exc:
+        log.error("bad options: %s", exc)
+        return EXIT_USAGE
+    from trisar_fleet.drone import Drone, write_line
+
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    try:
+        drone = Drone(config)
+    except TrisarError as exc:
+        log.error("drone %d would not start: %s", args.instance + 1, exc)
+        return EXIT_FAILED
+    try:
+        drone.run(stop, announce=write_line)
+    except TrisarError as exc:
+        log.error("%s", exc)
+        return EXIT_FAILED
+    finally:
+        drone.close()
+    return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

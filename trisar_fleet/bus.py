@@ -1,0 +1,153 @@
+"""The drone's Zenoh side: publish state and link stats, hold a liveliness token, hear sim control.
+
+The only vehicle-side importer of `zenoh`. Sessions come from contract ZenohSettings (explicit tcp
+endpoints, multicast scouting off). Zenoh callbacks run on Zenoh's threads and do nothing but
+decode and hand over: clock ticks and resets into queues, wind into a latest-value slot, then a
+byte on a wake-up socket so the drone loop's select() returns at once.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import queue
+import socket
+import threading
+from types import TracebackType
+from typing import Any
+
+import zenoh
+
+from trisar_fleet.contract import keys
+from trisar_fleet.contract.errors import ContractError
+from trisar_fleet.contract.linkstats import LinkStats
+from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind
+from trisar_fleet.contract.telemetry import VehicleTelemetry
+from trisar_fleet.contract.zenoh_config import ZenohSettings
+
+logger = logging.getLogger(__name__)
+
+
+def open_session(settings: ZenohSettings) -> zenoh.Session:
+    """Open a Zenoh session from contract settings (any mode: router, peer or client)."""
+    config = zenoh.Config()
+    for key, value in settings.json5_items():
+        config.insert_json5(key, value)
+    return zenoh.open(config)
+
+
+class Wakeup:
+    """A socket pair: other threads `poke()`, the loop selects on `fileno()` and `clear()`s."""
+
+    def __init__(self) -> None:
+        self._rx, self._tx = socket.socketpair()
+        self._rx.setblocking(False)
+        self._tx.setblocking(False)
+
+    def fileno(self) -> int:
+        """Return the readable end's descriptor."""
+        return self._rx.fileno()
+
+    def poke(self) -> None:
+        """Wake the loop (a full buffer already means it will wake)."""
+        with contextlib.suppress(OSError):
+            self._tx.send(b"\x00")
+
+    def clear(self) -> None:
+        """Drain the pokes."""
+        try:
+            while self._rx.recv(4096):
+                pass
+        except (BlockingIOError, OSError):
+            pass
+
+    def close(self) -> None:
+        """Close both ends."""
+        self._rx.close()
+        self._tx.close()
+
+
+class DroneBus:
+    """One drone's Zenoh presence; a context manager, close() undeclares and closes the session."""
+
+    def __init__(self, settings: ZenohSettings, fleet: str, vehicle_id: int) -> None:
+        self.vehicle_id = vehicle_id
+        self.ticks: queue.Queue[ClockTick] = queue.Queue()
+        self.resets: queue.Queue[SimReset] = queue.Queue()
+        self.wakeup = Wakeup()
+        self._wind_lock = threading.Lock()
+        self._wind: SimWind | None = None
+        self.bad_payloads = 0
+        self._session = open_session(settings)
+        self._state_pub = self._session.declare_publisher(keys.vehicle_state(fleet, vehicle_id))
+        self._stats_pub = self._session.declare_publisher(keys.vehicle_stats(fleet, vehicle_id))
+        self._token = self._session.liveliness().declare_token(
+            keys.vehicle_alive(fleet, vehicle_id)
+        )
+        self._subs = [
+            self._session.declare_subscriber(keys.sim_clock(fleet), self._on_clock),
+            self._session.declare_subscriber(keys.sim_reset(fleet), self._on_reset),
+            self._session.declare_subscriber(keys.sim_wind(fleet), self._on_wind),
+        ]
+
+    def publish_state(self, telemetry: VehicleTelemetry) -> None:
+        """Publish one state sample."""
+        self._state_pub.put(telemetry.encode())
+
+    def publish_stats(self, stats: LinkStats) -> None:
+        """Publish the link counters."""
+        self._stats_pub.put(stats.encode())
+
+    def take_wind(self) -> SimWind | None:
+        """Return the wind set since the last call, if any."""
+        with self._wind_lock:
+            wind, self._wind = self._wind, None
+        return wind
+
+    def _decode(self, sample: Any, kind: type[Any]) -> Any:
+        try:
+            return kind.decode(sample.payload.to_bytes())
+        except ContractError as exc:
+            self.bad_payloads += 1
+            logger.warning("vehicle %d: dropped a bad %s: %s", self.vehicle_id, kind.__name__, exc)
+            return None
+
+    def _on_clock(self, sample: Any) -> None:
+        tick = self._decode(sample, ClockTick)
+        if tick is not None:
+            self.ticks.put(tick)
+            self.wakeup.poke()
+
+    def _on_reset(self, sample: Any) -> None:
+        reset = self._decode(sample, SimReset)
+        if reset is not None:
+            self.resets.put(reset)
+            self.wakeup.poke()
+
+    def _on_wind(self, sample: Any) -> None:
+        wind = self._decode(sample, SimWind)
+        if wind is not None:
+            with self._wind_lock:
+                self._wind = wind
+            self.wakeup.poke()
+
+    def close(self) -> None:
+        """Undeclare everything and close the session."""
+        for sub in self._subs:
+            sub.undeclare()
+        self._token.undeclare()
+        self._state_pub.undeclare()
+        self._stats_pub.undeclare()
+        self._session.close()
+        self.wakeup.close()
+
+    def __enter__(self) -> DroneBus:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()

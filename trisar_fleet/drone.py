@@ -1,0 +1,327 @@
+"""One drone process: a fixed-rate loop on one thread that owns the Vehicle and its MAVLink link.
+
+Per pass: drain UDP without blocking, take sim-control hand-overs from the bus, step the vehicle,
+send what is due (heartbeat included, so a hung loop falls silent), publish state. `realtime`
+advances sim time with the wall clock times --speedup; `lockstep` advances only on the Zenoh
+clock (contract/simcontrol.py): on ClockTick k it waits (bounded) until it holds the setpoint the
+tick names, advances to t_next_s and publishes its state stamped tick k. When ticks stop coming
+it keeps heartbeating, warns every few seconds, and gives up after --clock-timeout if one is set.
+SIGINT and SIGTERM end the loop through the same path; readiness is one JSON line on stdout.
+"""
+
+from __future__ import annotations
+
+import enum
+import json
+import logging
+import math
+import queue
+import select
+import sys
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from trisar_fleet.contract.errors import TrisarError
+from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.linkstats import LinkStats
+from trisar_fleet.contract.personality import Personality
+from trisar_fleet.contract.simcontrol import ClockTick, SimReset
+from trisar_fleet.contract.telemetry import VehicleTelemetry
+from trisar_fleet.contract.zenoh_config import ZenohSettings
+from trisar_fleet.mavlink.endpoint import EndpointConfig, MavlinkEndpoint
+from trisar_fleet.mavlink.params import ParamTableSource
+from trisar_fleet.vehicle.types import VehicleState
+
+logger = logging.getLogger(__name__)
+
+DEFAULT_ORIGIN = GeodeticOrigin(-35.363261, 149.165230, 584.0)  # ArduPilot SITL's CMAC field
+DEFAULT_LOOP_HZ = 50.0
+STATE_PERIOD_S = 0.1  # realtime: Zenoh state every 0.1 s of sim time
+STATS_PERIOD_S = 1.0  # wall
+SETPOINT_WAIT_S = 2.0
+CLOCK_WARN_PERIOD_S = 5.0
+IDLE_SELECT_S = 0.2
+
+
+class ClockMode(enum.Enum):
+    """Where sim time comes from."""
+
+    REALTIME = "realtime"
+    LOCKSTEP = "lockstep"
+
+
+class ClockStopped(TrisarError):
+    """Lockstep ticks stopped coming for longer than the drone was told to wait."""
+
+
+@dataclass(frozen=True, slots=True)
+class DroneConfig:
+    """Everything one drone process is started with (the CLI's options)."""
+
+    instance: int
+    personality: Personality = Personality.ARDUCOPTER
+    fleet: str = "default"
+    clock: ClockMode = ClockMode.REALTIME
+    speedup: float = 1.0
+    mavlink_host: str = "127.0.0.1"
+    mavlink_port_base: int | None = None
+    zenoh_connect: tuple[str, ...] = ()
+    spawn_enu_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    yaw_enu_rad: float = 0.0
+    origin: GeodeticOrigin = DEFAULT_ORIGIN
+    tlog: Path | None = None
+    loop_hz: float = DEFAULT_LOOP_HZ
+    clock_timeout_s: float = 0.0  # 0: wait for the clock forever (warning periodically)
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.speedup) and self.speedup > 0):
+            raise ValueError(f"speedup = {self.speedup} must be > 0")
+        if not (math.isfinite(self.loop_hz) and 1.0 <= self.loop_hz <= 1000.0):
+            raise ValueError(f"loop_hz = {self.loop_hz} must be in [1, 1000]")
+        if self.clock is ClockMode.LOCKSTEP and not self.zenoh_connect:
+            raise ValueError("lockstep needs --zenoh-connect: the clock comes over Zenoh")
+
+
+def default_vehicle_factory(config: DroneConfig) -> Any:
+    """Build the JSBSim vehicle at the spawn point (imported here: it loads JSBSim)."""
+    from trisar_fleet.vehicle.vehicle import Vehicle
+
+    return Vehicle(start_enu_m=config.spawn_enu_m, yaw_enu_rad=config.yaw_enu_rad)
+
+
+def telemetry_of(vehicle_id: int, state: VehicleState, tick: int = -1) -> VehicleTelemetry:
+    """Return the fleet-bus sample of a vehicle state."""
+    return VehicleTelemetry(
+        vehicle_id=vehicle_id,
+        sim_time_s=state.sim_time_s,
+        pos_enu_m=state.pos_enu_m,
+        vel_enu_m_s=state.vel_enu_m_s,
+        accel_enu_m_s2=state.accel_enu_m_s2,
+        attitude_rpy_rad=state.attitude_rpy_rad,
+        battery_pct=state.battery_pct,
+        mode=state.mode.value,
+        armed=state.armed,
+        landed=state.landed,
+        tick=tick,
+    )
+
+
+class Drone:
+    """The process's one loop; `run(stop)` returns when stop is set (or raises ClockStopped)."""
+
+    def __init__(
+        self,
+        config: DroneConfig,
+        vehicle_factory: Callable[[DroneConfig], Any] = default_vehicle_factory,
+    ) -> None:
+        self.config = config
+        self.vehicle = vehicle_factory(config)
+        self.sysid = config.instance + 1
+        params = [ParamTableSource(self.vehicle.params)] if hasattr(self.vehicle, "params") else []
+        self.endpoint = MavlinkEndpoint(
+            self.vehicle,
+            EndpointConfig(
+                instance=config.instance,
+                personality=config.personality,
+                origin=config.origin,
+                host=config.mavlink_host,
+                port_base=config.mavlink_port_base,
+                tlog_path=config.tlog,
+            ),
+            params=params,
+        )
+        self.bus: Any = None
+        if config.zenoh_connect:
+            from trisar_fleet.bus import DroneBus
+
+            settings = ZenohSettings(connect=config.zenoh_connect)
+            self.bus = DroneBus(settings, config.fleet, self.sysid)
+        self._next_state_s = 0.0
+        self._next_stats_wall_s = 0.0
+        self._last_tick: int | None = None
+        self.missed_setpoints = 0
+
+    # ---- shared pieces -----------------------------------------------------------------------
+
+    def _wait_fds(self, timeout_s: float) -> None:
+        fds: list[Any] = [self.endpoint]
+        if self.bus is not None:
+            fds.append(self.bus.wakeup)
+        select.select(fds, [], [], max(0.0, timeout_s))
+        if self.bus is not None:
+            self.bus.wakeup.clear()
+
+    def _sim_control(self) -> bool:
+        """Apply waiting resets and wind; return True when a reset moved the clock back."""
+        if self.bus is None:
+            return False
+        wind = self.bus.take_wind()
+        if wind is not None:
+            self.vehicle.set_wind(wind.wind_enu_m_s)
+            logger.info("sysid %d: wind %s m/s ENU", self.sysid, wind.wind_enu_m_s)
+        reset = False
+        while True:
+            try:
+                msg: SimReset = self.bus.resets.get_nowait()
+            except queue.Empty:
+                return reset
+            for start in msg.starts:
+                if start.vehicle_id == self.sysid:
+                    self.vehicle.reset(start.pos_enu_m, start.yaw_rad, start.battery_pct)
+                    self.endpoint.restart_streams(self.vehicle.sim_time_s)
+                    self._next_state_s = 0.0
+                    reset = True
+                    logger.info(
+                        "sysid %d: reset for episode %s at %s",
+                        self.sysid,
+                        msg.episode,
+                        start.pos_enu_m,
+                    )
+
+    def _emit(self, state: VehicleState, tick: int) -> None:
+        """Send due MAVLink, vehicle events as STATUSTEXT, and the Zenoh state / stats."""
+        now = time.monotonic()
+        self.endpoint.service(state, now)
+        for event in self._drain_events():
+            self.endpoint.statustext(int(event.severity), event.text)
+        if self.bus is None:
+            return
+        if tick >= 0 or state.sim_time_s + 1e-9 >= self._next_state_s:
+            self.bus.publish_state(telemetry_of(self.sysid, state, tick))
+            self._next_state_s = state.sim_time_s + STATE_PERIOD_S
+        if now >= self._next_stats_wall_s:
+            self._next_stats_wall_s = now + STATS_PERIOD_S
+            self.bus.publish_stats(self.stats(state.sim_time_s))
+
+    def _drain_events(self) -> list[Any]:
+        return list(getattr(self.vehicle, "events", ()))  # the Vehicle drains on read
+
+    def stats(self, sim_time_s: float) -> LinkStats:
+        """Return the link counters (and lockstep's missed setpoints) as published."""
+        counters = self.endpoint.counters.as_dict()
+        counters["missed_setpoints"] = self.missed_setpoints
+        return LinkStats(self.sysid, sim_time_s, counters)
+
+    def ready_line(self) -> str:
+        """Return the JSON line announcing readiness to the launcher."""
+        return json.dumps(
+            {
+                "ready": True,
+                "sysid": self.sysid,
+                "personality": self.config.personality.value,
+                "mavlink_to": list(self.endpoint.config.gcs_address),
+                "mavlink_from_port": self.endpoint.local_port,
+                "clock": self.config.clock.value,
+                "fleet": self.config.fleet,
+            }
+        )
+
+    # ---- loops -------------------------------------------------------------------------------
+
+    def run(self, stop: threading.Event, announce: Callable[[str], None] | None = None) -> None:
+        """Fly until stop is set; `announce` gets the readiness line after the first heartbeat."""
+        state = self.vehicle.state()
+        self._emit(state, -1)
+        if announce is not None:
+            announce(self.ready_line())
+        if self.config.clock is ClockMode.LOCKSTEP:
+            self._run_lockstep(stop)
+        else:
+            self._run_realtime(stop)
+
+    def _run_realtime(self, stop: threading.Event) -> None:
+        period = 1.0 / self.config.loop_hz
+        t0_wall = time.monotonic()
+        sim0 = self.vehicle.sim_time_s
+        next_wall = t0_wall + period
+        while not stop.is_set():
+            self._wait_fds(next_wall - time.monotonic())
+            self.endpoint.drain()
+            if self._sim_control():
+                t0_wall, sim0 = time.monotonic(), self.vehicle.sim_time_s
+            now = time.monotonic()
+            if now < next_wall:
+                continue
+            self.vehicle.advance_to(sim0 + (now - t0_wall) * self.config.speedup)
+            self._emit(self.vehicle.state(), -1)
+            next_wall += period
+            if next_wall < now:
+                next_wall = now + period
+
+    def _run_lockstep(self, stop: threading.Event) -> None:
+        last_tick_wall = time.monotonic()
+        next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
+        while not stop.is_set():
+            self._wait_fds(IDLE_SELECT_S)
+            self.endpoint.drain()
+            if self._sim_control():
+                self._emit(self.vehicle.state(), -1)
+            try:
+                tick = self.bus.ticks.get_nowait()
+            except queue.Empty:
+                now = time.monotonic()
+                self.endpoint.service(self.vehicle.state(), now)  # wall-clock heartbeat floor
+                if now >= next_warn:
+                    self._clock_quiet(now - last_tick_wall)
+                    next_warn = now + CLOCK_WARN_PERIOD_S
+                continue
+            self._step(tick)
+            last_tick_wall = time.monotonic()
+            next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
+
+    def _clock_quiet(self, quiet_s: float) -> None:
+        where = "no tick yet" if self._last_tick is None else f"last tick {self._last_tick}"
+        if self.config.clock_timeout_s > 0 and quiet_s >= self.config.clock_timeout_s:
+            raise ClockStopped(
+                f"sysid {self.sysid}: lockstep clock silent for {quiet_s:.1f} s ({where}), "
+                f"more than --clock-timeout {self.config.clock_timeout_s:g} s"
+            )
+        logger.warning("sysid %d: lockstep clock silent %.1f s (%s)", self.sysid, quiet_s, where)
+
+    def _step(self, tick: ClockTick) -> None:
+        want = tick.setpoint_seqs.get(self.sysid)
+        if want is not None:
+            self._await_setpoint(tick.tick, want)
+        if tick.t_next_s > self.vehicle.sim_time_s:
+            self.vehicle.advance_to(tick.t_next_s)
+        self._last_tick = tick.tick
+        self._emit(self.vehicle.state(), tick.tick)
+
+    def _await_setpoint(self, tick: int, seq: int) -> None:
+        deadline = time.monotonic() + SETPOINT_WAIT_S
+        while self.endpoint.last_setpoint_seq != seq:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                self.missed_setpoints += 1
+                logger.warning(
+                    "sysid %d: tick %d names setpoint seq %d, not received within %.1f s "
+                    "(last %s); advancing without it",
+                    self.sysid,
+                    tick,
+                    seq,
+                    SETPOINT_WAIT_S,
+                    self.endpoint.last_setpoint_seq,
+                )
+                return
+            select.select([self.endpoint], [], [], remaining)
+            self.endpoint.drain()
+
+    def close(self) -> None:
+        """Release the link, the bus and the vehicle; log the final counters."""
+        logger.info("sysid %d: link counters %s", self.sysid, self.endpoint.counters.as_dict())
+        self.endpoint.close()
+        if self.bus is not None:
+            self.bus.close()
+        close = getattr(self.vehicle, "close", None)
+        if close is not None:
+            close()
+
+
+def write_line(line: str) -> None:
+    """Write one line to stdout and flush it (the launcher reads readiness here)."""
+    sys.stdout.write(line + "\n")
+    sys.stdout.flush()

@@ -1,0 +1,128 @@
+"""MAVLink 2 framing for the vehicle: parse one datagram at a time, pack outgoing messages, count.
+
+The only place on the vehicle side that builds pymavlink's codec objects. It imports the MAVLink 2
+``ardupilotmega`` dialect module explicitly (no MAVLINK20 environment variable) and parses each UDP
+datagram on its own, so a truncated frame never joins the next datagram. Everything that is not a
+clean frame is counted in LinkCounters and dropped; nothing here raises on bad input.
+"""
+
+from __future__ import annotations
+
+import logging
+import struct
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+logger = logging.getLogger(__name__)
+
+MAV_COMP_ID_AUTOPILOT1 = mavlink2.MAV_COMP_ID_AUTOPILOT1
+MAX_DATAGRAM_BYTES = 2048
+
+Message = mavlink2.MAVLink_message
+
+
+@dataclass(slots=True)
+class LinkCounters:
+    """What arrived on the link and what was dropped, since the process started.
+
+    Attributes:
+        datagrams: UDP datagrams received.
+        messages: clean frames decoded.
+        bad_frames: frames with a bad CRC, length, flags or payload.
+        bad_prefix: runs of bytes that were not the start of a frame.
+        truncated: datagrams ending in an incomplete frame.
+        unknown_ids: clean frames of a message id the dialect does not know.
+        other_target: messages addressed to another system or component.
+        invalid_values: messages refused for their values (NaN setpoints, bad params, ...).
+        unsupported: messages understood but not acted on (e.g. position-only setpoints).
+        sent: messages this vehicle sent.
+    """
+
+    datagrams: int = 0
+    messages: int = 0
+    bad_frames: int = 0
+    bad_prefix: int = 0
+    truncated: int = 0
+    unknown_ids: int = 0
+    other_target: int = 0
+    invalid_values: int = 0
+    unsupported: int = 0
+    sent: int = 0
+
+    @property
+    def dropped(self) -> int:
+        """Return how many inputs (frames or byte runs) were dropped for any reason."""
+        return (
+            self.bad_frames
+            + self.bad_prefix
+            + self.truncated
+            + self.unknown_ids
+            + self.other_target
+            + self.invalid_values
+            + self.unsupported
+        )
+
+    def as_dict(self) -> dict[str, int]:
+        """Return the counters (plus `dropped`) as a plain mapping for logs and the stats key."""
+        out = asdict(self)
+        out["dropped"] = self.dropped
+        return out
+
+
+class FrameParser:
+    """Decode MAVLink 1/2 frames from independent datagrams, counting whatever is not clean."""
+
+    def __init__(self, counters: LinkCounters) -> None:
+        self._mav = mavlink2.MAVLink(None)
+        self._mav.robust_parsing = True
+        self._counters = counters
+
+    def parse(self, datagram: bytes) -> list[Message]:
+        """Return the clean messages of one datagram; count and drop everything else."""
+        counters = self._counters
+        counters.datagrams += 1
+        mav = self._mav
+        mav.buf = bytearray()
+        mav.buf_index = 0
+        mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
+        out: list[Message] = []
+        try:
+            msgs = mav.parse_buffer(datagram) or []
+        except (mavlink2.MAVError, struct.error, ValueError, IndexError, TypeError) as exc:
+            counters.bad_frames += 1
+            logger.debug("dropped an unparsable datagram: %s", exc)
+            return out
+        for msg in msgs:
+            if isinstance(msg, mavlink2.MAVLink_bad_data):
+                if msg.reason == "Bad prefix":
+                    counters.bad_prefix += 1
+                else:
+                    counters.bad_frames += 1
+            elif isinstance(msg, mavlink2.MAVLink_unknown):
+                counters.unknown_ids += 1
+            else:
+                out.append(msg)
+        if mav.buf_len() > 0:
+            counters.truncated += 1
+        counters.messages += len(out)
+        return out
+
+
+class FrameWriter:
+    """Pack messages from this vehicle (sysid, compid 1) and hand the bytes to `sink`."""
+
+    def __init__(self, system_id: int, sink: Callable[[bytes], None], counters: LinkCounters):
+        self._sink = sink
+        self._counters = counters
+        self.mav = mavlink2.MAVLink(self, srcSystem=system_id, srcComponent=MAV_COMP_ID_AUTOPILOT1)
+
+    def write(self, buf: bytes) -> None:
+        """File protocol pymavlink's MAVLink.send writes to."""
+        self._sink(bytes(buf))
+
+    def send(self, msg: Message) -> None:
+        """Pack and emit one message with the next sequence number."""
+        self.mav.send(msg)
+        self._counters.sent += 1

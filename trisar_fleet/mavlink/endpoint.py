@@ -1,0 +1,430 @@
+"""The vehicle's MAVLink 2 endpoint over UDP: makes a Vehicle look like ArduCopter or PX4 SITL.
+
+A thin adapter owned by the drone's one loop thread: `drain()` reads every waiting datagram
+without blocking and acts on it, `service(state)` sends what is due by sim time (heartbeat
+included) and runs PX4's offboard-loss rule. It sends to HOST:gcs_port (contract/ports.py) from
+an ephemeral port, where clients' replies come back. Bad input is counted (LinkCounters) and
+dropped; it never raises out of drain() and never changes the vehicle's state.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import socket
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import ClassVar, Protocol
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
+from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
+from trisar_fleet.mavlink import schedule as ids
+from trisar_fleet.mavlink.codec import (
+    MAV_COMP_ID_AUTOPILOT1,
+    MAX_DATAGRAM_BYTES,
+    FrameParser,
+    FrameWriter,
+    LinkCounters,
+    Message,
+)
+from trisar_fleet.mavlink.commands import (
+    ACCEPTED,
+    CommandContext,
+    CommandedVehicle,
+    Commander,
+    Reply,
+)
+from trisar_fleet.mavlink.messages import Identity, MessageBuilder
+from trisar_fleet.mavlink.offboard import DEFAULT_LOSS_TIMEOUT_S, LossAction, OffboardWatch
+from trisar_fleet.mavlink.params import (
+    LocalParams,
+    ParamBridge,
+    ParamEntry,
+    ParamRefused,
+    ParamSource,
+)
+from trisar_fleet.mavlink.schedule import TelemetrySchedule
+from trisar_fleet.mavlink.setpoints import DecodedSetpoint, decode_velocity
+from trisar_fleet.mavlink.tlog import TlogWriter
+from trisar_fleet.vehicle.types import Accepted, CommandOutcome, VehicleState, VelocitySetpoint
+
+logger = logging.getLogger(__name__)
+
+STATUSTEXT_MAX_CHARS = 50
+HEARTBEAT_WALL_PERIOD_S = 1.0
+_GCS_TYPES = frozenset({mavlink2.MAV_TYPE_GCS})
+_SEVERITY_BY_NAME = {
+    "emergency": 0,
+    "alert": 1,
+    "critical": 2,
+    "error": 3,
+    "warning": 4,
+    "notice": 5,
+    "info": 6,
+    "debug": 7,
+}
+PX4_ALIASES = {  # PX4's names for vehicle parameters of the same unit and meaning
+    "MIS_TAKEOFF_ALT": "TKOFF_ALT",
+    "MPC_XY_VEL_MAX": "SPD_MAX_XY",
+    "MPC_Z_VEL_MAX_UP": "SPD_MAX_UP",
+    "MPC_Z_VEL_MAX_DN": "SPD_MAX_DN",
+    "RTL_RETURN_ALT": "RTL_ALT",
+    "COM_DL_LOSS_T": "FS_GCS_TIMEOUT",
+}
+
+
+class EndpointVehicle(CommandedVehicle, Protocol):
+    """The Vehicle as the endpoint drives it (see interfaces.md, Vehicle)."""
+
+    def set_velocity(self, sp: VelocitySetpoint) -> CommandOutcome: ...
+    def gcs_heartbeat(self) -> None: ...
+
+
+@dataclass(frozen=True, slots=True)
+class EndpointConfig:
+    """Who the vehicle is and where it talks: instance i has system id i + 1."""
+
+    instance: int
+    personality: Personality
+    origin: GeodeticOrigin
+    host: str = DEFAULT_MAVLINK_HOST
+    port_base: int | None = None
+    tlog_path: Path | None = None
+
+    @property
+    def system_id(self) -> int:
+        """Return the MAVLink system id."""
+        return system_id(self.instance)
+
+    @property
+    def gcs_address(self) -> tuple[str, int]:
+        """Return where the MAVLink stream goes."""
+        return self.host, gcs_port(self.personality, self.instance, self.port_base)
+
+
+def px4_offboard_params() -> LocalParams:
+    """Return PX4's offboard-loss parameters, which the endpoint itself enforces."""
+    return LocalParams(
+        {
+            "COM_OF_LOSS_T": (DEFAULT_LOSS_TIMEOUT_S, 0.1, 60.0, False),
+            "COM_OBL_RC_ACT": (float(LossAction.POSITION), 0.0, 5.0, True),
+        }
+    )
+
+
+class MavlinkEndpoint:
+    """One vehicle's MAVLink link; a context manager, close() releases the socket and tlog."""
+
+    def __init__(
+        self,
+        vehicle: EndpointVehicle,
+        config: EndpointConfig,
+        params: Sequence[ParamSource] = (),
+        takeoff_alt_param: str = "TKOFF_ALT",
+    ) -> None:
+        self.config = config
+        self.counters = LinkCounters()
+        self._vehicle = vehicle
+        self._sysid = config.system_id
+        self._target = config.gcs_address
+        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._sock.bind((config.host, 0))
+        self._sock.setblocking(False)
+        self._tlog = TlogWriter(config.tlog_path) if config.tlog_path else None
+        self._parser = FrameParser(self.counters)
+        self._writer = FrameWriter(self._sysid, self._emit, self.counters)
+        self._mav = self._writer.mav
+        modes = mode_table(config.personality)
+        self._builder = MessageBuilder(
+            self._mav, Identity(self._sysid, config.personality, modes, config.origin)
+        )
+        self.schedule = TelemetrySchedule()
+        self.offboard = OffboardWatch()
+        self._px4 = config.personality is Personality.PX4
+        self._local = px4_offboard_params() if self._px4 else LocalParams({})
+        self.params = ParamBridge(
+            [*params, self._local], config.personality, PX4_ALIASES if self._px4 else None
+        )
+        self._takeoff_param = takeoff_alt_param
+        self._commander = Commander(
+            vehicle,
+            CommandContext(
+                personality=config.personality,
+                modes=modes,
+                origin=config.origin,
+                schedule=self.schedule,
+                offboard=self.offboard,
+                can_build=self._builder.can_build,
+                default_takeoff_alt_m=self._default_takeoff_alt_m,
+                on_guided=self._on_guided,
+            ),
+        )
+        self._state = vehicle.state()
+        self._latest: DecodedSetpoint | None = None
+        self._last_heartbeat_wall_s = -math.inf
+        self.last_setpoint_seq: int | None = None
+        self.setpoints_received = 0
+
+    # ---- socket edge -------------------------------------------------------------------------
+
+    @property
+    def local_port(self) -> int:
+        """Return the UDP port the vehicle sends from and listens on."""
+        return int(self._sock.getsockname()[1])
+
+    def fileno(self) -> int:
+        """Return the socket's descriptor, for select()."""
+        return self._sock.fileno()
+
+    def _emit(self, frame: bytes) -> None:
+        try:
+            self._sock.sendto(frame, self._target)
+        except OSError as exc:  # nobody listening yet (ICMP refused) or buffer full
+            logger.debug("sysid %d: send failed: %s", self._sysid, exc)
+        if self._tlog is not None:
+            self._tlog.write(frame)
+
+    def drain(self) -> int:
+        """Read and handle every datagram waiting on the socket; return how many."""
+        count = 0
+        while True:
+            try:
+                data = self._sock.recv(MAX_DATAGRAM_BYTES)
+            except (BlockingIOError, InterruptedError):
+                return count
+            except OSError as exc:  # e.g. ECONNREFUSED reported for an earlier send
+                logger.debug("sysid %d: recv error: %s", self._sysid, exc)
+                continue
+            count += 1
+            for msg in self._parser.parse(data):
+                self._handle(msg)
+
+    # ---- periodic ----------------------------------------------------------------------------
+
+    def service(self, state: VehicleState, wall_s: float) -> None:
+        """Run personality rules, emit vehicle events, send the telemetry due at state's time."""
+        self._state = state
+        if self._px4:
+            self._offboard_loss(state)
+        due = self.schedule.due(state.sim_time_s)
+        wall_due = wall_s - self._last_heartbeat_wall_s >= HEARTBEAT_WALL_PERIOD_S
+        if ids.HEARTBEAT in due or wall_due:
+            self._last_heartbeat_wall_s = wall_s
+            self._writer.send(self._builder.heartbeat(state))
+        for msg_id in due:
+            if msg_id != ids.HEARTBEAT:
+                self._writer.send(self._builder.build(msg_id, state))
+
+    def statustext(self, severity: int | str, text: str) -> None:
+        """Send a STATUSTEXT, chunked into 50-character pieces as MAVLink 2 allows."""
+        level = severity if isinstance(severity, int) else _SEVERITY_BY_NAME.get(severity, 6)
+        raw = text.encode("utf-8", "replace")
+        chunks = [raw[i : i + STATUSTEXT_MAX_CHARS] for i in range(0, len(raw), 50)] or [b""]
+        text_id = (self.counters.sent % 65535) + 1 if len(chunks) > 1 else 0
+        for seq, chunk in enumerate(chunks):
+            self._writer.send(self._mav.statustext_encode(level, chunk, text_id, seq))
+
+    def restart_streams(self, sim_time_s: float) -> None:
+        """Forget time-based state after a sim reset moved the clock back."""
+        self.schedule.restart(sim_time_s)
+        self.offboard.reset()
+        self._latest = None
+
+    def _offboard_loss(self, state: VehicleState) -> None:
+        if state.mode is not FlightMode.GUIDED:
+            return
+        if not self.offboard.lost(state.sim_time_s, self._local.get("COM_OF_LOSS_T")):
+            return
+        action = LossAction(int(self._local.get("COM_OBL_RC_ACT")))
+        self._vehicle.set_mode(action.mode)
+        self.statustext("warning", f"Failsafe: offboard lost, switching to {action.mode.name}")
+        logger.warning("sysid %d: offboard setpoints lost, %s", self._sysid, action.mode.name)
+
+    def _default_takeoff_alt_m(self) -> float:
+        return self.params.entry(self._takeoff_param).wire_value
+
+    def _on_guided(self) -> None:
+        if self._latest is not None and self._px4:
+            self._vehicle.set_velocity(self._latest.setpoint)
+
+    # ---- incoming ----------------------------------------------------------------------------
+
+    def _for_me(self, msg: Message) -> bool:
+        if msg.get_srcSystem() == self._sysid:
+            return False
+        target = getattr(msg, "target_system", 0)
+        comp = getattr(msg, "target_component", 0)
+        return target in (0, self._sysid) and comp in (0, MAV_COMP_ID_AUTOPILOT1)
+
+    def _handle(self, msg: Message) -> None:
+        if self._tlog is not None:
+            self._tlog.write(bytes(msg.get_msgbuf()))
+        if not self._for_me(msg):
+            self.counters.other_target += 1
+            return
+        handler = self._HANDLERS.get(msg.get_type())
+        if handler is not None:
+            handler(self, msg)
+
+    def _on_heartbeat(self, msg: Message) -> None:
+        if msg.type in _GCS_TYPES:
+            self._vehicle.gcs_heartbeat()
+
+    def _ack(self, msg: Message, command: int, reply: Reply) -> None:
+        self._writer.send(
+            self._mav.command_ack_encode(
+                command, reply.result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()
+            )
+        )
+        if reply.reason:
+            self.statustext("warning", reply.reason)
+            logger.warning("sysid %d: command %d refused: %s", self._sysid, command, reply.reason)
+        if reply.result == ACCEPTED:
+            for msg_id in reply.send_once:
+                self._writer.send(self._builder.build(msg_id, self._vehicle.state()))
+
+    def _on_command_long(self, msg: Message) -> None:
+        params = (
+            msg.param1,
+            msg.param2,
+            msg.param3,
+            msg.param4,
+            msg.param5,
+            msg.param6,
+            msg.param7,
+        )
+        reply = self._commander.command(msg.command, params, self._vehicle.state().sim_time_s)
+        self._ack(msg, msg.command, reply)
+
+    def _on_command_int(self, msg: Message) -> None:
+        params = (msg.param1, msg.param2, msg.param3, msg.param4, float(msg.x), float(msg.y), msg.z)
+        reply = self._commander.command(msg.command, params, self._vehicle.state().sim_time_s)
+        self._ack(msg, msg.command, reply)
+
+    def _on_set_mode(self, msg: Message) -> None:
+        reply = self._commander.set_mode(
+            msg.base_mode, msg.custom_mode, self._vehicle.state().sim_time_s
+        )
+        if reply.reason:
+            self.statustext("warning", reply.reason)
+
+    def _on_setpoint(self, msg: Message) -> None:
+        self.last_setpoint_seq = msg.get_seq()
+        self.setpoints_received += 1
+        decoded = decode_velocity(
+            msg.coordinate_frame,
+            msg.type_mask,
+            (msg.vx, msg.vy, msg.vz),
+            msg.yaw,
+            msg.yaw_rate,
+            self._state.attitude_rpy_rad[2],
+        )
+        if not isinstance(decoded, DecodedSetpoint):
+            if decoded.invalid:
+                self.counters.invalid_values += 1
+            else:
+                self.counters.unsupported += 1
+            logger.debug("sysid %d: setpoint not flown: %s", self._sysid, decoded.reason)
+            return
+        self._latest = decoded
+        self.offboard.setpoint(self._state.sim_time_s)
+        if self._state.mode is FlightMode.GUIDED:
+            outcome = self._vehicle.set_velocity(decoded.setpoint)
+            if isinstance(outcome, Accepted):
+                self._builder.target_ned = (decoded.vel_ned_m_s, decoded.yaw_ned_rad)
+
+    def _on_request_data_stream(self, msg: Message) -> None:
+        now = self._state.sim_time_s
+        self.schedule.set_stream(msg.req_stream_id, msg.req_message_rate, bool(msg.start_stop), now)
+
+    def _on_mission_request_list(self, msg: Message) -> None:
+        self._writer.send(
+            self._mav.mission_count_encode(
+                msg.get_srcSystem(), msg.get_srcComponent(), 0, msg.mission_type
+            )
+        )
+
+    def _send_param(self, entry: ParamEntry) -> None:
+        self._writer.send(
+            self._mav.param_value_encode(
+                entry.name.encode(), entry.wire_value, entry.param_type, entry.count, entry.index
+            )
+        )
+
+    def _on_param_request_list(self, msg: Message) -> None:
+        for name in self.params.names():
+            self._send_param(self.params.entry(name))
+
+    def _on_param_request_read(self, msg: Message) -> None:
+        name = _param_name(msg.param_id)
+        try:
+            entry = (
+                self.params.entry_at(msg.param_index)
+                if msg.param_index >= 0
+                else (self.params.entry(name))
+            )
+        except KeyError:
+            self.counters.invalid_values += 1
+            logger.debug("sysid %d: no parameter %r / %d", self._sysid, name, msg.param_index)
+            return
+        self._send_param(entry)
+
+    def _on_param_set(self, msg: Message) -> None:
+        name = _param_name(msg.param_id)
+        try:
+            entry = self.params.set(name, msg.param_value, msg.param_type)
+        except KeyError:
+            self.counters.invalid_values += 1
+            self.statustext("warning", f"Param: no parameter {name}")
+            return
+        except ParamRefused as exc:
+            self.counters.invalid_values += 1
+            self.statustext("warning", f"Param: {exc}")
+            entry = self.params.entry(name)
+        else:
+            logger.info("sysid %d: param %s = %g", self._sysid, name, msg.param_value)
+        self._send_param(entry)
+
+    _HANDLERS: ClassVar[dict[str, Callable[[MavlinkEndpoint, Message], None]]] = {
+        "HEARTBEAT": _on_heartbeat,
+        "COMMAND_LONG": _on_command_long,
+        "COMMAND_INT": _on_command_int,
+        "SET_MODE": _on_set_mode,
+        "SET_POSITION_TARGET_LOCAL_NED": _on_setpoint,
+        "SET_POSITION_TARGET_GLOBAL_INT": _on_setpoint,
+        "REQUEST_DATA_STREAM": _on_request_data_stream,
+        "MISSION_REQUEST_LIST": _on_mission_request_list,
+        "PARAM_REQUEST_LIST": _on_param_request_list,
+        "PARAM_REQUEST_READ": _on_param_request_read,
+        "PARAM_SET": _on_param_set,
+    }
+
+    # ---- lifetime ----------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Close the socket and the tlog; safe to call twice."""
+        self._sock.close()
+        if self._tlog is not None:
+            self._tlog.close()
+
+    def __enter__(self) -> MavlinkEndpoint:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def _param_name(raw: bytes | str) -> str:
+    """Return a PARAM_* param_id as text (pymavlink hands bytes or str, NUL-trimmed)."""
+    text = raw.decode("ascii", "replace") if isinstance(raw, bytes) else str(raw)
+    return text.split("\x00", 1)[0]

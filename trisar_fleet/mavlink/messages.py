@@ -1,0 +1,315 @@
+"""Telemetry messages built from a VehicleState, at the wire's units and scalings.
+
+Local ENU about the mission origin inside, NED and WGS-84 on the wire, converted only through
+trisar_fleet.contract.frames. time_boot_ms is sim time. Sensor bits in SYS_STATUS are honest: the
+GPS and the attitude estimate report healthy, and MAV_SYS_STATUS_PREARM_CHECK is set, only once
+the vehicle says it is ready to arm (its simulated settling time after boot).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from trisar_fleet.contract.frames import GeodeticOrigin, enu_to_geodetic, enu_to_ned
+from trisar_fleet.contract.personality import FlightMode, ModeTable, Personality
+from trisar_fleet.mavlink import schedule as ids
+from trisar_fleet.vehicle.types import VehicleState
+
+Message = mavlink2.MAVLink_message
+Vec3 = tuple[float, float, float]
+
+_SENSORS_ALWAYS = (
+    mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO
+    | mavlink2.MAV_SYS_STATUS_SENSOR_3D_ACCEL
+    | mavlink2.MAV_SYS_STATUS_SENSOR_3D_MAG
+    | mavlink2.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
+    | mavlink2.MAV_SYS_STATUS_SENSOR_BATTERY
+)
+_SENSORS_SETTLED = mavlink2.MAV_SYS_STATUS_SENSOR_GPS | mavlink2.MAV_SYS_STATUS_AHRS
+_CONTROL_ARMED = (
+    mavlink2.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
+    | mavlink2.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+    | mavlink2.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL
+    | mavlink2.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
+    | mavlink2.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
+)
+_PRESENT = _SENSORS_ALWAYS | _SENSORS_SETTLED | _CONTROL_ARMED
+
+CAPABILITIES_COMMON = (
+    mavlink2.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+    | mavlink2.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+    | mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
+    | mavlink2.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
+    | mavlink2.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+)
+VELOCITY_ONLY_MASK = 0x0DC7  # ignore position, acceleration, yaw, yaw rate (ArduPilot doc: 3527)
+
+BATTERY_FULL_V = 16.8  # 4S LiPo, the scale SYS_STATUS and BATTERY_STATUS report on
+BATTERY_EMPTY_V = 14.0
+GPS_HDOP_E2 = 80
+GPS_VDOP_E2 = 120
+GPS_SATELLITES = 12
+_UINT16_MAX = 65535
+_INT16_MAX = 32767
+
+
+def sw_version(personality: Personality) -> int:
+    """Return flight_sw_version as major<<24 | minor<<16 | patch<<8 | FIRMWARE_VERSION_TYPE."""
+    official = mavlink2.FIRMWARE_VERSION_TYPE_OFFICIAL
+    if personality is Personality.ARDUCOPTER:
+        return (4 << 24) | (5 << 16) | (7 << 8) | official
+    return (1 << 24) | (15 << 16) | (0 << 8) | official
+
+
+def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
+    """Return (w, x, y, z) of aviation roll-pitch-yaw (Z-Y-X) Euler angles, body to NED."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )
+
+
+def battery_voltage_v(battery_pct: float) -> float:
+    """Return the pack voltage the percentage stands for (linear between empty and full)."""
+    frac = min(max(battery_pct, 0.0), 100.0) / 100.0
+    return BATTERY_EMPTY_V + frac * (BATTERY_FULL_V - BATTERY_EMPTY_V)
+
+
+@dataclass(frozen=True, slots=True)
+class Identity:
+    """Who the vehicle is on the wire."""
+
+    system_id: int
+    personality: Personality
+    modes: ModeTable
+    origin: GeodeticOrigin
+
+
+def landed_state(state: VehicleState) -> int:
+    """Return EXTENDED_SYS_STATE.landed_state (MAVSDK's in_air reads it)."""
+    if state.landed:
+        if state.armed and state.mode is FlightMode.TAKEOFF:
+            return mavlink2.MAV_LANDED_STATE_TAKEOFF
+        return mavlink2.MAV_LANDED_STATE_ON_GROUND
+    if state.mode is FlightMode.TAKEOFF:
+        return mavlink2.MAV_LANDED_STATE_TAKEOFF
+    if state.mode is FlightMode.LAND:
+        return mavlink2.MAV_LANDED_STATE_LANDING
+    return mavlink2.MAV_LANDED_STATE_IN_AIR
+
+
+class MessageBuilder:
+    """Builds each streamed message of one vehicle; `build(msg_id, state)` dispatches."""
+
+    def __init__(self, mav: mavlink2.MAVLink, identity: Identity) -> None:
+        self._mav = mav
+        self._id = identity
+        self.target_ned: tuple[Vec3, float] = ((0.0, 0.0, 0.0), float("nan"))
+        self._builders = {
+            ids.HEARTBEAT: self.heartbeat,
+            ids.SYS_STATUS: self.sys_status,
+            ids.GLOBAL_POSITION_INT: self.global_position_int,
+            ids.LOCAL_POSITION_NED: self.local_position_ned,
+            ids.ATTITUDE: self.attitude,
+            ids.ATTITUDE_QUATERNION: self.attitude_quaternion,
+            ids.GPS_RAW_INT: self.gps_raw_int,
+            ids.BATTERY_STATUS: self.battery_status,
+            ids.EXTENDED_SYS_STATE: self.extended_sys_state,
+            ids.HOME_POSITION: self.home_position,
+            ids.VFR_HUD: self.vfr_hud,
+            ids.POSITION_TARGET_LOCAL_NED: self.position_target_local_ned,
+            ids.AUTOPILOT_VERSION: self.autopilot_version,
+        }
+
+    def can_build(self, msg_id: int) -> bool:
+        """Return whether REQUEST_MESSAGE for this id can be answered."""
+        return msg_id in self._builders
+
+    def build(self, msg_id: int, state: VehicleState) -> Message:
+        """Return message `msg_id` describing `state`; raise KeyError for one it cannot build."""
+        return self._builders[msg_id](state)
+
+    def heartbeat(self, state: VehicleState) -> Message:
+        """HEARTBEAT: quad, personality's autopilot, custom mode from the mode table."""
+        base = mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink2.MAV_MODE_FLAG_STABILIZE_ENABLED
+        if state.mode is FlightMode.GUIDED:
+            base |= mavlink2.MAV_MODE_FLAG_GUIDED_ENABLED
+        if state.armed:
+            base |= mavlink2.MAV_MODE_FLAG_SAFETY_ARMED
+        status = mavlink2.MAV_STATE_ACTIVE if state.armed else mavlink2.MAV_STATE_STANDBY
+        return self._mav.heartbeat_encode(
+            mavlink2.MAV_TYPE_QUADROTOR,
+            self._id.personality.mav_autopilot,
+            base,
+            self._id.modes.custom_mode(state.mode),
+            status,
+        )
+
+    def sys_status(self, state: VehicleState) -> Message:
+        """SYS_STATUS with honest sensor bits and the pre-arm bit once ready to arm."""
+        enabled = _SENSORS_ALWAYS | _SENSORS_SETTLED | (_CONTROL_ARMED if state.armed else 0)
+        health = _SENSORS_ALWAYS | _CONTROL_ARMED
+        if state.ready_to_arm or state.armed:
+            health |= _SENSORS_SETTLED
+        if state.ready_to_arm:
+            health |= mavlink2.MAV_SYS_STATUS_PREARM_CHECK
+        mv = round(battery_voltage_v(state.battery_pct) * 1000)
+        return self._mav.sys_status_encode(
+            _PRESENT, enabled, health, 0, mv, -1, _pct(state.battery_pct), 0, 0, 0, 0, 0, 0
+        )
+
+    def _geodetic(self, pos_enu_m: Vec3) -> tuple[int, int, int]:
+        lat, lon, alt = enu_to_geodetic(pos_enu_m, self._id.origin)
+        return round(lat * 1e7), round(lon * 1e7), round(alt * 1000)
+
+    def global_position_int(self, state: VehicleState) -> Message:
+        """GLOBAL_POSITION_INT: WGS-84 position, altitude above home, NED velocity in cm/s."""
+        lat, lon, alt_mm = self._geodetic(state.pos_enu_m)
+        vn, ve, vd = enu_to_ned(state.vel_enu_m_s)
+        rel_mm = round((state.pos_enu_m[2] - state.home_enu_m[2]) * 1000)
+        return self._mav.global_position_int_encode(
+            _ms(state), lat, lon, alt_mm, rel_mm, _cm(vn), _cm(ve), _cm(vd), _cdeg(state)
+        )
+
+    def local_position_ned(self, state: VehicleState) -> Message:
+        """LOCAL_POSITION_NED about the mission origin."""
+        x, y, z = enu_to_ned(state.pos_enu_m)
+        vx, vy, vz = enu_to_ned(state.vel_enu_m_s)
+        return self._mav.local_position_ned_encode(_ms(state), x, y, z, vx, vy, vz)
+
+    def attitude(self, state: VehicleState) -> Message:
+        """ATTITUDE: roll, pitch, yaw (NED) and body rates."""
+        r, p, y = state.attitude_rpy_rad
+        return self._mav.attitude_encode(_ms(state), r, p, y, *state.body_rates_rad_s)
+
+    def attitude_quaternion(self, state: VehicleState) -> Message:
+        """ATTITUDE_QUATERNION: the same attitude as (w, x, y, z)."""
+        q = quaternion_from_rpy(*state.attitude_rpy_rad)
+        return self._mav.attitude_quaternion_encode(_ms(state), *q, *state.body_rates_rad_s)
+
+    def gps_raw_int(self, state: VehicleState) -> Message:
+        """GPS_RAW_INT: a 3D fix once settled, none before."""
+        settled = state.ready_to_arm or state.armed
+        fix = mavlink2.GPS_FIX_TYPE_3D_FIX if settled else mavlink2.GPS_FIX_TYPE_NO_FIX
+        lat, lon, alt_mm = self._geodetic(state.pos_enu_m)
+        speed = math.hypot(state.vel_enu_m_s[0], state.vel_enu_m_s[1])
+        cog = math.degrees(math.atan2(state.vel_enu_m_s[0], state.vel_enu_m_s[1])) % 360.0
+        return self._mav.gps_raw_int_encode(
+            round(state.sim_time_s * 1e6),
+            fix,
+            lat,
+            lon,
+            alt_mm,
+            GPS_HDOP_E2,
+            GPS_VDOP_E2,
+            _cm(speed),
+            round(cog * 100) % 36000,
+            GPS_SATELLITES if settled else 0,
+        )
+
+    def battery_status(self, state: VehicleState) -> Message:
+        """BATTERY_STATUS: pack voltage in cell 0, remaining percent."""
+        cells = [round(battery_voltage_v(state.battery_pct) * 1000)] + [_UINT16_MAX] * 9
+        return self._mav.battery_status_encode(
+            0,
+            mavlink2.MAV_BATTERY_FUNCTION_ALL,
+            mavlink2.MAV_BATTERY_TYPE_LIPO,
+            _INT16_MAX,
+            cells,
+            -1,
+            -1,
+            -1,
+            _pct(state.battery_pct),
+        )
+
+    def extended_sys_state(self, state: VehicleState) -> Message:
+        """EXTENDED_SYS_STATE: the landed state."""
+        return self._mav.extended_sys_state_encode(
+            mavlink2.MAV_VTOL_STATE_UNDEFINED, landed_state(state)
+        )
+
+    def home_position(self, state: VehicleState) -> Message:
+        """HOME_POSITION: where RTL returns, geodetic and local NED."""
+        lat, lon, alt_mm = self._geodetic(state.home_enu_m)
+        x, y, z = enu_to_ned(state.home_enu_m)
+        return self._mav.home_position_encode(
+            lat,
+            lon,
+            alt_mm,
+            x,
+            y,
+            z,
+            [1.0, 0.0, 0.0, 0.0],
+            0.0,
+            0.0,
+            0.0,
+            round(state.sim_time_s * 1e6),
+        )
+
+    def vfr_hud(self, state: VehicleState) -> Message:
+        """VFR_HUD: ground speed, heading, AMSL altitude, climb rate (no throttle estimate)."""
+        ve, vn, vu = state.vel_enu_m_s
+        speed = math.hypot(ve, vn)
+        alt = enu_to_geodetic(state.pos_enu_m, self._id.origin)[2]
+        return self._mav.vfr_hud_encode(speed, speed, round(_heading_deg(state)) % 360, 0, alt, vu)
+
+    def position_target_local_ned(self, state: VehicleState) -> Message:
+        """POSITION_TARGET_LOCAL_NED: the velocity target last accepted (echo for MAVSDK)."""
+        (vx, vy, vz), yaw = self.target_ned
+        mask = VELOCITY_ONLY_MASK if math.isnan(yaw) else VELOCITY_ONLY_MASK & ~1024
+        return self._mav.position_target_local_ned_encode(
+            _ms(state),
+            mavlink2.MAV_FRAME_LOCAL_NED,
+            mask,
+            0.0,
+            0.0,
+            0.0,
+            vx,
+            vy,
+            vz,
+            0.0,
+            0.0,
+            0.0,
+            0.0 if math.isnan(yaw) else yaw,
+            0.0,
+        )
+
+    def autopilot_version(self, state: VehicleState) -> Message:
+        """AUTOPILOT_VERSION: capability bits and a version in the personality's numbering."""
+        caps = CAPABILITIES_COMMON | (
+            mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
+            if self._id.personality is Personality.PX4
+            else mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
+        )
+        version = sw_version(self._id.personality)
+        return self._mav.autopilot_version_encode(
+            caps, version, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, self._id.system_id
+        )
+
+
+def _ms(state: VehicleState) -> int:
+    return int(state.sim_time_s * 1000) & 0xFFFFFFFF
+
+
+def _cm(v_m_s: float) -> int:
+    return max(-32768, min(32767, round(v_m_s * 100)))
+
+
+def _pct(battery_pct: float) -> int:
+    return round(min(max(battery_pct, 0.0), 100.0))
+
+
+def _heading_deg(state: VehicleState) -> float:
+    return math.degrees(state.attitude_rpy_rad[2]) % 360.0
+
+
+def _cdeg(state: VehicleState) -> int:
+    return round(_heading_deg(state) * 100) % 36000
