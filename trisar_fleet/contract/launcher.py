@@ -193,11 +193,11 @@ class FleetSpec:
         for endpoint in self.zenoh_connect:
             argv += ["--zenoh-connect", endpoint]
         if self.spawns:
-            argv += ["--spawn", ",".join(repr(v) for v in self.spawns[k])]
+            argv.append("--spawn=" + ",".join(repr(v) for v in self.spawns[k]))  # "-3,..."
         if self.yaws_rad:
-            argv += ["--yaw", repr(self.yaws_rad[k])]
+            argv.append(f"--yaw={self.yaws_rad[k]!r}")
         if self.origin is not None:
-            argv += ["--origin", ",".join(repr(v) for v in self.origin)]
+            argv.append("--origin=" + ",".join(repr(v) for v in self.origin))
         if self.tlog_dir is not None:
             argv += ["--tlog", str(self.tlog_dir / f"vehicle{system_id(i)}.tlog")]
         return argv + list(self.extra_args)
