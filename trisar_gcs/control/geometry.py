@@ -1,6 +1,6 @@
 """Vectorised geometry shared by controller and metrics: boxes, close pairs, speed clamps.
 
-Pure: numpy and scipy only (no sockets, no clock). Points are local ENU metres.
+Pure: numpy only (scipy.spatial would pull in socket), no clock. Points are local ENU metres.
 """
 
 from __future__ import annotations
@@ -9,11 +9,6 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
-
-# Above this many agents a k-d tree beats the dense (N, N) distance matrix; both give the same
-# answer (tested), the switch only trades memory and time.
-DENSE_NEIGHBOUR_LIMIT = 200
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,24 +50,27 @@ def nearest_box_points(points_enu_m: np.ndarray, boxes: BoxArrays) -> np.ndarray
 
 
 def close_pairs(positions_enu_m: np.ndarray, radius_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Return index arrays (i, j), i < j, of every pair strictly closer than radius_m."""
+    """Return index arrays (i, j), i < j, of every pair strictly closer than radius_m.
+
+    Sort and sweep along x: only pairs whose x differ by less than radius_m are measured, so the
+    cost grows with the number of near pairs, not with N^2, for any spread-out fleet.
+    """
     n = positions_enu_m.shape[0]
-    if n < 2:
+    order = np.argsort(positions_enu_m[:, 0], kind="stable")
+    xs = positions_enu_m[order, 0]
+    first = np.arange(1, n + 1)
+    counts = np.maximum(np.searchsorted(xs, xs + radius_m, side="left") - first, 0)
+    total = int(counts.sum())
+    if total == 0:
         empty = np.empty(0, dtype=np.intp)
         return empty, empty
-    if n <= DENSE_NEIGHBOUR_LIMIT:
-        diff = positions_enu_m[:, None, :] - positions_enu_m[None, :, :]
-        d2 = np.einsum("ijk,ijk->ij", diff, diff)
-        i, j = np.nonzero(np.triu(d2 < radius_m * radius_m, k=1))
-        return i, j
-    pairs = cKDTree(positions_enu_m).query_pairs(radius_m, output_type="ndarray")
-    if pairs.size == 0:
-        empty = np.empty(0, dtype=np.intp)
-        return empty, empty
-    # query_pairs counts d <= r; keep the strict comparison of the dense path.
-    diff = positions_enu_m[pairs[:, 0]] - positions_enu_m[pairs[:, 1]]
+    rows = np.repeat(np.arange(n), counts)
+    offsets = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+    a, b = order[rows], order[rows + 1 + offsets]
+    diff = positions_enu_m[a] - positions_enu_m[b]
     keep = np.einsum("ij,ij->i", diff, diff) < radius_m * radius_m
-    return pairs[keep, 0], pairs[keep, 1]
+    a, b = a[keep], b[keep]
+    return np.minimum(a, b), np.maximum(a, b)
 
 
 def norms(vectors: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ Penalties are only looked for where they can occur: a clamped candidate keeps q 
 v_max dt of p, so only neighbours within d_safe + v_max dt and boxes within that reach of p are
 checked (found once per step), which keeps a step cheap for any fleet size.
 
-Pure core: numpy/scipy, parameters and an rng; no sockets, no clock.
+Pure core: numpy, parameters and an rng; no sockets, no clock.
 """
 
 from __future__ import annotations

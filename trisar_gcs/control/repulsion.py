@@ -4,7 +4,7 @@ r_i = k_rep * sum_j unit(p_i - p_j) * (d_safe - d_ij) / d_safe over every neighb
 strictly closer than d_safe; for an obstacle p_j is the nearest point of its (uninflated) box.
 A coincident pair (d = 0) has no direction and contributes nothing.
 
-Pure core: numpy/scipy only.
+Pure core: numpy only.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """One control step of the whole fleet: PSO output plus repulsion, clamped to v_max.
 
 The episode loop and the control benchmark both call `control_step`, so what is measured is what
-flies. Pure core: numpy/scipy only.
+flies. Pure core: numpy only.
 """
 
 from __future__ import annotations

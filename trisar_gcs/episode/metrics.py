@@ -5,7 +5,7 @@ energy (sum over vehicles of battery at the measured start minus final battery: 
 phase that costs nothing this is the paper's sum of 100 - final battery); violation-steps: every
 unordered live pair strictly closer than d_safe counts one per step (drone-drone), and every
 (live vehicle, obstacle) with the vehicle inside the obstacle's box inflated by d_safe counts one
-per step (drone-obstacle), kept apart. Pure: numpy/scipy only.
+per step (drone-obstacle), kept apart. Pure: numpy only.
 """
 
 from __future__ import annotations

@@ -107,15 +107,14 @@ def test_same_seed_same_velocities_and_every_agent_gets_its_own_best() -> None:
     assert np.all(np.einsum("ij,ij->i", a, heading) > 0.9 * V_MAX)
 
 
-def test_dense_and_tree_pair_queries_agree(monkeypatch: pytest.MonkeyPatch) -> None:
-    from trisar_gcs.control import geometry
-
-    pos = np.random.default_rng(5).uniform(0, 20, (60, 3))
-    dense = close_pairs(pos, 2.5)
-    monkeypatch.setattr(geometry, "DENSE_NEIGHBOUR_LIMIT", 0)
-    tree = close_pairs(pos, 2.5)
-    assert dense[0].size > 0
-    assert sorted(zip(*dense, strict=True)) == sorted(zip(*tree, strict=True))
+@pytest.mark.parametrize(("n", "spread"), [(0, 1.0), (1, 1.0), (2, 1.0), (60, 20.0), (300, 60.0)])
+def test_close_pairs_equal_brute_force(n: int, spread: float) -> None:
+    pos = np.random.default_rng(n).uniform(0, spread, (n, 3))
+    d = np.linalg.norm(pos[:, None, :] - pos[None, :, :], axis=-1)
+    expected = {(i, j) for i in range(n) for j in range(i + 1, n) if d[i, j] < 2.5}
+    i, j = close_pairs(pos, 2.5)
+    assert sorted(zip(i.tolist(), j.tolist(), strict=True)) == sorted(expected)
+    assert n < 60 or expected
 
 
 def test_prefiltered_penalties_equal_brute_force_counts() -> None:
