@@ -142,8 +142,11 @@ class CommandTransaction:
     """
 
     def __init__(self, link: MavlinkLink, spec: CommandSpec, deadline_s: float, now_s: float,
+                 *, retry_temporary: bool = True,
                  ack_timeout_s: float = DEFAULT_ACK_TIMEOUT_S) -> None:
         self.spec = spec
+        self._retry_temporary = retry_temporary
+        self._last_temporary_s: float | None = None
         self._link = link
         self._deadline_s = deadline_s
         self._ack_timeout_s = ack_timeout_s
@@ -172,8 +175,9 @@ class CommandTransaction:
             self.result = result
         elif result == mavlink2.MAV_RESULT_IN_PROGRESS:
             self._sent_at_s = now_s + 2.5  # a final ack must follow; give it 3 s as MAVSDK does
-        elif result == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED and now_s < self._deadline_s:
-            self._rejected = None
+        elif (result == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED and self._retry_temporary
+              and now_s + DEFAULT_RETRY_INTERVAL_S < self._deadline_s):
+            self._last_temporary_s = now_s
             self._sent_at_s = now_s - self._ack_timeout_s + DEFAULT_RETRY_INTERVAL_S
         else:
             self._rejected = (result, now_s)
@@ -189,7 +193,10 @@ class CommandTransaction:
                 self.reason = texts[-1] if texts else ""
             return
         if now_s >= self._deadline_s:
-            self.result = -1
+            if self._last_temporary_s is not None:  # it kept saying "not now"
+                self._rejected = (mavlink2.MAV_RESULT_TEMPORARILY_REJECTED, now_s)
+            else:
+                self.result = -1
             return
         if now_s - self._sent_at_s >= self._ack_timeout_s:
             self._send(now_s)
@@ -237,7 +244,7 @@ class MavlinkLink:
         self._residual = b""
         self.heartbeat: Heartbeat | None = None
         self.last_heartbeat_s = -math.inf
-        self.prearm_ok: bool | None = None  # None: SYS_STATUS does not report the PREARM bit
+        self.prearm_ok = False  # SYS_STATUS health has MAV_SYS_STATUS_PREARM_CHECK
         self.sys_status_seen = False
         self.landed_state: int | None = None
         self.params: dict[str, float] = {}
@@ -299,10 +306,10 @@ class MavlinkLink:
             self.statustext_count += 1
             logger.info("vehicle %s says: %s", self.system_id, text)
         elif msg_id == mavlink2.MAVLINK_MSG_ID_SYS_STATUS:
-            bit = mavlink2.MAV_SYS_STATUS_PREARM_CHECK
+            # MAVSDK's is_armable reads the health bit alone; ArduPilot also sets it in present.
             self.sys_status_seen = True
-            if msg.onboard_control_sensors_present & bit:
-                self.prearm_ok = bool(msg.onboard_control_sensors_health & bit)
+            self.prearm_ok = bool(msg.onboard_control_sensors_health
+                                  & mavlink2.MAV_SYS_STATUS_PREARM_CHECK)
         elif msg_id == mavlink2.MAVLINK_MSG_ID_EXTENDED_SYS_STATE:
             self.landed_state = msg.landed_state
         elif msg_id == mavlink2.MAVLINK_MSG_ID_PARAM_VALUE:
@@ -348,11 +355,6 @@ class MavlinkLink:
                 raise ConnectTimeout(f"no HEARTBEAT on {self.url} within {timeout_s:.1f} s")
             self.poll(min(remaining, 0.1))
         return self.heartbeat
-
-    @property
-    def ready_to_arm(self) -> bool:
-        """True once SYS_STATUS says the pre-arm checks pass (or does not report them)."""
-        return self.sys_status_seen and self.prearm_ok is not False
 
     @property
     def personality(self) -> Personality:
@@ -411,10 +413,16 @@ class MavlinkLink:
 
     # -- waiting ---------------------------------------------------------------------------
 
-    def begin(self, spec: CommandSpec, timeout_s: float = 5.0) -> CommandTransaction:
-        """Start a command transaction; the caller polls the link and pumps it (or uses run)."""
+    def begin(self, spec: CommandSpec, timeout_s: float = 5.0, *, retry_temporary: bool = True
+              ) -> CommandTransaction:
+        """Start a command transaction; the caller polls the link and pumps it (or uses run).
+
+        retry_temporary=False ends it at the first TEMPORARILY_REJECTED: a lockstep vehicle's
+        state cannot change before the next tick, so its caller retries after ticking.
+        """
         now_s = time.monotonic()
-        txn = CommandTransaction(self, spec, now_s + timeout_s, now_s)
+        txn = CommandTransaction(self, spec, now_s + timeout_s, now_s,
+                                 retry_temporary=retry_temporary)
         self._transactions[spec.command_id] = txn
         return txn
 
@@ -425,9 +433,10 @@ class MavlinkLink:
             txn.pump(time.monotonic())
         txn.check()
 
-    def command(self, spec: CommandSpec, timeout_s: float = 5.0) -> None:
+    def command(self, spec: CommandSpec, timeout_s: float = 5.0, *,
+                retry_temporary: bool = True) -> None:
         """Send a command and wait for its acceptance (blocking, bounded by timeout_s)."""
-        self.run(self.begin(spec, timeout_s))
+        self.run(self.begin(spec, timeout_s, retry_temporary=retry_temporary))
 
     def set_param(self, name: str, value: float, timeout_s: float = 3.0) -> None:
         """Set a REAL32 parameter and wait for the PARAM_VALUE echo, resending every 0.5 s."""

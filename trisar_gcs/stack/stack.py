@@ -1,0 +1,223 @@
+"""A running fleet of drone processes and the ground station's side of it, as one resource.
+
+`FleetStack` opens the Zenoh session (router mode listening on a free port, or a client of an
+external router), subscribes the fleet view, binds one MAVLink link per vehicle on its
+conventional port, starts the drones with the contract's launcher at their ground spawn points,
+and waits (bounded) for every heartbeat and liveliness token. It hands out a `MavlinkFleet` per
+episode, resets the fleet between episodes through sim/reset (no process restart), sets wind, and
+on close stops everything in reverse order, so no process survives it, also on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import logging
+import socket
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
+from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
+from trisar_fleet.contract.personality import Personality
+from trisar_fleet.contract.ports import gcs_port, port_stride
+from trisar_fleet.contract.simcontrol import SimReset, SimWind, VehicleStart
+from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
+from trisar_gcs.errors import ConnectTimeout, GcsError
+from trisar_gcs.links.bus import Bus, FleetView, SimControl
+from trisar_gcs.links.clock import Clock, LockstepClock, RealtimeClock
+from trisar_gcs.links.mavlink_link import MavlinkLink
+from trisar_gcs.stack.fleet import MavlinkFleet
+
+logger = logging.getLogger(__name__)
+
+CONNECT_TIMEOUT_S = 30.0
+RESET_TIMEOUT_S = 10.0
+DEFAULT_DT_S = 0.1
+
+
+@dataclass(frozen=True, slots=True)
+class StackConfig:
+    """What fleet to run and how the ground station reaches it.
+
+    Attributes:
+        spawns_enu_m: one ground start per vehicle (local ENU m); vehicle i is system id i + 1.
+        zenoh_connect: an external router to join; empty: open a router on a free port.
+        mavlink_port_base: GCS port of instance 0; None picks a free block.
+        tlog_dir: where the per-vehicle tlogs go (GCS side: link<i>.tlog); None: none.
+    """
+
+    fleet: str
+    spawns_enu_m: tuple[Vec3, ...]
+    origin: GeodeticOrigin
+    personality: Personality = Personality.ARDUCOPTER
+    lockstep: bool = True
+    speedup: float = 1.0
+    dt_s: float = DEFAULT_DT_S
+    zenoh_connect: str | None = None
+    mavlink_port_base: int | None = None
+    tlog_dir: Path | None = None
+    drone_args: tuple[str, ...] = ()
+
+
+def free_tcp_endpoint() -> str:
+    """Return a zenoh tcp endpoint on a port the OS just handed out on 127.0.0.1."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return f"tcp/127.0.0.1:{s.getsockname()[1]}"
+
+
+def free_udp_block(count: int, stride: int) -> int:
+    """Return a base port with base + stride * i free on 127.0.0.1 UDP for every i < count."""
+    for _ in range(200):
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.bind(("127.0.0.1", 0))
+            base = int(s.getsockname()[1])
+        if base + stride * (count - 1) > 65535:
+            continue
+        try:
+            probes = []
+            for i in range(count):
+                probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                probes.append(probe)
+                probe.bind(("127.0.0.1", base + stride * i))
+        except OSError:
+            continue
+        finally:
+            for probe in probes:
+                probe.close()
+        return base
+    raise GcsError(f"no free block of {count} UDP ports with stride {stride}")
+
+
+class FleetStack:
+    """Drone processes + Zenoh session + fleet view + links + clock; a context manager."""
+
+    def __init__(self, config: StackConfig) -> None:
+        self.config = config
+        self.count = len(config.spawns_enu_m)
+        self.bus: Bus | None = None
+        self.view: FleetView | None = None
+        self.control: SimControl | None = None
+        self.links: list[MavlinkLink] = []
+        self.launcher: FleetLauncher | None = None
+        self.clock: Clock | None = None
+        self.endpoint = config.zenoh_connect or free_tcp_endpoint()
+        self.startup_wall_s = float("nan")
+        self._episodes = 0
+
+    def start(self) -> FleetStack:
+        """Bring everything up; raise a TrisarError (after cleaning up) if something does not."""
+        t0 = time.perf_counter()
+        try:
+            self._start()
+        except BaseException:
+            self.close()
+            raise
+        self.startup_wall_s = time.perf_counter() - t0
+        logger.info("fleet %s: %d drones up in %.1f s (zenoh %s)", self.config.fleet, self.count,
+                    self.startup_wall_s, self.endpoint)
+        return self
+
+    def _start(self) -> None:
+        cfg = self.config
+        if cfg.zenoh_connect:
+            settings = ZenohSettings(mode=ZenohMode.CLIENT, connect=(cfg.zenoh_connect,))
+        else:
+            settings = ZenohSettings(mode=ZenohMode.ROUTER, listen=(self.endpoint,))
+        self.bus = Bus(settings)
+        self.view = FleetView(self.bus, cfg.fleet)
+        self.control = SimControl(self.bus, cfg.fleet)
+        base = cfg.mavlink_port_base
+        if base is None:
+            base = free_udp_block(self.count, port_stride(cfg.personality))
+        if cfg.tlog_dir is not None:
+            cfg.tlog_dir.mkdir(parents=True, exist_ok=True)
+        for i in range(self.count):
+            port = gcs_port(cfg.personality, i, base)
+            tlog = cfg.tlog_dir / f"vehicle{i + 1}.tlog" if cfg.tlog_dir else None
+            self.links.append(MavlinkLink(f"udpin:127.0.0.1:{port}", system_id=i + 1,
+                                          tlog_path=tlog))
+        spec = FleetSpec(
+            count=self.count, personality=cfg.personality, fleet=cfg.fleet,
+            clock="lockstep" if cfg.lockstep else "realtime", speedup=cfg.speedup,
+            mavlink_port_base=base, zenoh_connect=(self.endpoint,), spawns=cfg.spawns_enu_m,
+            origin=(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m),
+            extra_args=cfg.drone_args,
+        )
+        self.launcher = FleetLauncher(spec)
+        self.launcher.start()
+        self._await_fleet()
+        if cfg.lockstep:
+            self.clock = LockstepClock(self.view, self.control, cfg.dt_s)
+        else:
+            self.clock = RealtimeClock(self.view, cfg.dt_s)
+
+    def _await_fleet(self) -> None:
+        """Wait for every vehicle's heartbeat and liveliness token (bounded)."""
+        deadline = time.monotonic() + CONNECT_TIMEOUT_S
+        for link in self.links:
+            link.wait_heartbeat(max(0.1, deadline - time.monotonic()))
+        assert self.view is not None
+        wanted = set(range(1, self.count + 1))
+        view = self.view
+        if not view.wait_until(lambda *_: wanted <= view.alive_ids(), deadline - time.monotonic()):
+            raise ConnectTimeout(f"no Zenoh liveliness from vehicles "
+                                 f"{sorted(wanted - view.alive_ids())} within "
+                                 f"{CONNECT_TIMEOUT_S:.0f} s (router {self.endpoint})")
+
+    def episode_fleet(self, agent_ids: Sequence[str], *, land_at_finish: bool = True
+                      ) -> MavlinkFleet:
+        """Return a fresh seam over the running fleet for one episode."""
+        if self.view is None or self.clock is None:
+            raise GcsError("the fleet stack is not started")
+        return MavlinkFleet(agent_ids, self.links, self.view, self.clock,
+                            land_at_finish=land_at_finish)
+
+    def reset(self, episode: str, spawns_enu_m: Sequence[Vec3] | None = None) -> None:
+        """Put every vehicle back on the ground at its spawn, sim time zero, batteries full."""
+        if self.control is None or self.view is None or self.clock is None:
+            raise GcsError("the fleet stack is not started")
+        spawns = tuple(spawns_enu_m or self.config.spawns_enu_m)
+        starts = tuple(VehicleStart(i + 1, (p[0], p[1], p[2])) for i, p in enumerate(spawns))
+        self.control.reset(SimReset(episode, starts))
+        ids = self.view.alive_ids()
+        if not self.view.wait_until(
+            lambda latest, _: all(i in latest and latest[i].tick < 0
+                                  and latest[i].sim_time_s < self.config.dt_s for i in ids),
+            RESET_TIMEOUT_S,
+        ):
+            raise GcsError(f"fleet {self.config.fleet} did not confirm reset {episode!r} "
+                           f"within {RESET_TIMEOUT_S:.0f} s")
+        self.clock.restart()
+        self._episodes += 1
+
+    def set_wind(self, wind_enu_m_s: Vec3) -> None:
+        """Publish the fleet's steady wind (ENU m/s)."""
+        if self.control is None:
+            raise GcsError("the fleet stack is not started")
+        self.control.wind(SimWind(wind_enu_m_s))
+
+    def close(self) -> None:
+        """Stop the drones, close links, view and session; safe to call twice."""
+        if self.launcher is not None:
+            self.launcher.stop()
+            self.launcher = None
+        for link in self.links:
+            link.close()
+        self.links = []
+        if self.view is not None:
+            self.view.close()
+            self.view = None
+        if self.control is not None:
+            self.control.close()
+            self.control = None
+        if self.bus is not None:
+            self.bus.close()
+            self.bus = None
+
+    def __enter__(self) -> FleetStack:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
