@@ -1,0 +1,144 @@
+"""Kinematic episodes through the one loop: every variant completes, seeds reproduce, losses."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from trisar_gcs.episode.kinematic import KinematicFleet
+from trisar_gcs.episode.loop import EpisodeResult, run_episode, write_episode
+from trisar_gcs.episode.record import TRAJECTORY_KEYS
+from trisar_gcs.episode.variants import Variant
+from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
+
+REQUIRED = {
+    "seed",
+    "variant",
+    "scenario",
+    "completed",
+    "steps",
+    "path_length_m",
+    "energy_pct",
+    "violations",
+    "allocation",
+    "vehicles",
+    "timing",
+}
+
+
+@pytest.fixture(scope="module")
+def metropolis() -> Scenario:
+    return load_scenario(default_scenario_path())
+
+
+def _fly(s: Scenario, variant: Variant, seed: int, **fleet_kw: object) -> EpisodeResult:
+    with KinematicFleet.for_scenario(s, **fleet_kw) as fleet:  # type: ignore[arg-type]
+        return run_episode(s, variant, seed, fleet)
+
+
+@pytest.mark.parametrize("variant", list(Variant))
+def test_every_variant_completes_on_the_metropolis(metropolis: Scenario, variant: Variant) -> None:
+    rec = _fly(metropolis, variant, 11).record
+    assert rec.completed and 0 < rec.steps < metropolis.thresholds.max_steps
+    assert set(rec.targets) == {t.target_id for t in metropolis.targets}
+    assert all(t.reached_step is not None for t in rec.targets.values())
+    assert rec.allocation.allocator == variant.allocator_name
+    assert sorted(sum(rec.allocation.assignment.values(), ())) == sorted(rec.targets)
+    assert rec.path_length_m == pytest.approx(sum(v.path_length_m for v in rec.vehicles.values()))
+    assert rec.energy_pct == pytest.approx(
+        sum(100.0 - v.final_battery_pct for v in rec.vehicles.values())
+    )
+    assert rec.start_phase.sim_time_s == 0.0 and rec.start_phase.energy_pct == 0.0
+    assert rec.sim_time_s == pytest.approx(rec.steps * metropolis.thresholds.dt_s)
+
+
+def test_the_same_seed_gives_the_same_record_and_trajectories(metropolis: Scenario) -> None:
+    a, b = (_fly(metropolis, Variant.FULL, 5) for _ in range(2))
+    assert a.record.deterministic_dict() == b.record.deterministic_dict()
+    for key in TRAJECTORY_KEYS:
+        np.testing.assert_array_equal(a.trajectories[key], b.trajectories[key])
+    other = _fly(metropolis, Variant.FULL, 6)
+    assert other.record.deterministic_dict() != a.record.deterministic_dict()
+    assert "timing" not in a.record.deterministic_dict()
+    assert "time_ms" not in a.record.deterministic_dict()["allocation"]
+
+
+def test_avoidance_off_variants_fly_without_repulsion_or_penalties(metropolis: Scenario) -> None:
+    # Same allocator, same seed: with avoidance the relays are pushed off their stations, which
+    # sit within d_safe of an office roof; without it they hold exactly on the station.
+    on = _fly(metropolis, Variant.FULL, 3).trajectories["pos_enu_m"][-1, 3]
+    off = _fly(metropolis, Variant.NO_REPULSION, 3).trajectories["pos_enu_m"][-1, 3]
+    station = np.array(metropolis.agents[3].station_enu_m)
+    assert np.linalg.norm(off - station) < np.linalg.norm(on - station)
+
+
+def test_a_lost_searcher_s_targets_are_re_allocated_and_the_mission_completes(
+    metropolis: Scenario,
+) -> None:
+    rec = _fly(metropolis, Variant.FULL, 2, failures={"UAV_1": 10}).record
+    assert rec.vehicles["UAV_1"].lost_at_step == 10
+    (realloc,) = rec.reallocations
+    assert realloc.lost_vehicle == "UAV_1" and realloc.step == 10 and realloc.task_ids
+    assert realloc.sim_time_s == pytest.approx(1.0)
+    assert realloc.allocation is not None and "UAV_1" not in realloc.allocation.assignment
+    assert sorted(sum(realloc.allocation.assignment.values(), ())) == sorted(realloc.task_ids)
+    assert rec.completed
+    assert all(
+        rec.targets[t].reached_by in ("UAV_2", "UAV_3", "UAV_4", "UAV_5") for t in realloc.task_ids
+    )
+
+
+def test_when_no_searcher_is_left_the_episode_ends_not_completed(metropolis: Scenario) -> None:
+    lost = {"UAV_1": 3, "UAV_2": 3, "UAV_3": 4}
+    rec = _fly(metropolis, Variant.NO_GA, 1, failures=lost).record
+    assert not rec.completed and rec.steps == 4
+    assert rec.reallocations[-1].allocation is None
+
+
+def test_the_cut_off_ends_an_episode_not_completed(metropolis: Scenario) -> None:
+    short = replace(metropolis, thresholds=replace(metropolis.thresholds, max_steps=15))
+    rec = _fly(short, Variant.FLOOR, 1).record
+    assert not rec.completed and rec.steps == 15
+
+
+def test_a_fleet_of_other_vehicles_is_refused(metropolis: Scenario) -> None:
+    fleet = KinematicFleet(["X"], np.zeros((1, 3)), 0.1, metropolis.energy)
+    with pytest.raises(ValueError, match="scenario agents"):
+        run_episode(metropolis, Variant.FULL, 1, fleet)
+
+
+def test_written_episode_has_record_trajectories_and_plot(
+    metropolis: Scenario, tmp_path: Path
+) -> None:
+    result = _fly(metropolis, Variant.NO_REPULSION, 4)
+    path = write_episode(result, tmp_path)
+    data = json.loads(path.read_text())
+    assert set(data) >= REQUIRED
+    assert set(data["violations"]) == {"drone_drone", "drone_obstacle"}
+    assert set(data["allocation"]) >= {"allocator", "assignment", "cost", "time_ms", "generations"}
+    assert set(data["vehicles"]["UAV_1"]) >= {"path_length_m", "energy_pct", "final_battery_pct"}
+    assert data["scenario"]["sha256"] == metropolis.sha256 and data["variant"] == "no-repulsion"
+    npz = np.load(tmp_path / data["files"]["trajectories"])
+    assert set(npz.files) == set(TRAJECTORY_KEYS)
+    assert npz["pos_enu_m"].shape == (data["steps"] + 1, 5, 3)
+    png = tmp_path / data["files"]["plot"]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "episode.json",
+        "trajectories.npz",
+        "trajectory.png",
+    ]
+
+
+def test_variants_map_to_the_paper_s_two_by_two(metropolis: Scenario) -> None:
+    table = {v: (v.allocator_name, v.avoidance(metropolis.avoidance)) for v in Variant}
+    assert table[Variant.FULL][0] == "ga" and table[Variant.NO_GA][0] == "greedy"
+    assert table[Variant.NO_REPULSION][0] == "ga" and table[Variant.FLOOR][0] == "greedy"
+    for v in (Variant.FULL, Variant.NO_GA):
+        assert table[v][1].repulsion and table[v][1].pso_penalties
+    for v in (Variant.NO_REPULSION, Variant.FLOOR):
+        assert not table[v][1].repulsion and not table[v][1].pso_penalties

@@ -1,0 +1,58 @@
+"""The blackboard: reach thresholds (3-D or horizontal), queue removal, a lost queue handed on."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from trisar_gcs.episode.blackboard import Blackboard
+from trisar_gcs.mission.scenario import TargetSpec, TargetType
+
+TARGETS = (
+    TargetSpec("T1", (0.0, 0.0, 30.0), TargetType.ROOFTOP, 9.0, 0.0),
+    TargetSpec("T2", (50.0, 0.0, 3.0), TargetType.GROUND, 5.0, 2.0),
+    TargetSpec("T3", (-50.0, 0.0, 3.0), TargetType.GROUND, 5.0, 2.0),
+)
+
+
+def _board() -> Blackboard:
+    board = Blackboard(TARGETS, ("A", "B"))
+    board.assign({"A": ("T1", "T2"), "B": ("T3",)})
+    return board
+
+
+def _reach(
+    board: Blackboard, a: tuple[float, ...], b: tuple[float, ...], step: int = 1
+) -> tuple[str, ...]:
+    return board.mark_reached(np.array([a, b]), np.array([True, True]), step, 5.0, 4.0)
+
+
+def test_reached_within_5_m_3d_or_4_m_horizontal_and_removed_from_the_queue() -> None:
+    board = _board()
+    assert _reach(board, (4.1, 3.0, 30.0), (100.0, 100.0, 0.0)) == ()  # 5.08 m, both ways
+    assert _reach(board, (3.0, 0.0, 26.0), (100.0, 100.0, 0.0)) == ("T1",)  # 3-D 5.0 m
+    assert board.queue("A") == ("T2",)
+    assert _reach(board, (46.1, 0.0, 60.0), (100.0, 100.0, 0.0), 2) == ("T2",)  # horizontal 3.9 m
+    assert board.reached["T2"].step == 2 and board.reached["T2"].agent_id == "A"
+    heads, has = board.heads(("A", "B"))
+    assert not has[0] and has[1]
+    np.testing.assert_array_equal(heads[1], [-50.0, 0.0, 3.0])
+
+
+def test_any_live_agent_reaches_and_is_credited_and_lost_agents_do_not() -> None:
+    board = _board()
+    pos = np.array([[-50.0, 1.0, 3.0], [-50.0, 0.5, 3.0]])
+    assert board.mark_reached(pos, np.array([True, False]), 4, 5.0, 4.0) == ("T3",)
+    assert board.reached["T3"].agent_id == "A" and board.queue("B") == ()
+    assert board.reached_count == 1 and not board.all_reached
+
+
+def test_take_queue_hands_back_unreached_tasks_for_re_allocation() -> None:
+    board = _board()
+    _reach(board, (0.0, 0.0, 30.0), (100.0, 100.0, 0.0))
+    assert board.take_queue("A") == ("T2",)
+    assert board.queue("A") == ()
+    board.assign({"B": ("T2", "T1")})  # T1 already reached: not queued again
+    assert board.queue("B") == ("T3", "T2")
+    with pytest.raises(KeyError):
+        board.assign({"B": ("T9",)})
