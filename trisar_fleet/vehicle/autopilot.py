@@ -267,6 +267,8 @@ class Autopilot:
         target = _ACTION_MODE[trig.action]
         if _MODE_RANK[target] > _MODE_RANK.get(self.mode, 0):
             self.enter_mode(target, f"failsafe {trig.name}")
+        if trig.name == "fence" and self.geofence is not None and target is FlightMode.HOLD:
+            self._z_target = min(self._z_target, self.geofence.max_enu_m[2] - 1.0)
 
     # ----- per-mode navigation ---------------------------------------------------------------
     def _mode_velocity(self, dt_s: float) -> tuple[Vec3, float] | None:
@@ -310,7 +312,8 @@ class Autopilot:
         """Climb rate holding the altitude target, which moves with vz_ff on a leash."""
         v = self.params.values
         z = self.nav.pos_enu_m[2]
-        self._z_target = clip(self._z_target + vz_ff * dt_s, z - Z_LEASH_M, z + Z_LEASH_M)
+        if vz_ff != 0.0:  # a moving target stays on a leash so it cannot run away
+            self._z_target = clip(self._z_target + vz_ff * dt_s, z - Z_LEASH_M, z + Z_LEASH_M)
         return clip(vz_ff + v["POS_Z_P"] * (self._z_target - z), -v["SPD_MAX_DN"], v["SPD_MAX_UP"])
 
     def _hold_velocity(self, vz_ff: float, dt_s: float) -> tuple[Vec3, float]:

@@ -89,14 +89,16 @@ class VelocityController:
     def update(self, dt_s: float, vel_sp: Vec3, vel: Vec3, g: Gains) -> Vec3:
         """Return the acceleration (ENU m/s2) that drives vel towards vel_sp."""
         ex, ey, ez = vel_sp[0] - vel[0], vel_sp[1] - vel[1], vel_sp[2] - vel[2]
-        i_lim_xy = 0.5 * g.acc_max_xy
-        self.i_xy[0] = clip(self.i_xy[0] + g.vel_xy_i * ex * dt_s, -i_lim_xy, i_lim_xy)
-        self.i_xy[1] = clip(self.i_xy[1] + g.vel_xy_i * ey * dt_s, -i_lim_xy, i_lim_xy)
-        self.i_z = clip(self.i_z + g.vel_z_i * ez * dt_s, -0.5 * g.acc_max_z, 0.5 * g.acc_max_z)
-        ax, ay = limit_norm2(
-            g.vel_xy_p * ex + self.i_xy[0], g.vel_xy_p * ey + self.i_xy[1], g.acc_max_xy
-        )
-        az = clip(g.vel_z_p * ez + self.i_z, -g.acc_max_z, g.acc_max_z)
+        i_lim_xy, i_lim_z = g.acc_max_xy, g.acc_max_z
+        rx, ry = g.vel_xy_p * ex + self.i_xy[0], g.vel_xy_p * ey + self.i_xy[1]
+        if math.hypot(rx, ry) < g.acc_max_xy:  # conditional integration: no windup at the limit
+            self.i_xy[0] = clip(self.i_xy[0] + g.vel_xy_i * ex * dt_s, -i_lim_xy, i_lim_xy)
+            self.i_xy[1] = clip(self.i_xy[1] + g.vel_xy_i * ey * dt_s, -i_lim_xy, i_lim_xy)
+        rz = g.vel_z_p * ez + self.i_z
+        if abs(rz) < g.acc_max_z:
+            self.i_z = clip(self.i_z + g.vel_z_i * ez * dt_s, -i_lim_z, i_lim_z)
+        ax, ay = limit_norm2(rx, ry, g.acc_max_xy)
+        az = clip(rz, -g.acc_max_z, g.acc_max_z)
         return ax, ay, az
 
 

@@ -81,7 +81,7 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("POS_XY_P", float, 1.0, 0.0, 10.0, "1/s", "horizontal position error to velocity"),
     ParamSpec("VEL_XY_P", float, 2.5, 0.0, 20.0, "1/s",
               "horizontal velocity error to acceleration"),
-    ParamSpec("VEL_XY_I", float, 1.0, 0.0, 20.0, "1/s2", "horizontal velocity integral gain"),
+    ParamSpec("VEL_XY_I", float, 1.5, 0.0, 20.0, "1/s2", "horizontal velocity integral gain"),
     ParamSpec("POS_Z_P", float, 1.5, 0.0, 10.0, "1/s", "altitude error to climb rate"),
     ParamSpec("VEL_Z_P", float, 4.0, 0.0, 20.0, "1/s", "climb-rate error to acceleration"),
     ParamSpec("VEL_Z_I", float, 2.0, 0.0, 20.0, "1/s2", "climb-rate integral gain"),
