@@ -1,0 +1,60 @@
+"""`trisar run --backend kinematic`: every variant completes, one seed gives one record."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from trisar_gcs.cli import run as run_cli
+from trisar_gcs.cli.main import EXIT_OK, EXIT_USAGE, main
+from trisar_gcs.episode.record import strip_wall_time
+
+
+def _run(tmp: Path, *extra: str) -> dict:
+    code = main(["-q", "run", "--backend", "kinematic", "--out", str(tmp), *extra])
+    assert code == EXIT_OK
+    return json.loads((tmp / "episode.json").read_text())
+
+
+@pytest.mark.parametrize("variant", run_cli.VARIANTS)
+def test_every_variant_runs_to_completion(
+    variant: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    rec = _run(tmp_path, "--variant", variant, "--seed", "3", "--no-plot")
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1 and f"{variant} seed 3" in out[0] and "completed" in out[0]
+    assert rec["completed"] and rec["variant"] == variant and rec["seed"] == 3
+    assert rec["files"] == {"trajectories": "trajectories.npz"}
+
+
+def test_two_runs_of_one_seed_write_identical_records(tmp_path: Path) -> None:
+    first = _run(tmp_path / "a", "--seed", "9", "--variant", "no-ga")
+    second = _run(tmp_path / "b", "--seed", "9", "--variant", "no-ga", "--no-plot")
+    first["files"].pop("plot")
+    assert strip_wall_time(first) == strip_wall_time(second)
+    assert (tmp_path / "a" / "trajectory.png").stat().st_size > 10_000
+
+
+def test_progress_goes_to_stderr_and_the_summary_to_stdout(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["run", "--seed", "2", "--out", str(tmp_path), "--no-plot"]) == EXIT_OK
+    captured = capsys.readouterr()
+    assert "targets 8/8" in captured.err and "targets 8/8" not in captured.out
+
+
+def test_a_bad_scenario_file_is_a_usage_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = 3\n")
+    assert main(["run", "--scenario", str(bad), "--out", str(tmp_path / "o")]) == EXIT_USAGE
+    assert "bad.toml" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_backend_registry_defaults_to_kinematic() -> None:
+    assert run_cli.DEFAULT_BACKEND in run_cli.BACKENDS
+    assert "kinematic" in run_cli.BACKENDS
