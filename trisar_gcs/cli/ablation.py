@@ -1,0 +1,79 @@
+"""`trisar ablation`: the paper's 2 x 2 study, re-runnable from one master seed, resumable.
+
+Runs Full, No-GA, No-Repulsion and Floor for n episodes each on J parallel fleets, then writes
+summary.csv, report.md (with the paper's table beside ours) and the figures into DIR. Re-running
+the same command skips the episodes already recorded; a killed run loses no finished episode.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+DEFAULT_BACKEND = "kinematic"  # until the JSBSim-over-MAVLink fleet is available to the runner
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register the subcommand."""
+    parser = sub.add_parser(
+        "ablation", help="run the 2 x 2 ablation study and write its report",
+        description=__doc__,
+        epilog="example: trisar ablation --episodes 30 --jobs 2 --out study/")
+    parser.add_argument("--episodes", type=int, default=30,
+                        help="episodes per variant (default %(default)s)")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="parallel fleets (default: the number of CPUs)")
+    parser.add_argument("--backend", choices=("jsbsim", "kinematic"), default=DEFAULT_BACKEND,
+                        help="fleet backend (default %(default)s)")
+    parser.add_argument("--scenario", type=Path, default=None,
+                        help="mission file (default: the paper's metropolis)")
+    parser.add_argument("--seed", type=int, default=None,
+                        help="master seed every episode's seed derives from (default 20240601)")
+    parser.add_argument("--out", type=Path, default=Path("ablation"),
+                        help="output directory (default %(default)s)")
+    parser.add_argument("--report-only", action="store_true",
+                        help="write summary, report and figures from the records in DIR; run none")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run or resume the study, then write its outputs; 1 if any episode failed."""
+    import os
+    import time
+
+    from trisar_gcs.experiments.outputs import write_outputs
+    from trisar_gcs.experiments.report import ReportMeta
+    from trisar_gcs.experiments.runner import StudyConfig, run_study
+    from trisar_gcs.experiments.seeds import DEFAULT_MASTER_SEED
+    from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
+
+    t0 = time.monotonic()
+    scenario_path = (args.scenario or default_scenario_path()).resolve()
+    scenario = load_scenario(scenario_path)
+    if args.episodes < 1 or (args.jobs is not None and args.jobs < 1):
+        print("trisar ablation: --episodes and --jobs must be >= 1", file=sys.stderr)
+        return 2
+    seed = DEFAULT_MASTER_SEED if args.seed is None else args.seed
+    config = StudyConfig(scenario_path, args.out.resolve(), args.episodes,
+                         args.jobs or os.cpu_count() or 1, args.backend, seed,
+                         n_agents=len(scenario.agents))
+    failed: list[str] = []
+    if not args.report_only:
+        outcome = run_study(config, scenario.sha256)
+        failed = outcome.failed
+        print(f"episodes: {outcome.planned} planned, {outcome.skipped} already recorded, "
+              f"{outcome.ran} run, {len(failed)} failed, {outcome.wall_s:.1f} s")
+    meta = ReportMeta(args.backend, str(scenario_path), scenario.sha256, seed, args.episodes,
+                      command=shlex.join(["trisar", "ablation", "--episodes", str(args.episodes),
+                                          "--backend", args.backend, "--seed", str(seed),
+                                          "--scenario", str(scenario_path)]),
+                      wall_time_s=time.monotonic() - t0)
+    for path in write_outputs(config.out_dir, scenario, meta):
+        print(f"wrote {path}")
+    if failed:
+        print(f"trisar ablation: {len(failed)} episodes failed: {', '.join(failed[:5])}"
+              " (re-run the same command to retry them)", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,41 @@
+"""From the records in DIR to summary.csv, report.md and the figures: the study's write-up.
+
+Runs after (or without) the runner: everything here is recomputed from the episode records, so a
+resumed or partial study writes the same files from the same records.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from trisar_gcs.experiments import figures
+from trisar_gcs.experiments.analysis import analyse
+from trisar_gcs.experiments.report import ReportMeta, render_report
+from trisar_gcs.experiments.runner import SUMMARY, collect_rows, episode_dir
+from trisar_gcs.experiments.seeds import study_jobs
+from trisar_gcs.experiments.summary import atomic_write_text, study_frame, write_summary
+from trisar_gcs.experiments.worker import EPISODES_DIR
+from trisar_gcs.mission.scenario import Scenario
+
+REPORT = "report.md"
+
+
+def write_outputs(out_dir: Path, scenario: Scenario, meta: ReportMeta) -> list[Path]:
+    """Write summary.csv, the figures and report.md for the planned episodes that exist."""
+    jobs = study_jobs(meta.master_seed, meta.episodes_per_variant)
+    rows = collect_rows(out_dir, jobs)
+    write_summary(rows, out_dir / SUMMARY)
+    frame = study_frame(rows)
+    written = [figures.boxplots(frame, out_dir / figures.BOXPLOTS),
+               figures.violations(frame, out_dir / figures.VIOLATIONS)]
+    names = {(j.variant, j.seed): episode_dir(out_dir, j).name for j in jobs}
+    obstacles = [(b.min_enu_m, b.max_enu_m) for b in scenario.obstacles]
+    traj = figures.trajectories(frame, out_dir / EPISODES_DIR, names, obstacles,
+                                out_dir / figures.TRAJECTORIES)
+    if traj is not None:
+        written.append(traj)
+    meta = replace(meta, figures=tuple(p.name for p in written))
+    report = out_dir / REPORT
+    atomic_write_text(report, render_report(analyse(frame), meta))
+    return [out_dir / SUMMARY, report, *written]

@@ -1,0 +1,301 @@
+"""The study runner: 4 variants x n episodes on J long-lived workers, resumable, kill-safe.
+
+Layout of DIR: `study.json` (master seed, scenario and its hash, backend), `episodes/NAME/`
+(each episode's record and trajectories, NAME = variant-index-sSEED; a directory appears only
+once complete, renamed from `episodes/.tmp-*`), `summary.csv`, `report.md`, the figures, and
+`logs/worker-J.log`. Resuming skips every planned episode whose record exists; stale temp dirs
+of a killed run are removed. Each worker gets its own fleet name, MAVLink port block and Zenoh
+endpoint, so parallel fleets never cross. Every wait is bounded.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import selectors
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import uuid
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any, TextIO
+
+from trisar_gcs.experiments.errors import StudyError, StudyMismatch
+from trisar_gcs.experiments.progress import ProgressBar
+from trisar_gcs.experiments.seeds import EpisodeJob, study_jobs
+from trisar_gcs.experiments.summary import (
+    RECORD_FILE,
+    SummaryRow,
+    atomic_write_text,
+    read_record,
+    row_from_record,
+    write_summary,
+)
+from trisar_gcs.experiments.worker import EPISODES_DIR, TMP_PREFIX
+
+logger = logging.getLogger(__name__)
+
+MANIFEST = "study.json"
+SUMMARY = "summary.csv"
+READY_TIMEOUT_S = {"kinematic": 60.0, "jsbsim": 180.0}
+EPISODE_TIMEOUT_S = {"kinematic": 120.0, "jsbsim": 900.0}
+SHUTDOWN_TIMEOUT_S = 20.0
+PORT_STRIDE = 10  # ArduCopter's instance stride
+MAX_RESPAWNS = 3
+
+
+@dataclass(frozen=True, slots=True)
+class StudyConfig:
+    """What to run: scenario, output directory, size, parallelism, backend and master seed."""
+
+    scenario_path: Path
+    out_dir: Path
+    episodes: int
+    jobs: int
+    backend: str
+    master_seed: int
+    n_agents: int = 5
+
+
+@dataclass(slots=True)
+class StudyOutcome:
+    """What one invocation did."""
+
+    planned: int
+    skipped: int
+    ran: int = 0
+    failed: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+
+
+def episode_dir(out_dir: Path, job: EpisodeJob) -> Path:
+    """Where an episode's record lives once complete."""
+    return out_dir / EPISODES_DIR / job.name
+
+
+def is_done(out_dir: Path, job: EpisodeJob) -> bool:
+    """An episode is done when its renamed directory holds its record."""
+    return (episode_dir(out_dir, job) / RECORD_FILE).is_file()
+
+
+def prepare_out_dir(config: StudyConfig, scenario_sha256: str) -> None:
+    """Create DIR, drop a killed run's temp dirs, and write or check the manifest."""
+    episodes = config.out_dir / EPISODES_DIR
+    episodes.mkdir(parents=True, exist_ok=True)
+    for stale in episodes.glob(f"{TMP_PREFIX}*"):
+        shutil.rmtree(stale, ignore_errors=True)
+    manifest = {"master_seed": config.master_seed, "backend": config.backend,
+                "scenario_sha256": scenario_sha256, "scenario": str(config.scenario_path)}
+    path = config.out_dir / MANIFEST
+    if path.is_file():
+        old = json.loads(path.read_text(encoding="utf-8"))
+        for key in ("master_seed", "backend", "scenario_sha256"):
+            if old.get(key) != manifest[key]:
+                raise StudyMismatch(f"{config.out_dir}: holds a study with {key} = "
+                                    f"{old.get(key)!r}, not {manifest[key]!r}; use another --out")
+    atomic_write_text(path, json.dumps(manifest, indent=2) + "\n")
+
+
+def collect_rows(out_dir: Path, jobs: list[EpisodeJob]) -> list[SummaryRow]:
+    """Summary rows of every planned episode whose record exists."""
+    return [row_from_record(read_record(episode_dir(out_dir, j))) for j in jobs
+            if is_done(out_dir, j)]
+
+
+def _free_port(kind: int) -> int:
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _port_free(port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+    return True
+
+
+def free_port_block(count: int, taken: set[int]) -> int:
+    """A UDP base port with base + 10 i free for i < count and clear of ports already handed out."""
+    for _ in range(500):
+        base = _free_port(socket.SOCK_DGRAM)
+        ports = {base + PORT_STRIDE * i for i in range(count)}
+        if max(ports) <= 65535 and not ports & taken and all(_port_free(p) for p in ports):
+            taken |= ports
+            return base
+    raise StudyError(f"no free block of {count} UDP ports on 127.0.0.1")
+
+
+class _Worker:
+    """One worker subprocess and its line-buffered stdout."""
+
+    def __init__(self, index: int, config: StudyConfig, token: str, taken: set[int]) -> None:
+        self.index = index
+        self.fleet = f"abl{token}j{index}"
+        log_dir = config.out_dir / "logs"
+        log_dir.mkdir(exist_ok=True)
+        self._log: IO[bytes] = (log_dir / f"worker-{index}.log").open("ab")
+        cmd = [sys.executable, "-m", "trisar_gcs.experiments.worker", "--backend", config.backend,
+               "--scenario", str(config.scenario_path), "--out", str(config.out_dir),
+               "--fleet", self.fleet, "--port-base", str(free_port_block(config.n_agents, taken)),
+               "--parent-pid", str(os.getpid()),
+               "--log-level", logging.getLevelName(logging.getLogger().level)]
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=self._log, bufsize=0)
+        self._buf = b""
+        self.ready = False
+        self.job: EpisodeJob | None = None
+        self.since = time.monotonic()
+
+    def send(self, job: EpisodeJob) -> None:
+        """Hand the worker one episode."""
+        line = json.dumps({"variant": job.variant, "index": job.index, "seed": job.seed,
+                           "name": job.name}) + "\n"
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(line.encode())
+        self.job, self.since = job, time.monotonic()
+
+    def read_lines(self) -> list[dict[str, Any]]:
+        """Drain what the worker wrote; return its complete JSON lines."""
+        assert self.proc.stdout is not None
+        chunk = os.read(self.proc.stdout.fileno(), 65536)
+        if not chunk:
+            return [{"eof": True}]
+        self._buf += chunk
+        *lines, self._buf = self._buf.split(b"\n")
+        return [json.loads(x) for x in lines if x.strip()]
+
+    def stop(self, timeout_s: float = SHUTDOWN_TIMEOUT_S) -> None:
+        """EOF, then terminate, then kill; always reaps and closes."""
+        try:
+            if self.proc.stdin and not self.proc.stdin.closed:
+                self.proc.stdin.close()
+        except OSError:
+            logger.debug("worker %d stdin already closed", self.index)
+        for action in (None, self.proc.terminate, self.proc.kill):
+            if action is not None:
+                action()
+            try:
+                self.proc.wait(timeout=timeout_s)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+        if self.proc.stdout:
+            self.proc.stdout.close()
+        self._log.close()
+
+
+class _Pool:
+    """J workers, the dispatch of jobs to them, and the replacement of any that dies."""
+
+    def __init__(self, config: StudyConfig, todo: list[EpisodeJob], bar: ProgressBar,
+                 on_done: Any) -> None:
+        self._config, self._queue, self._bar, self._on_done = config, deque(todo), bar, on_done
+        self._token = uuid.uuid4().hex[:6]
+        self._taken: set[int] = set()
+        self._sel = selectors.DefaultSelector()
+        self._workers: list[_Worker] = []
+        self._respawns = 0
+        self.ran, self.failed = 0, []  # type: ignore[var-annotated]
+
+    def _spawn(self, index: int) -> _Worker:
+        w = _Worker(index, self._config, self._token, self._taken)
+        assert w.proc.stdout is not None
+        self._sel.register(w.proc.stdout, selectors.EVENT_READ, w)
+        return w
+
+    def _retire(self, w: _Worker, why: str) -> None:
+        if w.job is not None:
+            logger.warning("episode %s lost: worker %d %s", w.job.name, w.index, why)
+            self.failed.append(w.job.name)
+            self._bar.advance(ok=False)
+        assert w.proc.stdout is not None
+        self._sel.unregister(w.proc.stdout)
+        w.stop(timeout_s=5.0)
+        self._workers.remove(w)
+        self._respawns += 1
+        if self._queue and self._respawns <= MAX_RESPAWNS * self._config.jobs:
+            self._workers.append(self._spawn(w.index))
+
+    def _handle(self, w: _Worker, msg: dict[str, Any]) -> None:
+        if msg.get("eof"):
+            self._retire(w, "exited")
+            return
+        if msg.get("ready"):
+            w.ready = True
+        elif w.job is not None:
+            if msg["ok"]:
+                self.ran += 1
+                self._on_done()
+            else:
+                logger.warning("episode %s failed: %s", w.job.name, msg["error"])
+                self.failed.append(w.job.name)
+            self._bar.advance(ok=bool(msg["ok"]))
+            w.job = None
+        if w.ready and w.job is None and self._queue:
+            w.send(self._queue.popleft())
+
+    def _check_timeouts(self) -> None:
+        now = time.monotonic()
+        ready_s = READY_TIMEOUT_S[self._config.backend]
+        episode_s = EPISODE_TIMEOUT_S[self._config.backend]
+        for w in list(self._workers):
+            if not w.ready and now - w.since > ready_s:
+                self._retire(w, f"not ready after {ready_s:.0f} s")
+            elif w.job is not None and now - w.since > episode_s:
+                self._retire(w, f"over {episode_s:.0f} s")
+
+    def run(self) -> None:
+        """Dispatch every job; returns when the queue is empty and no worker is busy."""
+        n = min(self._config.jobs, len(self._queue))
+        self._workers = [self._spawn(j) for j in range(n)]
+        try:
+            while self._workers and (self._queue or any(w.job for w in self._workers)):
+                for key, _ in self._sel.select(timeout=1.0):
+                    w = key.data
+                    for msg in w.read_lines():
+                        if w in self._workers:
+                            self._handle(w, msg)
+                self._check_timeouts()
+                self._bar.draw()
+            if self._queue:
+                raise StudyError(f"{len(self._queue)} episodes not run: workers kept failing "
+                                 f"(see {self._config.out_dir / 'logs'})")
+        finally:
+            for w in self._workers:
+                w.stop()
+            self._sel.close()
+
+
+def run_study(config: StudyConfig, scenario_sha256: str,
+              stream: TextIO = sys.stderr) -> StudyOutcome:
+    """Run (or resume) the study's episodes and keep summary.csv current; no report here."""
+    t0 = time.monotonic()
+    prepare_out_dir(config, scenario_sha256)
+    jobs = study_jobs(config.master_seed, config.episodes)
+    todo = [j for j in jobs if not is_done(config.out_dir, j)]
+    outcome = StudyOutcome(planned=len(jobs), skipped=len(jobs) - len(todo))
+    summary = config.out_dir / SUMMARY
+
+    def refresh_summary() -> None:
+        write_summary(collect_rows(config.out_dir, jobs), summary)
+
+    bar = ProgressBar(len(jobs), outcome.skipped, stream)
+    bar.draw(force=True)
+    if todo:
+        pool = _Pool(config, todo, bar, refresh_summary)
+        try:
+            pool.run()
+        finally:
+            bar.close()
+            outcome.ran, outcome.failed = pool.ran, pool.failed
+    refresh_summary()
+    outcome.wall_s = time.monotonic() - t0
+    return outcome

@@ -1,0 +1,153 @@
+"""One study worker: a long-lived process that runs the episodes the runner hands it.
+
+Protocol (stdin/stdout, one JSON object per line): the runner writes a job
+`{"variant", "index", "seed", "name"}`; the worker runs it and answers
+`{"name", "ok", "wall_s", "error"}`. An empty stdin (EOF) ends the worker, which then closes its
+fleet. Each episode is written into DIR/episodes/.tmp-NAME-PID/ and renamed to DIR/episodes/NAME
+when complete, so a killed worker leaves no half record where the runner looks. The worker dies
+with the runner (PR_SET_PDEATHSIG on Linux). Logs go to stderr; stdout carries only answers.
+
+Backends: `kinematic` builds a fresh point-mass fleet per episode (costs nothing); `jsbsim` keeps
+one fleet of drone processes for the worker's life and resets it between episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import ctypes
+import json
+import logging
+import os
+import shutil
+import signal
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any, Protocol
+
+from trisar_gcs.episode.fleet import Fleet
+from trisar_gcs.episode.kinematic import KinematicFleet
+from trisar_gcs.episode.loop import run_episode, write_episode
+from trisar_gcs.episode.variants import Variant
+from trisar_gcs.mission.scenario import Scenario, load_scenario
+
+logger = logging.getLogger(__name__)
+
+EPISODES_DIR = "episodes"
+TMP_PREFIX = ".tmp-"
+_PR_SET_PDEATHSIG = 1
+
+
+class EpisodeFleets(Protocol):
+    """Hands out a fleet ready for the next episode; owns whatever outlives one episode."""
+
+    def episode_fleet(self) -> contextlib.AbstractContextManager[Fleet]:
+        """Return a context manager yielding a fleet in its pre-episode state."""
+        ...
+
+    def close(self) -> None:
+        """Release every resource (drone processes, sessions)."""
+        ...
+
+
+class KinematicFleets:
+    """A fresh point-mass fleet per episode, at the spawn ring."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self._scenario = scenario
+
+    @contextlib.contextmanager
+    def episode_fleet(self) -> Iterator[Fleet]:
+        """Yield a new KinematicFleet of the scenario's agents."""
+        with KinematicFleet.for_scenario(self._scenario) as fleet:
+            yield fleet
+
+    def close(self) -> None:
+        """Nothing outlives an episode."""
+
+
+def make_fleets(backend: str, scenario: Scenario, fleet_name: str, port_base: int,
+                log_dir: Path) -> EpisodeFleets:
+    """Build the backend's fleet provider for one worker."""
+    if backend == "kinematic":
+        return KinematicFleets(scenario)
+    from trisar_gcs.experiments.jsbsim_fleets import JsbsimFleets
+
+    return JsbsimFleets(scenario, fleet_name, port_base, log_dir)
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """Ask Linux to SIGKILL this process when its parent dies; exit if it already has."""
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != parent_pid:
+        sys.exit(1)
+
+
+def run_job(job: dict[str, Any], scenario: Scenario, fleets: EpisodeFleets,
+            backend: str, out_dir: Path) -> dict[str, Any]:
+    """Run one episode into a temp dir, then rename it into place; answer the runner."""
+    name = str(job["name"])
+    final = out_dir / EPISODES_DIR / name
+    tmp = out_dir / EPISODES_DIR / f"{TMP_PREFIX}{name}-{os.getpid()}"
+    t0 = time.monotonic()
+    shutil.rmtree(tmp, ignore_errors=True)
+    try:
+        with fleets.episode_fleet() as fleet:
+            result = run_episode(scenario, Variant(job["variant"]), int(job["seed"]), fleet,
+                                 backend=backend)
+        write_episode(result, tmp, plot=False)
+        os.rename(tmp, final)
+    except Exception as exc:  # report any episode failure to the runner, keep serving
+        logger.exception("episode %s failed", name)
+        shutil.rmtree(tmp, ignore_errors=True)
+        return {"name": name, "ok": False, "wall_s": time.monotonic() - t0, "error": repr(exc)}
+    return {"name": name, "ok": True, "wall_s": time.monotonic() - t0, "error": ""}
+
+
+def _answer(message: dict[str, Any]) -> None:
+    sys.stdout.write(json.dumps(message) + "\n")
+    sys.stdout.flush()
+
+
+def serve(args: argparse.Namespace) -> int:
+    """Answer jobs from stdin until EOF."""
+    scenario = load_scenario(args.scenario)
+    fleets = make_fleets(args.backend, scenario, args.fleet, args.port_base, args.out / "logs")
+    try:
+        _answer({"ready": True})
+        for line in sys.stdin:
+            if line.strip():
+                _answer(run_job(json.loads(line), scenario, fleets, args.backend, args.out))
+    finally:
+        fleets.close()
+    return 0
+
+
+def _terminate(signum: int, _frame: object) -> None:
+    raise SystemExit(128 + signum)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of `python -m trisar_gcs.experiments.worker`."""
+    parser = argparse.ArgumentParser(prog="trisar-study-worker")
+    parser.add_argument("--backend", choices=("kinematic", "jsbsim"), required=True)
+    parser.add_argument("--scenario", type=Path, required=True)
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--fleet", required=True)
+    parser.add_argument("--port-base", type=int, required=True)
+    parser.add_argument("--parent-pid", type=int, required=True)
+    parser.add_argument("--log-level", default="WARNING")
+    args = parser.parse_args(argv)
+    die_with_parent(args.parent_pid)
+    signal.signal(signal.SIGTERM, _terminate)
+    logging.basicConfig(level=args.log_level, stream=sys.stderr,
+                        format=f"%(asctime)s %(levelname)s [{args.fleet}] %(name)s: %(message)s")
+    return serve(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
