@@ -22,7 +22,7 @@ def _texts(vehicle: Vehicle) -> list[str]:
 def test_guided_setpoint_timeout_brakes_and_holds(vehicle: Vehicle) -> None:
     take_off(vehicle)
     fly(vehicle, 5.0, VelocitySetpoint((0.0, 8.0, 0.0)))
-    vehicle.events  # drain
+    assert not any("no setpoint" in t for t in _texts(vehicle))
     last_sp_s = vehicle.sim_time_s
     states: list[VehicleState] = []
     fly(vehicle, 12.0, each=states.append)
