@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -44,9 +44,25 @@ def _open_kinematic(args: argparse.Namespace, scenario: Scenario) -> Any:
     return KinematicFleet.for_scenario(scenario)
 
 
+def _open_jsbsim(args: argparse.Namespace, scenario: Scenario) -> Any:
+    from trisar_gcs.cli._jsbsim_backend import open_fleet
+
+    return open_fleet(args, scenario)
+
+
+def _jsbsim_arguments(group: argparse._ArgumentGroup) -> None:
+    from trisar_gcs.cli._jsbsim_backend import add_arguments
+
+    add_arguments(group)
+
+
 BACKENDS: dict[str, Backend] = {
     b.name: b
-    for b in (Backend("kinematic", "point masses, p += v dt (the paper's setup)", _open_kinematic),)
+    for b in (
+        Backend("kinematic", "point masses, p += v dt (the paper's setup)", _open_kinematic),
+        Backend("jsbsim", "JSBSim drone processes over MAVLink + Zenoh", _open_jsbsim,
+                _jsbsim_arguments),
+    )
 }
 DEFAULT_BACKEND = "kinematic"
 VARIANTS = ("full", "no-ga", "no-repulsion", "floor")  # episode.variants.Variant values
@@ -125,6 +141,7 @@ def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario or default_scenario_path())
     variant = Variant(args.variant)
     out = args.out or DEFAULT_OUT_ROOT / f"{scenario.name}-{variant.value}-s{args.seed}"
+    args.out_dir = out  # backends may write beside the record (tlogs)
     backend = BACKENDS[args.backend]
     with backend.open_fleet(args, scenario) as fleet:
         result = run_episode(
@@ -135,6 +152,9 @@ def run(args: argparse.Namespace) -> int:
             backend=backend.name,
             progress=_progress(getattr(args, "quiet", False)),
         )
+        info = getattr(fleet, "record_info", None)  # optional backend hook
+        if info is not None:
+            result = replace(result, record=replace(result.record, backend_info=info()))
     path = write_episode(result, out, plot=not args.no_plot)
     print(summary_line(result.record.to_dict(), path))
     return 0

@@ -129,6 +129,9 @@ class EpisodeRecord:
     timing: TimingRecord
     files: dict[str, str] = field(default_factory=dict)
     schema: int = RECORD_SCHEMA
+    # What the backend reports about itself (MAVLink: clock, personality, take-off phase,
+    # losses); its wall-clock figures sit under a nested "timing" key, so they are stripped too.
+    backend_info: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the record as plain JSON-able data (tuples become lists when dumped)."""

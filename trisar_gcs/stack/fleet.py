@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -61,7 +62,8 @@ class MavlinkFleet:
     def __init__(self, agent_ids: Sequence[str], links: Sequence[MavlinkLink], view: FleetView,
                  clock: Clock, *, land_at_finish: bool = True,
                  max_start_s: float = DEFAULT_MAX_START_S,
-                 max_land_s: float = DEFAULT_MAX_LAND_S) -> None:
+                 max_land_s: float = DEFAULT_MAX_LAND_S,
+                 on_phase: Callable[[str], None] | None = None) -> None:
         if len(agent_ids) != len(links):
             raise ValueError(f"{len(agent_ids)} agents but {len(links)} links")
         for i, link in enumerate(links):
@@ -87,6 +89,10 @@ class MavlinkFleet:
         self._last_gcs_heartbeat_s = -GCS_HEARTBEAT_PERIOD_S
         self.losses: list[VehicleLoss] = []
         self.start_report: StartPhaseReport | None = None
+        self._on_phase = on_phase
+        self.startup_wall_s = float("nan")  # set by whoever started the processes
+        self._episode_t0: tuple[float, float] | None = None  # (sim s, wall s) after take-off
+        self._episode_span: tuple[float, float] | None = None  # (sim s, wall s) of the episode
 
     @property
     def vehicle_ids(self) -> tuple[str, ...]:
@@ -179,8 +185,14 @@ class MavlinkFleet:
         logger.warning("vehicle %d (%s) lost at %.1f s: %s", sysid, self._ids[i],
                        loss.sim_time_s, reason)
 
+    def _phase(self, name: str) -> None:
+        logger.info("fleet phase: %s at %.1f s", name, self._clock.sim_time_s)
+        if self._on_phase is not None:
+            self._on_phase(name)
+
     def bring_to_start(self, start_enu_m: np.ndarray) -> FleetSnapshot:
         """Arm every vehicle, take it off and steer it to its start row; raise if one cannot."""
+        self._phase("take-off")
         wall0 = time.perf_counter()
         self.snapshot()
         t0 = self._clock.sim_time_s
@@ -212,12 +224,18 @@ class MavlinkFleet:
         )
         logger.info("fleet at the start after %.1f s of sim time (%d steps)",
                     self.start_report.sim_time_s, steps)
+        self._phase("mission")
+        self._episode_t0 = (self._clock.sim_time_s, time.perf_counter())
         return self._snap()
 
     def finish(self) -> None:
         """Land every live vehicle and step until all are down (bounded); refusals are logged."""
+        if self._episode_t0 is not None and self._episode_span is None:
+            sim0, wall0 = self._episode_t0
+            self._episode_span = (self._clock.sim_time_s - sim0, time.perf_counter() - wall0)
         if not self._land:
             return
+        self._phase("landing")
         for i, link in enumerate(self._links):
             if not self._alive[i]:
                 continue
@@ -231,3 +249,32 @@ class MavlinkFleet:
                 logger.warning("vehicles still airborne after %.0f s of landing", self._max_land_s)
                 return
             self._advance()
+
+    def record_info(self) -> dict[str, Any]:
+        """What the episode record carries about this backend; wall figures sit under "timing".
+
+        The record's determinism check drops every "timing" key, so everything else here must
+        follow from the seed (sim times and steps only).
+        """
+        start = self.start_report
+        sim_s, wall_s = self._episode_span or (float("nan"), float("nan"))
+        return {
+            "clock": "lockstep" if self._clock.lockstep else "realtime",
+            "personality": self._links[0].personality.value,
+            "start_phase": None if start is None else {
+                "steps": start.steps,
+                "sim_time_s": start.sim_time_s,
+                "at_start_s": {str(k): v for k, v in start.at_start_s.items()},
+            },
+            "losses": [
+                {k: v for k, v in asdict(loss).items() if k != "wall_s"} for loss in self.losses
+            ],
+            "timing": {
+                "startup_wall_s": self.startup_wall_s,
+                "start_phase_wall_s": None if start is None else start.wall_s,
+                "episode_wall_s": wall_s,
+                "episode_sim_s": sim_s,
+                "real_time_factor": sim_s / wall_s if wall_s > 0 else float("nan"),
+                "loss_wall_s": [loss.wall_s for loss in self.losses],
+            },
+        }

@@ -13,7 +13,7 @@ from __future__ import annotations
 import logging
 import socket
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -166,13 +166,15 @@ class FleetStack:
                                  f"{sorted(wanted - view.alive_ids())} within "
                                  f"{CONNECT_TIMEOUT_S:.0f} s (router {self.endpoint})")
 
-    def episode_fleet(self, agent_ids: Sequence[str], *, land_at_finish: bool = True
-                      ) -> MavlinkFleet:
+    def episode_fleet(self, agent_ids: Sequence[str], *, land_at_finish: bool = True,
+                      on_phase: Callable[[str], None] | None = None) -> MavlinkFleet:
         """Return a fresh seam over the running fleet for one episode."""
         if self.view is None or self.clock is None:
             raise GcsError("the fleet stack is not started")
-        return MavlinkFleet(agent_ids, self.links, self.view, self.clock,
-                            land_at_finish=land_at_finish)
+        fleet = MavlinkFleet(agent_ids, self.links, self.view, self.clock,
+                             land_at_finish=land_at_finish, on_phase=on_phase)
+        fleet.startup_wall_s = self.startup_wall_s
+        return fleet
 
     def reset(self, episode: str, spawns_enu_m: Sequence[Vec3] | None = None) -> None:
         """Put every vehicle back on the ground at its spawn, sim time zero, batteries full."""
@@ -200,15 +202,15 @@ class FleetStack:
 
     def close(self) -> None:
         """Stop the drones, close links, view and session; safe to call twice."""
+        if self.view is not None:  # first, so the drones' going is not reported as losses
+            self.view.close()
+            self.view = None
         if self.launcher is not None:
             self.launcher.stop()
             self.launcher = None
         for link in self.links:
             link.close()
         self.links = []
-        if self.view is not None:
-            self.view.close()
-            self.view = None
         if self.control is not None:
             self.control.close()
             self.control = None
