@@ -1,0 +1,115 @@
+"""One MAVSDK (4.x, in-process) flight, shared by the direct and the MAVProxy-routed tests.
+
+connect (udpin) -> health_all_ok -> arm -> take off to 10 m -> offboard (PX4) / guided (ArduCopter)
+velocity 5 m/s north for 4 s of sim time -> land -> disarmed. Every wait is bounded polling.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import Awaitable, Callable
+from dataclasses import dataclass
+
+from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
+from mavsdk.asyncio.plugins.action import ActionAsync
+from mavsdk.asyncio.plugins.offboard import OffboardAsync
+from mavsdk.asyncio.plugins.param import ParamAsync
+from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
+from mavsdk.plugins.offboard import OffboardError, VelocityNedYaw
+
+TAKEOFF_ALT_M = 10.0
+NORTH_SPEED_M_S = 5.0
+NORTH_TIME_S = 4.0
+
+
+@dataclass(frozen=True)
+class FlightResult:
+    """What the flight measured."""
+
+    system_id: int
+    autopilot: str
+    takeoff_alt_m: float
+    north_moved_m: float
+    landed: bool
+    disarmed: bool
+    mis_takeoff_alt: float | None
+
+
+async def until(what: str, check: Callable[[], Awaitable[bool]], timeout_s: float) -> None:
+    """Poll check() every 50 ms until true; raise TimeoutError naming `what`."""
+    deadline = time.monotonic() + timeout_s
+    while not await check():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"MAVSDK flight: {what} not within {timeout_s} s")
+        await asyncio.sleep(0.05)
+
+
+async def fly(url: str, px4: bool, speedup: float) -> FlightResult:
+    """Fly the sequence above through a MAVSDK connection to `url` and report."""
+    config = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
+    async with Mavsdk(config) as sdk:
+        await sdk.add_any_connection(url)
+        system = await sdk.first_autopilot(timeout_s=15.0)
+        assert system is not None, "MAVSDK found no autopilot"
+        action, telemetry = ActionAsync(system), TelemetryAsync(system)
+        offboard, param = OffboardAsync(system), ParamAsync(system)
+        try:
+            return await _fly(system, action, telemetry, offboard, param, px4, speedup)
+        finally:
+            for plugin in (action, telemetry, offboard, param):
+                plugin.destroy()
+
+
+async def _fly(system, action, telemetry, offboard, param, px4: bool, speedup: float):  # noqa: PLR0917
+    sysid = await system.get_system_id()
+    autopilot = (await system.autopilot_type()).name
+    await until("health_all_ok", telemetry.health_all_ok, 20.0)
+    await action.set_takeoff_altitude(TAKEOFF_ALT_M)
+    mis = await param.get_param_float("MIS_TAKEOFF_ALT") if px4 else None
+    await action.arm()
+    await action.takeoff()
+
+    async def high() -> bool:
+        return (await telemetry.position()).relative_altitude_m > TAKEOFF_ALT_M - 0.5
+
+    await until("take-off altitude", high, 30.0 / speedup + 10.0)
+    alt = (await telemetry.position()).relative_altitude_m
+    await offboard.set_velocity_ned(VelocityNedYaw(0.0, 0.0, 0.0, 0.0))
+    deadline = time.monotonic() + 10.0
+    while True:  # PX4 wants > 1 s of setpoints first; TEMPORARILY_REJECTED until then
+        try:
+            await offboard.start()
+            break
+        except OffboardError:
+            if time.monotonic() > deadline:
+                raise
+            await asyncio.sleep(0.2)
+    north0 = (await telemetry.position_velocity_ned()).position.north_m
+    await offboard.set_velocity_ned(VelocityNedYaw(NORTH_SPEED_M_S, 0.0, 0.0, 0.0))
+    await asyncio.sleep(NORTH_TIME_S / speedup)  # the flight leg itself, in wall time
+    await offboard.set_velocity_ned(VelocityNedYaw(0.0, 0.0, 0.0, 0.0))
+
+    async def stopped() -> bool:
+        v = (await telemetry.position_velocity_ned()).velocity
+        return abs(v.north_m_s) < 0.2
+
+    await until("stopped", stopped, 20.0)
+    north = (await telemetry.position_velocity_ned()).position.north_m - north0
+    await offboard.stop()
+    await action.land()
+
+    async def on_ground() -> bool:
+        return not await telemetry.in_air()
+
+    await until("landed", on_ground, 60.0 / speedup + 10.0)
+
+    async def disarmed() -> bool:
+        return not await telemetry.armed()
+
+    try:
+        await until("auto-disarm", disarmed, 10.0)
+    except TimeoutError:
+        await action.disarm()
+        await until("disarm", disarmed, 5.0)
+    return FlightResult(sysid, autopilot, alt, north, True, True, mis)

@@ -1,0 +1,30 @@
+"""MAVSDK 4.x (in-process) flies a real drone process of each personality, directly."""
+
+from __future__ import annotations
+
+import asyncio
+
+import pytest
+
+from tests.integration.mavsdk_flight import NORTH_SPEED_M_S, NORTH_TIME_S, TAKEOFF_ALT_M, fly
+from trisar_fleet.contract.personality import Personality
+
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
+SPEEDUP = 2.0
+
+
+@pytest.mark.parametrize("personality", [Personality.ARDUCOPTER, Personality.PX4])
+def test_mavsdk_flies_guided_and_offboard_velocity(fleet, personality: Personality) -> None:
+    launcher = fleet(count=1, personality=personality, speedup=SPEEDUP)
+    drone = launcher.drones[0]
+    url = f"udpin://{drone.gcs_host}:{drone.gcs_port}"
+    result = asyncio.run(fly(url, personality is Personality.PX4, SPEEDUP))
+    assert result.system_id == 1
+    assert result.autopilot == ("PX4" if personality is Personality.PX4 else "ARDUPILOT")
+    assert result.takeoff_alt_m == pytest.approx(TAKEOFF_ALT_M, abs=1.5)
+    expected = NORTH_SPEED_M_S * NORTH_TIME_S
+    assert 15.0 <= result.north_moved_m <= 25.0, f"moved {result.north_moved_m:.1f} m, ~{expected}"
+    assert result.landed and result.disarmed
+    if personality is Personality.PX4:
+        assert result.mis_takeoff_alt == pytest.approx(TAKEOFF_ALT_M)
+    assert all(launcher.alive())
