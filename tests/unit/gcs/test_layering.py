@@ -1,0 +1,99 @@
+"""Layering: each pure core imports, in a fresh interpreter, no adapter library, and no fleet
+module pulls in the ground station.
+
+To cover a new core module, add its dotted name to GCS_CORES or FLEET_CORES.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+ADAPTER_LIBRARIES = ("socket", "zenoh", "jsbsim", "pymavlink")
+
+GCS_CORES = (
+    "trisar_gcs.errors",
+    "trisar_gcs.mission.scenario",
+    "trisar_gcs.allocation",
+    "trisar_gcs.allocation.params",
+    "trisar_gcs.allocation.problem",
+    "trisar_gcs.allocation.decode",
+    "trisar_gcs.allocation.base",
+    "trisar_gcs.allocation.ga",
+    "trisar_gcs.allocation.greedy",
+    "trisar_gcs.allocation.exhaustive",
+    "trisar_gcs.control.params",
+    "trisar_gcs.control.config",
+    "trisar_gcs.control.geometry",
+    "trisar_gcs.control.pso",
+    "trisar_gcs.control.repulsion",
+    "trisar_gcs.control.step",
+    "trisar_gcs.episode.fleet",
+    "trisar_gcs.episode.kinematic",
+    "trisar_gcs.episode.blackboard",
+    "trisar_gcs.episode.metrics",
+    "trisar_gcs.episode.variants",
+    "trisar_gcs.episode.record",
+    "trisar_gcs.episode.loop",
+)
+
+FLEET_CORES = (
+    "trisar_fleet.contract.errors",
+    "trisar_fleet.contract.frames",
+    "trisar_fleet.contract.energy",
+    "trisar_fleet.contract.keys",
+    "trisar_fleet.contract.ports",
+    "trisar_fleet.contract.personality",
+    "trisar_fleet.contract.telemetry",
+    "trisar_fleet.contract.simcontrol",
+    "trisar_fleet.contract.zenoh_config",
+    "trisar_fleet.vehicle.types",
+    "trisar_fleet.vehicle.errors",
+    "trisar_fleet.vehicle.params",
+    "trisar_fleet.vehicle.battery",
+    "trisar_fleet.vehicle.control",
+    "trisar_fleet.vehicle.commands",
+    "trisar_fleet.vehicle.failsafe",
+    "trisar_fleet.vehicle.autopilot",
+)
+
+_PROBE = (
+    "import importlib, json, sys; importlib.import_module(sys.argv[1]); "
+    "print(json.dumps(sorted(sys.modules)))"
+)
+
+
+def _modules_after_import(module: str) -> set[str]:
+    done = subprocess.run(
+        [sys.executable, "-c", _PROBE, module],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    return set(json.loads(done.stdout))
+
+
+def _roots(modules: set[str]) -> set[str]:
+    return {m.split(".")[0] for m in modules}
+
+
+@pytest.mark.parametrize("module", GCS_CORES)
+def test_gcs_core_pulls_in_no_adapter_library(module: str) -> None:
+    modules = _modules_after_import(module)
+    roots = _roots(modules)
+    assert module in modules
+    assert not roots & set(ADAPTER_LIBRARIES), sorted(roots & set(ADAPTER_LIBRARIES))
+
+
+@pytest.mark.parametrize("module", FLEET_CORES)
+def test_fleet_core_pulls_in_no_adapter_library_and_no_ground_station(module: str) -> None:
+    modules = _modules_after_import(module)
+    roots = _roots(modules)
+    assert module in modules
+    forbidden = {*ADAPTER_LIBRARIES, "trisar_gcs"}
+    assert not roots & forbidden, sorted(roots & forbidden)
