@@ -83,7 +83,7 @@ def test_sqrt_speed_is_linear_near_capped_far_and_continuous() -> None:
 
 
 # ----- failsafe logic --------------------------------------------------------------------------
-def _check(mon: FailsafeMonitor, t: float, table: ParamTable, battery: float = 90.0,
+def _check(mon: FailsafeMonitor, t: float, table: ParamTable, *, battery: float = 90.0,
            pos: tuple[float, float, float] = (0.0, 0.0, 10.0),
            fence: Geofence | None = None) -> list[str]:
     return [f.name for f in mon.check(t, pos_enu_m=pos, battery_pct=battery, airborne=True,
