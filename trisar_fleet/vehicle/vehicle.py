@@ -169,11 +169,16 @@ class Vehicle:
     def set_velocity(self, sp: VelocitySetpoint) -> CommandOutcome:
         """Take a GUIDED velocity setpoint; a bad one is refused, reported and ignored."""
         outcome = commands.set_velocity(self.autopilot, sp)
-        reason = getattr(outcome, "reason", None)
-        if reason is not None and self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
+        bad = commands.setpoint_failure(sp, self.params.values["SP_ABSURD"])
+        # SET_POSITION_TARGET has no ACK: a bad value is reported here, at most once a second.
+        if bad is not None and self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
             self._last_sp_event_s = self.sim_time_s
-            self.autopilot.emit(Severity.WARNING, reason)
+            self.autopilot.emit(Severity.WARNING, bad.reason)
         return outcome
+
+    def set_geofence(self, geofence: Geofence | None) -> None:
+        """Replace the geofence (the mission's bounds and ceiling); None removes it."""
+        self.autopilot.geofence = geofence
 
     def gcs_heartbeat(self) -> None:
         """Note that the ground station was heard now (feeds the GCS-loss failsafe)."""
