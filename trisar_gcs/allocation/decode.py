@@ -83,6 +83,7 @@ class RoundTable:
         tuples = np.indices((base,) * n_agents).reshape(n_agents, -1).T
         self.table = decode(padded, tuples, unassigned_penalty)[1]
         self.weights = base ** np.arange(n_agents - 1, -1, -1)
+        self._pads: dict[int, np.ndarray] = {}
 
     @staticmethod
     def fits(n_agents: int, n_tasks: int) -> bool:
@@ -94,7 +95,9 @@ class RoundTable:
         n_pop = orders.shape[0]
         pad = self.rounds * self.n_agents - self.n_tasks
         if pad:
-            orders = np.concatenate([orders, np.full((n_pop, pad), self.n_tasks)], axis=1)
+            if n_pop not in self._pads:
+                self._pads[n_pop] = np.full((n_pop, pad), self.n_tasks)
+            orders = np.concatenate([orders, self._pads[n_pop]], axis=1)
         codes = orders.reshape(n_pop, self.rounds, self.n_agents) @ self.weights
         return self.table[codes].sum(axis=1)
 

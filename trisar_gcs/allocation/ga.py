@@ -9,6 +9,7 @@ never over individuals.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -42,34 +43,58 @@ def pmx(
     other parent's segment and its own parent's genes elsewhere, each collision replaced by
     following the segment's value mapping until it leaves the segment.
     """
-    n_pairs, n_genes = first.shape
+    n_pairs = first.shape[0]
+    children = _pmx_stacked(np.concatenate([first, second]), np.concatenate([second, first]),
+                            prob, rng)
+    return children[:n_pairs], children[n_pairs:]
+
+
+def _pmx_stacked(
+    keep: np.ndarray, give: np.ndarray, prob: float, rng: np.random.Generator
+) -> np.ndarray:
+    """PMX on stacked pairs: rows k and M + k of ``keep`` are pair k, ``give`` is keep's halves
+    swapped; the pair shares its cut points, so both its children come out in one pass."""
+    n_pairs, n_genes = keep.shape[0] // 2, keep.shape[1]
     u = rng.random((3, n_pairs))
     a = (u[0] * (n_genes + 1)).astype(np.intp)
     b = (u[1] * n_genes).astype(np.intp)
     b += b >= a
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    crossing = u[2] < prob
-    genes = np.arange(n_genes)
-    in_segment = (genes >= lo[:, None]) & (genes < hi[:, None]) & crossing[:, None]
-    keep = np.concatenate([first, second])
-    give = np.concatenate([second, first])
-    in_segment = np.concatenate([in_segment, in_segment])
-    children = _pmx_children(keep, give, in_segment)
-    return children[:n_pairs], children[n_pairs:]
+    lo = np.minimum(a, b)
+    hi = np.where(u[2] < prob, np.maximum(a, b), lo)  # no crossing: an empty segment
+    in_segment = _segment_masks(n_genes)[lo, hi]
+    return _pmx_children(keep, give, np.concatenate((in_segment, in_segment)))
+
+
+@functools.cache
+def _segment_masks(n_genes: int) -> np.ndarray:
+    """Return masks[lo, hi, g] = lo <= g < hi, shape (T + 1, T + 1, T), read-only."""
+    bounds, genes = np.arange(n_genes + 1), np.arange(n_genes)
+    masks = (genes >= bounds[:, None, None]) & (genes < bounds[None, :, None])
+    masks.flags.writeable = False
+    return masks
+
+
+@functools.cache
+def _row_offsets(n_rows: int, n_genes: int) -> np.ndarray:
+    """Return the flat index of each row's first gene, shape (n_rows, 1), read-only."""
+    offsets = np.arange(0, n_rows * n_genes, n_genes)[:, None]
+    offsets.flags.writeable = False
+    return offsets
 
 
 def _pmx_children(keep: np.ndarray, give: np.ndarray, in_segment: np.ndarray) -> np.ndarray:
     """Child = ``give`` on the segment, ``keep`` elsewhere with collisions mapped away.
 
-    mapping[v] = keep[k] for each segment value v = give[k], identity elsewhere; composing it
-    with itself ceil(log2 T) times follows every chain to its end (chains are shorter than T).
-    Rows are addressed through flat offsets, cheaper than take_along_axis at these sizes.
+    mapping[v] = keep[k] for each segment value v = give[k], identity elsewhere (written in one
+    scatter: give is a permutation, so each value is set once); composing it with itself
+    ceil(log2 T) times follows every chain to its end (chains are shorter than T). Rows are
+    addressed through flat offsets, cheaper than take_along_axis at these sizes.
     """
     n_rows, n_genes = keep.shape
-    offsets = (np.arange(n_rows) * n_genes)[:, None]
-    mapping = np.tile(np.arange(n_genes), n_rows)
-    mapping[(offsets + give)[in_segment]] = keep[in_segment]
-    mapping = mapping.reshape(n_rows, n_genes)
+    offsets = _row_offsets(n_rows, n_genes)
+    flat = np.empty(n_rows * n_genes, dtype=keep.dtype)
+    flat[offsets + give] = np.where(in_segment, keep, give)
+    mapping = flat.reshape(n_rows, n_genes)
     for _ in range(max(1, math.ceil(math.log2(n_genes)))):
         mapping = mapping.ravel()[offsets + mapping]
     return np.where(in_segment, give, mapping.ravel()[offsets + keep])
@@ -114,13 +139,12 @@ def evolve(
     while generations < params.max_generations and stale < params.stall_generations:
         elites = np.argsort(fitness, kind="stable")[: params.elites]
         parents = tournament(fitness, 2 * n_pairs, params.tournament, rng)
-        first, second = pmx(population[parents[0::2]], population[parents[1::2]],
-                            params.crossover_prob, rng)
-        children = np.concatenate([first, second])[:n_children]
+        partners = parents.reshape(2, n_pairs)[::-1].ravel()
+        children = _pmx_stacked(population[parents], population[partners],
+                                params.crossover_prob, rng)[:n_children]
         swap_mutation(children, params.mutation_prob, rng)
         population = np.concatenate([population[elites], children])
-        fitness = np.concatenate(
-            [fitness[elites], evaluate(children)])
+        fitness = np.concatenate([fitness[elites], evaluate(children)])
         generations += 1
         new_best = float(fitness.min())
         if best - new_best > IMPROVEMENT_REL_TOL * max(1.0, abs(best)):
