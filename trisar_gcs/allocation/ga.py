@@ -109,13 +109,12 @@ def swap_mutation(population: np.ndarray, prob: float, rng: np.random.Generator)
     n_pop, n_genes = population.shape
     if n_genes < 2:
         return
-    u = rng.random((2, n_pop, n_genes))
-    rows, genes = np.nonzero(u[0] < prob)
-    partners = (u[1][rows, genes] * (n_genes - 1)).astype(np.intp)
-    partners += partners >= genes
-    base = rows * n_genes
+    hit = np.flatnonzero(rng.random(n_pop * n_genes) < prob)  # flat, row-major: gene order
+    partners = _uniform_ints(rng, n_genes - 1, hit.shape)
+    genes = hit % n_genes
+    partners += (partners >= genes) + (hit - genes)
     flat = population.ravel().tolist()
-    for i, j in zip((base + genes).tolist(), (base + partners).tolist(), strict=True):
+    for i, j in zip(hit.tolist(), partners.tolist(), strict=True):
         flat[i], flat[j] = flat[j], flat[i]
     population[...] = np.fromiter(flat, dtype=population.dtype, count=len(flat)).reshape(
         n_pop, n_genes)

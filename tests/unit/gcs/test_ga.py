@@ -126,12 +126,14 @@ def test_swap_mutation_matches_sequential_swaps() -> None:
     population = np.argsort(np.random.default_rng(4).random((30, 8)), axis=1)
     mutated = population.copy()
     swap_mutation(mutated, 0.15, np.random.default_rng(9))
-    u = np.random.default_rng(9).random((2, 30, 8))  # the same draws, applied one by one
+    rng = np.random.default_rng(9)  # the same draws, applied one by one
+    hits = rng.random((30, 8)) < 0.15
+    draws = iter(rng.random(int(hits.sum())))
     expected = population.copy()
     for r in range(30):
         for i in range(8):
-            if u[0, r, i] < 0.15:
-                j = int(u[1, r, i] * 7)
+            if hits[r, i]:
+                j = int(next(draws) * 7)
                 j += j >= i
                 expected[r, i], expected[r, j] = expected[r, j], expected[r, i]
     assert (mutated == expected).all()
