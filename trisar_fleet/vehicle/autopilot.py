@@ -116,9 +116,14 @@ class Autopilot:
         return self.nav.attitude_rpy_rad[2]
 
     def _latch_targets(self) -> None:
-        """Brake and hold where the vehicle is: xy latched once slow, z and heading now."""
+        """Brake and hold: xy latched once slow, z where the climb rate demand is continuous.
+
+        The altitude target sits vz / POS_Z_P ahead, where the P law asks for the current climb
+        rate, so the vehicle slows smoothly instead of overshooting and coming back.
+        """
         self._hold_xy: tuple[float, float] | None = None
-        self._z_target = self.nav.pos_enu_m[2]
+        p = self.params.values["POS_Z_P"]
+        self._z_target = self.nav.pos_enu_m[2] + (self.nav.vel_enu_m_s[2] / p if p > 0 else 0.0)
         self._yaw_target = self.yaw_ned_rad
 
     # ----- transitions (checked by commands.py) ----------------------------------------------
