@@ -62,6 +62,18 @@ _DECODED_IDS = frozenset(
     }
 )
 
+#: Telemetry a bridge folds into fleet-bus samples (besides what the link decodes anyway).
+LOCAL_POSITION_NED_ID = mavlink2.MAVLINK_MSG_ID_LOCAL_POSITION_NED
+GLOBAL_POSITION_INT_ID = mavlink2.MAVLINK_MSG_ID_GLOBAL_POSITION_INT
+TELEMETRY_MSG_IDS = frozenset(
+    {
+        LOCAL_POSITION_NED_ID,
+        GLOBAL_POSITION_INT_ID,
+        mavlink2.MAVLINK_MSG_ID_ATTITUDE,
+        mavlink2.MAVLINK_MSG_ID_BATTERY_STATUS,
+    }
+)
+
 
 @dataclass(frozen=True, slots=True)
 class Heartbeat:
@@ -349,10 +361,15 @@ class MavlinkLink:
     def wait_heartbeat(self, timeout_s: float) -> Heartbeat:
         """Block until the vehicle's first heartbeat; raise ConnectTimeout after timeout_s."""
         deadline = time.monotonic() + timeout_s
+        next_hello = time.monotonic()
         while self.heartbeat is None:
-            remaining = deadline - time.monotonic()
+            now = time.monotonic()
+            remaining = deadline - now
             if remaining <= 0.0:
                 raise ConnectTimeout(f"no HEARTBEAT on {self.url} within {timeout_s:.1f} s")
+            if self.url.scheme != "udpin" and now >= next_hello:  # let the vehicle learn of us
+                self.send_heartbeat()
+                next_hello = now + 1.0
             self.poll(min(remaining, 0.1))
         return self.heartbeat
 

@@ -44,7 +44,10 @@ class StackConfig:
         spawns_enu_m: one ground start per vehicle (local ENU m); vehicle i is system id i + 1.
         zenoh_connect: an external router to join; empty: open a router on a free port.
         mavlink_port_base: GCS port of instance 0; None picks a free block.
-        tlog_dir: where the per-vehicle tlogs go (GCS side: link<i>.tlog); None: none.
+        tlog_dir: where the per-vehicle tlogs go (GCS side: vehicle<i>.tlog); None: none.
+        mavlink_urls: attach to vehicles already running at these links (vehicle i at URL i)
+            instead of launching drones; spawns_enu_m may then be empty (no resets).
+        zenoh_listen: serve the router on this endpoint instead of a free port.
     """
 
     fleet: str
@@ -58,6 +61,8 @@ class StackConfig:
     mavlink_port_base: int | None = None
     tlog_dir: Path | None = None
     drone_args: tuple[str, ...] = ()
+    mavlink_urls: tuple[str, ...] = ()
+    zenoh_listen: str | None = None
 
 
 def free_tcp_endpoint() -> str:
@@ -95,14 +100,14 @@ class FleetStack:
 
     def __init__(self, config: StackConfig) -> None:
         self.config = config
-        self.count = len(config.spawns_enu_m)
+        self.count = len(config.mavlink_urls or config.spawns_enu_m)
         self.bus: Bus | None = None
         self.view: FleetView | None = None
         self.control: SimControl | None = None
         self.links: list[MavlinkLink] = []
         self.launcher: FleetLauncher | None = None
         self.clock: Clock | None = None
-        self.endpoint = config.zenoh_connect or free_tcp_endpoint()
+        self.endpoint = config.zenoh_connect or config.zenoh_listen or free_tcp_endpoint()
         self.startup_wall_s = float("nan")
         self._episodes = 0
 
@@ -128,16 +133,31 @@ class FleetStack:
         self.bus = Bus(settings)
         self.view = FleetView(self.bus, cfg.fleet)
         self.control = SimControl(self.bus, cfg.fleet)
+        if cfg.tlog_dir is not None:
+            cfg.tlog_dir.mkdir(parents=True, exist_ok=True)
+        if cfg.mavlink_urls:
+            self._open_links(cfg.mavlink_urls)
+        else:
+            self._launch()
+        self._await_fleet()
+        if cfg.lockstep:
+            self.clock = LockstepClock(self.view, self.control, cfg.dt_s)
+        else:
+            self.clock = RealtimeClock(self.view, cfg.dt_s)
+
+    def _open_links(self, urls: Sequence[str]) -> None:
+        tlogs = self.config.tlog_dir
+        for i, url in enumerate(urls):
+            tlog = tlogs / f"vehicle{i + 1}.tlog" if tlogs else None
+            self.links.append(MavlinkLink(url, system_id=i + 1, tlog_path=tlog))
+
+    def _launch(self) -> None:
+        cfg = self.config
         base = cfg.mavlink_port_base
         if base is None:
             base = free_udp_block(self.count, port_stride(cfg.personality))
-        if cfg.tlog_dir is not None:
-            cfg.tlog_dir.mkdir(parents=True, exist_ok=True)
-        for i in range(self.count):
-            port = gcs_port(cfg.personality, i, base)
-            tlog = cfg.tlog_dir / f"vehicle{i + 1}.tlog" if cfg.tlog_dir else None
-            self.links.append(MavlinkLink(f"udpin:127.0.0.1:{port}", system_id=i + 1,
-                                          tlog_path=tlog))
+        self._open_links([f"udpin:127.0.0.1:{gcs_port(cfg.personality, i, base)}"
+                          for i in range(self.count)])
         spec = FleetSpec(
             count=self.count, personality=cfg.personality, fleet=cfg.fleet,
             clock="lockstep" if cfg.lockstep else "realtime", speedup=cfg.speedup,
@@ -147,11 +167,6 @@ class FleetStack:
         )
         self.launcher = FleetLauncher(spec)
         self.launcher.start()
-        self._await_fleet()
-        if cfg.lockstep:
-            self.clock = LockstepClock(self.view, self.control, cfg.dt_s)
-        else:
-            self.clock = RealtimeClock(self.view, cfg.dt_s)
 
     def _await_fleet(self) -> None:
         """Wait for every vehicle's heartbeat and liveliness token (bounded)."""

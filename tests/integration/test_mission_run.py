@@ -1,0 +1,72 @@
+"""`trisar run` on the JSBSim backend: every variant flies the mission in lockstep, and Ctrl-C
+leaves nothing behind."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from pymavlink import mavutil
+
+from tests.integration.mission_helpers import TRISAR, drone_pids, read_record, run_trisar
+
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
+
+
+@pytest.mark.parametrize("variant", ["full", "no-ga", "no-repulsion", "floor"])
+def test_every_variant_completes_on_jsbsim_in_lockstep(variant: str, tmp_path: Path) -> None:
+    out = tmp_path / variant
+    done = run_trisar(["run", "--backend", "jsbsim", "--variant", variant, "--seed", "3",
+                       "--out", str(out)])
+    assert done.returncode == 0, done.stderr[-2000:]
+    rec = read_record(out)
+    assert rec["backend"] == "jsbsim" and rec["variant"] == variant
+    assert rec["completed"] is True
+    assert 0 < rec["steps"] < 1000
+    assert rec["allocation"]["allocator"] == ("ga" if variant in ("full", "no-repulsion")
+                                              else "greedy")
+    info = rec["backend_info"]
+    assert info["clock"] == "lockstep" and info["personality"] == "arducopter"
+    assert info["losses"] == []
+    # The take-off phase is recorded apart: every vehicle reached its ring start point.
+    assert sorted(info["start_phase"]["at_start_s"]) == ["1", "2", "3", "4", "5"]
+    assert rec["start_phase"]["sim_time_s"] == pytest.approx(info["start_phase"]["sim_time_s"])
+    assert info["timing"]["real_time_factor"] > 1.0
+    assert "phase: take-off" in done.stderr and "phase: mission" in done.stderr
+    assert (out / "trajectory.png").stat().st_size > 0
+    if variant == "full":  # one tlog per vehicle, readable by pymavlink
+        log = mavutil.mavlink_connection(str(out / "tlogs" / "vehicle1.tlog"))
+        kinds = set()
+        while (msg := log.recv_match()) is not None:
+            kinds.add(msg.get_type())
+        log.close()
+        assert {"HEARTBEAT", "SET_POSITION_TARGET_LOCAL_NED", "COMMAND_ACK"} <= kinds
+
+
+def test_ctrl_c_stops_every_process(tmp_path: Path) -> None:
+    proc = subprocess.Popen(
+        [*TRISAR, "run", "--backend", "jsbsim", "--out", str(tmp_path / "x")],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )
+    try:
+        assert proc.stderr is not None
+        deadline = time.monotonic() + 60
+        for line in proc.stderr:
+            if "phase: mission" in line:
+                break
+            assert time.monotonic() < deadline, "no mission phase within 60 s"
+        assert drone_pids(f"run{proc.pid}"), "the drones should be running now"
+        os.kill(proc.pid, signal.SIGINT)
+        assert proc.wait(timeout=30) == 130
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+        if proc.stderr is not None:
+            proc.stderr.close()
+    assert drone_pids(f"run{proc.pid}") == []
+    assert not (tmp_path / "x" / "episode.json").exists()

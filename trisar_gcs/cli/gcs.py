@@ -1,0 +1,94 @@
+"""`trisar gcs`: fly the mission with vehicles that are already running, given their MAVLink URLs.
+
+Vehicle i (0-based, the i-th --mavlink) is scenario agent i and must have system id i + 1; its
+state comes from the Zenoh bus (a drone process publishes it, `trisar bridge` does for any other
+MAVLink vehicle). With `--clock lockstep` the GCS ticks the fleet's sim clock (a fleet started
+with `trisar fleet up --clock lockstep`); `realtime` flies vehicles on their own clocks, as real
+ones are. Writes DIR/episode.json like `trisar run`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+DEFAULT_SEED = 1
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register the subcommand."""
+    parser = sub.add_parser(
+        "gcs",
+        help="fly the mission with running vehicles given their MAVLink URLs",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="example: trisar gcs --fleet demo --zenoh-connect tcp/127.0.0.1:7447 "
+               "--mavlink udpin:127.0.0.1:14550 --mavlink udpin:127.0.0.1:14560 ... --out runs/g",
+    )
+    parser.add_argument("--mavlink", action="append", required=True, metavar="URL",
+                        help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT, "
+                             "one per vehicle in agent order (repeatable)")
+    parser.add_argument("--scenario", type=Path, default=None, metavar="FILE",
+                        help="mission file (default the shipped metropolis)")
+    parser.add_argument("--variant", choices=("full", "no-ga", "no-repulsion", "floor"),
+                        default="full", help="ablation cell (default %(default)s)")
+    parser.add_argument("--seed", type=int, default=DEFAULT_SEED,
+                        help="episode seed (default %(default)s)")
+    parser.add_argument("--fleet", default="default",
+                        help="Zenoh namespace trisar/<fleet>/... (default %(default)s)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--zenoh-connect", default=None, metavar="tcp/HOST:PORT",
+                       help="join this Zenoh router (default: serve one, see --zenoh-listen)")
+    where.add_argument("--zenoh-listen", default=None, metavar="tcp/HOST:PORT",
+                       help="serve the Zenoh router here (default tcp/127.0.0.1:7447)")
+    parser.add_argument("--clock", choices=("realtime", "lockstep"), default="realtime",
+                        help="realtime: 10 Hz wall; lockstep: tick the fleet's sim clock "
+                             "(default %(default)s)")
+    parser.add_argument("--out", type=Path, default=Path("runs/gcs"), metavar="DIR",
+                        help="output directory (default %(default)s)")
+    parser.add_argument("--no-land", action="store_true",
+                        help="leave the vehicles hovering at the end (default: land)")
+    parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Attach to the vehicles, fly one episode, write its record."""
+    from dataclasses import replace
+
+    from trisar_fleet.contract.zenoh_config import DEFAULT_ZENOH_ENDPOINT
+    from trisar_gcs.cli.run import _progress, summary_line
+    from trisar_gcs.episode.loop import run_episode, write_episode
+    from trisar_gcs.episode.variants import Variant
+    from trisar_gcs.errors import ScenarioError
+    from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
+    from trisar_gcs.stack.stack import FleetStack, StackConfig
+
+    scenario = load_scenario(args.scenario or default_scenario_path())
+    if len(args.mavlink) != len(scenario.agents):
+        raise ScenarioError(str(scenario.path), "agents",
+                            f"{len(scenario.agents)} agents but {len(args.mavlink)} --mavlink URLs")
+    config = StackConfig(
+        fleet=args.fleet,
+        spawns_enu_m=(),
+        origin=scenario.origin,
+        lockstep=args.clock == "lockstep",
+        dt_s=scenario.thresholds.dt_s,
+        zenoh_connect=args.zenoh_connect,
+        zenoh_listen=None if args.zenoh_connect else (args.zenoh_listen or DEFAULT_ZENOH_ENDPOINT),
+        mavlink_urls=tuple(args.mavlink),
+        tlog_dir=args.out / "tlogs",
+    )
+    quiet = getattr(args, "quiet", False)
+    with FleetStack(config) as stack:
+        fleet = stack.episode_fleet(
+            [a.agent_id for a in scenario.agents], land_at_finish=not args.no_land,
+            on_phase=None if quiet else lambda p: print(f"phase: {p}", file=sys.stderr),
+        )
+        result = run_episode(scenario, Variant(args.variant), args.seed, fleet,
+                             backend=f"mavlink-{args.clock}", progress=_progress(quiet))
+        result = replace(result, record=replace(result.record, backend_info=fleet.record_info()))
+    path = write_episode(result, args.out, plot=not args.no_plot)
+    print(summary_line(result.record.to_dict(), path))
+    return 0
