@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from trisar_fleet.contract.personality import FlightMode
 from trisar_fleet.vehicle import commands
@@ -176,3 +178,18 @@ def test_bad_setpoints_are_refused_in_guided(vel: tuple[float, float, float]) ->
     out = commands.set_velocity(ap, VelocitySetpoint(vel))
     assert isinstance(out, Refused) and out.reason.startswith("Setpoint:")
     assert ap.last_sp_s == 0.0  # nothing taken
+
+
+@settings(max_examples=100, deadline=None)
+@given(ae=st.floats(-4.0, 4.0), an=st.floats(-4.0, 4.0), au=st.floats(-3.0, 3.0),
+       yaw=st.floats(-math.pi, math.pi))
+def test_accel_to_attitude_thrust_vector_gives_the_acceleration(ae: float, an: float, au: float,
+                                                                yaw: float) -> None:
+    roll, pitch, thrust = accel_to_attitude((ae, an, au), yaw, 1.5, math.radians(60), 1e3)
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
+                              math.cos(yaw), math.sin(yaw))
+    # Thrust acts along body -z; body z in NED is the third column of the ZYX rotation.
+    f_ned = (-thrust * (cr * sp * cy + sr * sy), -thrust * (cr * sp * sy - sr * cy),
+             -thrust * cr * cp)
+    f_enu = (f_ned[1], f_ned[0], -f_ned[2])
+    assert f_enu == pytest.approx((1.5 * ae, 1.5 * an, 1.5 * (au + GRAVITY_M_S2)), abs=1e-9)
