@@ -1,0 +1,75 @@
+"""The study runner's pure parts: seeds from the master seed, the manifest, progress and ETA."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from trisar_gcs.experiments.errors import StudyMismatch
+from trisar_gcs.experiments.progress import ProgressBar, clock_text
+from trisar_gcs.experiments.runner import StudyConfig, is_done, prepare_out_dir
+from trisar_gcs.experiments.seeds import episode_seed, study_jobs
+
+
+def test_seeds_derive_from_the_master_seed_and_are_stable() -> None:
+    jobs = study_jobs(11, 30)
+    assert len(jobs) == 120 and len({j.seed for j in jobs}) == 120
+    assert [j.variant for j in jobs[:4]] == ["full", "no-ga", "no-repulsion", "floor"]
+    # episode k's seed does not depend on how many episodes are planned
+    assert {j.name for j in study_jobs(11, 5)} <= {j.name for j in jobs}
+    expected = np.random.SeedSequence(11, spawn_key=(2, 7)).generate_state(1, np.uint64)[0] >> 1
+    assert episode_seed(11, 2, 7) == int(expected)
+    assert study_jobs(12, 1)[0].seed != jobs[0].seed
+    assert all(0 <= j.seed < 2**63 for j in jobs)
+
+
+def _config(out: Path, seed: int = 1) -> StudyConfig:
+    return StudyConfig(Path("m.toml"), out, 2, 1, "kinematic", seed)
+
+
+def test_manifest_refuses_another_study_and_temp_dirs_are_cleared(tmp_path: Path) -> None:
+    prepare_out_dir(_config(tmp_path), "abc")
+    stale = tmp_path / "episodes" / ".tmp-full-000-s1-999"
+    stale.mkdir()
+    (stale / "episode.json").write_text("{half")
+    prepare_out_dir(_config(tmp_path), "abc")  # same study: resumes
+    assert not stale.exists()
+    with pytest.raises(StudyMismatch, match="master_seed"):
+        prepare_out_dir(_config(tmp_path, seed=2), "abc")
+    with pytest.raises(StudyMismatch, match="scenario_sha256"):
+        prepare_out_dir(_config(tmp_path), "other")
+
+
+def test_an_episode_is_done_only_once_its_record_exists(tmp_path: Path) -> None:
+    job = study_jobs(1, 1)[0]
+    d = tmp_path / "episodes" / job.name
+    d.mkdir(parents=True)
+    assert not is_done(tmp_path, job)
+    (d / "episode.json").write_text("{}")
+    assert is_done(tmp_path, job)
+
+
+class _Clock:
+    def __init__(self) -> None:
+        self.t = 100.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def test_progress_eta_from_this_runs_pace() -> None:
+    clock, out = _Clock(), io.StringIO()
+    bar = ProgressBar(total=10, skipped=4, stream=out, clock=clock)
+    assert bar.eta_s() is None and "ETA --:--" in bar.line()
+    clock.t += 30.0
+    bar.advance()
+    bar.advance()  # 2 episodes in 30 s, 4 left: 60 s
+    assert bar.eta_s() == pytest.approx(60.0)
+    assert "6/10 (60 %)" in bar.line() and "ETA 1:00" in bar.line()
+    bar.advance(ok=False)  # a failed one is not waited for
+    assert bar.eta_s() == pytest.approx(45.0) and "1 failed" in bar.line()
+    assert out.getvalue().count("\n") == 3  # not a terminal: one line per finished episode
+    assert clock_text(3725) == "1:02:05"
