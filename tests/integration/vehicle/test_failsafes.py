@@ -36,6 +36,7 @@ def test_guided_setpoint_timeout_brakes_and_holds(vehicle: Vehicle) -> None:
 
 
 def test_gcs_loss_does_not_fire_before_any_gcs_was_heard(vehicle: Vehicle) -> None:
+    vehicle.params.set("FS_GCS_ENABLE", FailsafeAction.RTL)
     take_off(vehicle)
     state = fly(vehicle, 20.0)
     assert state.mode is FlightMode.GUIDED
@@ -59,7 +60,7 @@ def test_gcs_loss_after_timeout_does_its_action(vehicle: Vehicle, action: Failsa
 
 
 def test_gcs_loss_disabled_does_nothing(vehicle: Vehicle) -> None:
-    vehicle.params.set("FS_GCS_ENABLE", 0)
+    vehicle.params.set("FS_GCS_ENABLE", FailsafeAction.NONE)
     vehicle.gcs_heartbeat()
     take_off(vehicle)
     assert fly(vehicle, 10.0).mode is FlightMode.GUIDED
@@ -126,6 +127,7 @@ def test_geofence_ceiling_hold_stops_there() -> None:
 
 
 def test_failsafe_on_the_ground_disarms_instead_of_flying(vehicle: Vehicle) -> None:
+    vehicle.params.set("FS_GCS_ENABLE", FailsafeAction.RTL)
     vehicle.gcs_heartbeat()
     vehicle.params.set("DISARM_DELAY", 0)
     vehicle.advance_to(2.0)

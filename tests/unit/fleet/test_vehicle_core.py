@@ -94,6 +94,7 @@ def _check(mon: FailsafeMonitor, t: float, table: ParamTable, *, battery: float 
 
 def test_gcs_loss_needs_a_heard_gcs_fires_once_and_rearms_on_regain() -> None:
     table, mon = ParamTable(), FailsafeMonitor()
+    table.set("FS_GCS_ENABLE", FailsafeAction.RTL)
     assert _check(mon, 100.0, table) == []  # never heard: never fires
     mon.gcs_heartbeat(100.0)
     assert _check(mon, 105.0, table) == []
