@@ -69,21 +69,24 @@ class RoundTable:
     Each round is the greedy pick of up to A consecutive tasks among all A agents, and its cost
     depends only on those tasks in order. With T tasks padded by a zero-cost dummy (index T) to
     whole rounds, every round is one of (T + 1)^A tuples, decoded once here with ``decode``
-    itself; an order's fitness is then the sum of its rounds' table entries. Exact (up to float
-    summation order) and used only while the table stays small.
+    itself; an order's fitness is then the sum of its rounds' table entries. Round codes are
+    one integer matrix product (the dummy's share is a constant). Exact up to float summation
+    order; used only while the table stays small.
     """
 
     def __init__(self, costs: np.ndarray, unassigned_penalty: float) -> None:
         n_agents, n_tasks = costs.shape
-        self.n_agents = n_agents
-        self.n_tasks = n_tasks
-        self.rounds = -(-n_tasks // n_agents)
+        rounds = -(-n_tasks // n_agents)
         base = n_tasks + 1
         padded = np.concatenate([costs, np.zeros((n_agents, 1))], axis=1)
         tuples = np.indices((base,) * n_agents).reshape(n_agents, -1).T
         self.table = decode(padded, tuples, unassigned_penalty)[1]
-        self.weights = base ** np.arange(n_agents - 1, -1, -1)
-        self._pads: dict[int, np.ndarray] = {}
+        place = base ** np.arange(n_agents - 1, -1, -1)  # weight of each slot in a round's code
+        slots = np.arange(rounds * n_agents)
+        weights = np.zeros((rounds * n_agents, rounds), dtype=np.intp)
+        weights[slots, slots // n_agents] = place[slots % n_agents]
+        self.weights = weights[:n_tasks]
+        self.dummy = n_tasks * weights[n_tasks:].sum(axis=0)
 
     @staticmethod
     def fits(n_agents: int, n_tasks: int) -> bool:
@@ -92,14 +95,7 @@ class RoundTable:
 
     def __call__(self, orders: np.ndarray) -> np.ndarray:
         """Return the fitness (P,) of orders (P, T)."""
-        n_pop = orders.shape[0]
-        pad = self.rounds * self.n_agents - self.n_tasks
-        if pad:
-            if n_pop not in self._pads:
-                self._pads[n_pop] = np.full((n_pop, pad), self.n_tasks)
-            orders = np.concatenate([orders, self._pads[n_pop]], axis=1)
-        codes = orders.reshape(n_pop, self.rounds, self.n_agents) @ self.weights
-        return self.table[codes].sum(axis=1)
+        return self.table[orders @ self.weights + self.dummy].sum(axis=1)
 
 
 def fitness_function(

@@ -85,19 +85,18 @@ def _row_offsets(n_rows: int, n_genes: int) -> np.ndarray:
 def _pmx_children(keep: np.ndarray, give: np.ndarray, in_segment: np.ndarray) -> np.ndarray:
     """Child = ``give`` on the segment, ``keep`` elsewhere with collisions mapped away.
 
-    mapping[v] = keep[k] for each segment value v = give[k], identity elsewhere (written in one
-    scatter: give is a permutation, so each value is set once); composing it with itself
-    ceil(log2 T) times follows every chain to its end (chains are shorter than T). Rows are
-    addressed through flat offsets, cheaper than take_along_axis at these sizes.
+    mapping[v] = keep[k] for each segment value v = give[k], identity elsewhere (one scatter:
+    give is a permutation, so each value is set once). It is held as flat absolute indices
+    (row offset + value), so composing it with itself is one gather; ceil(log2 T) compositions
+    follow every chain to its end (chains are shorter than T).
     """
     n_rows, n_genes = keep.shape
     offsets = _row_offsets(n_rows, n_genes)
-    flat = np.empty(n_rows * n_genes, dtype=keep.dtype)
-    flat[offsets + give] = np.where(in_segment, keep, give)
-    mapping = flat.reshape(n_rows, n_genes)
+    mapping = np.empty(n_rows * n_genes, dtype=keep.dtype)
+    mapping[offsets + give] = offsets + np.where(in_segment, keep, give)
     for _ in range(max(1, math.ceil(math.log2(n_genes)))):
-        mapping = mapping.ravel()[offsets + mapping]
-    return np.where(in_segment, give, mapping.ravel()[offsets + keep])
+        mapping = mapping[mapping]
+    return np.where(in_segment, give, mapping[offsets + keep] - offsets)
 
 
 def swap_mutation(population: np.ndarray, prob: float, rng: np.random.Generator) -> None:
