@@ -107,6 +107,9 @@ class QuadFdm:
             fdm[name] = 0.0
         fdm["ic/psi-true-deg"] = math.degrees(yaw_enu_to_ned(yaw_enu_rad)) % 360.0
         self.command(0.0, 0.0, 0.0, 0.0, armed=False)
+        # ResetToInitialConditions re-inits every model (FCS filters and integrators, engines,
+        # ground reactions) and then runs the IC, so a reset flies exactly like a fresh boot.
+        fdm.reset_to_initial_conditions(0)
         if not fdm.run_ic():
             raise FdmError(f"JSBSim model {MODEL_NAME}: initial conditions rejected")
 

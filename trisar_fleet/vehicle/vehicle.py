@@ -35,6 +35,8 @@ from trisar_fleet.vehicle.types import (
 DEFAULT_CONTROL_HZ = 50.0
 VehicleParams = ParamTable
 """The interface's name for the parameter table a Vehicle is built with."""
+THRUST_HEADROOM = 0.85
+"""Collective thrust is capped below full so the mixer keeps roll and pitch authority."""
 _EPS_S = 1e-9
 _SETPOINT_EVENT_GAP_S = 1.0
 
@@ -69,8 +71,8 @@ class Vehicle:
         self._fdm = QuadFdm(physics_hz)
         self.period_s = self._n_sub * self._fdm.dt_s
         self.battery = Battery(energy)
-        self.autopilot = Autopilot(self.params, self._fdm.mass_kg, 4.0 * self._fdm.motor_max_n,
-                                   geofence)
+        thrust_max_n = THRUST_HEADROOM * 4.0 * self._fdm.motor_max_n
+        self.autopilot = Autopilot(self.params, self._fdm.mass_kg, thrust_max_n, geofence)
         self._fcs_version = -1
         self._last_sp_event_s = -math.inf
         self.reset(start_enu_m, yaw_enu_rad)

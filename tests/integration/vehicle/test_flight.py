@@ -8,7 +8,7 @@ import pytest
 
 from tests.integration.vehicle.conftest import fly, take_off
 from trisar_fleet.contract.personality import FlightMode
-from trisar_fleet.vehicle.types import Accepted, VehicleState, VelocitySetpoint
+from trisar_fleet.vehicle.types import Accepted, Refused, VehicleState, VelocitySetpoint
 from trisar_fleet.vehicle.vehicle import Vehicle
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(60)]
@@ -111,3 +111,14 @@ def test_rtl_returns_home_and_lands(vehicle: Vehicle) -> None:
     state = fly(vehicle, 60.0)
     assert math.dist(state.pos_enu_m[:2], state.home_enu_m[:2]) <= 2.0
     assert state.landed and not state.armed
+
+
+def test_hold_to_guided_in_the_air_follows_setpoints(vehicle: Vehicle) -> None:
+    vehicle.advance_to(2.0)
+    assert vehicle.arm() == Accepted()
+    assert vehicle.takeoff(8.0) == Accepted()
+    assert fly(vehicle, 8.0).mode is FlightMode.HOLD
+    assert isinstance(vehicle.set_velocity(VelocitySetpoint((2.0, 0.0, 0.0))), Refused)
+    assert vehicle.set_mode(FlightMode.GUIDED) == Accepted()
+    state = fly(vehicle, 5.0, VelocitySetpoint((2.0, 0.0, 0.0)))
+    assert abs(state.vel_enu_m_s[0] - 2.0) < 0.1 and abs(state.pos_enu_m[2] - 8.0) < 0.3

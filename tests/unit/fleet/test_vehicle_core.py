@@ -8,9 +8,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from trisar_fleet.contract.energy import EnergyModel
 from trisar_fleet.contract.personality import FlightMode
 from trisar_fleet.vehicle import commands
 from trisar_fleet.vehicle.autopilot import Autopilot
+from trisar_fleet.vehicle.battery import Battery
 from trisar_fleet.vehicle.control import GRAVITY_M_S2, accel_to_attitude, sqrt_speed
 from trisar_fleet.vehicle.errors import ParamError
 from trisar_fleet.vehicle.failsafe import FailsafeMonitor
@@ -194,3 +196,15 @@ def test_accel_to_attitude_thrust_vector_gives_the_acceleration(ae: float, an: f
              -thrust * cr * cp)
     f_enu = (f_ned[1], f_ned[0], -f_ned[2])
     assert f_enu == pytest.approx((1.5 * ae, 1.5 * an, 1.5 * (au + GRAVITY_M_S2)), abs=1e-9)
+
+
+# ----- battery ---------------------------------------------------------------------------------
+def test_battery_drains_by_the_contract_formula_and_stops_at_zero() -> None:
+    model = EnergyModel()
+    bat = Battery(model, 50.0)
+    assert bat.drain(12.0, 3.0, 0.1) == pytest.approx(50.0 - model.drain_pct(12.0, 3.0, 0.1))
+    bat.reset(0.01)
+    assert bat.drain(15.0, 5.0, 1.0) == 0.0
+    for bad in (-1.0, 101.0, math.nan):
+        with pytest.raises(ValueError, match="battery_pct"):
+            bat.reset(bad)
