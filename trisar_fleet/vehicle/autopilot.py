@@ -265,9 +265,10 @@ class Autopilot:
         self.emit(trig.severity, f"{trig.text}: {trig.action.name}")
         if trig.action is FailsafeAction.NONE:
             return
-        if self.landed:
-            if self.mode is not FlightMode.TAKEOFF:
-                self.set_armed(False, f"failsafe {trig.name} on the ground")
+        if self.landed:  # not yet lifted off counts too: the takeoff is abandoned
+            if self.mode is FlightMode.TAKEOFF:
+                self.enter_mode(self._after_takeoff, f"failsafe {trig.name}")
+            self.set_armed(False, f"failsafe {trig.name} on the ground")
             return
         target = _ACTION_MODE[trig.action]
         if _MODE_RANK[target] > _MODE_RANK.get(self.mode, 0):
