@@ -2,8 +2,10 @@
 
 The only place on the vehicle side that builds pymavlink's codec objects. It imports the MAVLink 2
 ``ardupilotmega`` dialect module explicitly (no MAVLINK20 environment variable) and parses each UDP
-datagram on its own, so a truncated frame never joins the next datagram. Everything that is not a
-clean frame is counted in LinkCounters and dropped; nothing here raises on bad input.
+datagram on its own, so a truncated frame never joins the next datagram, and drops at once a
+datagram that does not start with a MAVLink magic byte (senders put whole frames in datagrams).
+Everything that is not a clean frame is counted in LinkCounters and dropped; nothing here raises
+on bad input.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ MAV_COMP_ID_AUTOPILOT1 = mavlink2.MAV_COMP_ID_AUTOPILOT1
 MAX_DATAGRAM_BYTES = 2048
 
 Message = mavlink2.MAVLink_message
+_MAGICS = frozenset({mavlink2.PROTOCOL_MARKER_V1, mavlink2.PROTOCOL_MARKER_V2})
 
 
 @dataclass(slots=True)
@@ -83,6 +86,9 @@ class FrameParser:
         """Return the clean messages of one datagram; count and drop everything else."""
         counters = self._counters
         counters.datagrams += 1
+        if not datagram or datagram[0] not in _MAGICS:  # a sender's datagram starts a frame
+            counters.bad_prefix += 1
+            return []
         mav = self._mav
         mav.buf = bytearray()
         mav.buf_index = 0

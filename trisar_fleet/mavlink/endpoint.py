@@ -57,6 +57,7 @@ logger = logging.getLogger(__name__)
 
 STATUSTEXT_MAX_CHARS = 50
 HEARTBEAT_WALL_PERIOD_S = 1.0
+RECV_BUFFER_BYTES = 1 << 21  # bursts (MAVProxy param fetches, fuzzing) wait here, not dropped
 _GCS_TYPES = frozenset({mavlink2.MAV_TYPE_GCS})
 _SEVERITY_BY_NAME = {
     "emergency": 0,
@@ -133,6 +134,7 @@ class MavlinkEndpoint:
         self._sysid = config.system_id
         self._target = config.gcs_address
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECV_BUFFER_BYTES)
         self._sock.bind((config.host, 0))
         self._sock.setblocking(False)
         self._tlog = TlogWriter(config.tlog_path) if config.tlog_path else None
