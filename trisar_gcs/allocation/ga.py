@@ -25,7 +25,8 @@ IMPROVEMENT_REL_TOL = 1e-12
 def tournament(fitness: np.ndarray, count: int, size: int, rng: np.random.Generator) -> np.ndarray:
     """Return ``count`` indices, each the fittest (lowest) of ``size`` drawn with replacement."""
     aspirants = _uniform_ints(rng, fitness.shape[0], (count, size))
-    return aspirants[np.arange(count), fitness[aspirants].argmin(axis=1)]
+    winners = fitness[aspirants].argmin(axis=1)
+    return aspirants.ravel()[_row_offsets(count, size)[:, 0] + winners]
 
 
 def _uniform_ints(rng: np.random.Generator, high: int, shape: tuple[int, ...]) -> np.ndarray:
@@ -56,20 +57,26 @@ def _pmx_stacked(
     swapped; the pair shares its cut points, so both its children come out in one pass."""
     n_pairs, n_genes = keep.shape[0] // 2, keep.shape[1]
     u = rng.random((3, n_pairs))
-    a = (u[0] * (n_genes + 1)).astype(np.intp)
-    b = (u[1] * n_genes).astype(np.intp)
-    b += b >= a
-    lo = np.minimum(a, b)
-    hi = np.where(u[2] < prob, np.maximum(a, b), lo)  # no crossing: an empty segment
-    in_segment = _segment_masks(n_genes)[lo, hi]
+    c1 = (u[0] * (n_genes + 1)).astype(np.intp)
+    c2 = np.where(u[2] < prob, (u[1] * n_genes).astype(np.intp), n_genes)  # T: no crossing
+    in_segment = _segment_masks(n_genes)[c1, c2]
     return _pmx_children(keep, give, np.concatenate((in_segment, in_segment)))
 
 
 @functools.cache
 def _segment_masks(n_genes: int) -> np.ndarray:
-    """Return masks[lo, hi, g] = lo <= g < hi, shape (T + 1, T + 1, T), read-only."""
-    bounds, genes = np.arange(n_genes + 1), np.arange(n_genes)
-    masks = (genes >= bounds[:, None, None]) & (genes < bounds[None, :, None])
+    """Return masks[c1, c2, g], shape (T + 1, T + 1, T), read-only: is gene g in the segment?
+
+    For raw draws c1 in [0, T] and c2 in [0, T - 1] the segment is DEAP's: c2 bumped past c1
+    when c2 >= c1, then [min, max). Row c2 = T is the empty segment of a pair that does not cross.
+    """
+    c1 = np.arange(n_genes + 1)[:, None]
+    c2 = np.arange(n_genes + 1)[None, :]
+    bumped = c2 + (c2 >= c1)
+    lo, hi = np.minimum(c1, bumped), np.maximum(c1, bumped)
+    hi[:, n_genes] = lo[:, n_genes] = 0
+    genes = np.arange(n_genes)
+    masks = (genes >= lo[..., None]) & (genes < hi[..., None])
     masks.flags.writeable = False
     return masks
 
@@ -135,7 +142,7 @@ def evolve(
     n_pairs = (n_children + 1) // 2
     generations = stale = 0
     while generations < params.max_generations and stale < params.stall_generations:
-        elites = np.argsort(fitness, kind="stable")[: params.elites]
+        elites = fitness.argsort(kind="stable")[: params.elites]
         parents = tournament(fitness, 2 * n_pairs, params.tournament, rng)
         partners = parents.reshape(2, n_pairs)[::-1].ravel()
         children = _pmx_stacked(population[parents], population[partners],

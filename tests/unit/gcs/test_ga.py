@@ -7,7 +7,14 @@ import pytest
 
 from trisar_gcs.allocation import AllocationProblem, GaAllocator, GaParams, cost_matrix
 from trisar_gcs.allocation.exhaustive import all_orders, optimum
-from trisar_gcs.allocation.ga import _pmx_children, evolve, pmx, swap_mutation, tournament
+from trisar_gcs.allocation.ga import (
+    _pmx_children,
+    _segment_masks,
+    evolve,
+    pmx,
+    swap_mutation,
+    tournament,
+)
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 
@@ -160,3 +167,13 @@ def test_tournament_prefers_the_fit() -> None:
     assert winners.mean() < 12
     assert (tournament(fitness, 50, 1, rng) >= 0).all()
     assert set(tournament(fitness, 4000, 3, rng).tolist()) - set(range(40)) == set()
+
+
+def test_cut_points_follow_deaps_rule() -> None:
+    n = 6
+    masks = _segment_masks(n)
+    assert not masks[:, n].any()  # the column of pairs that do not cross
+    for c1 in range(n + 1):
+        for c2 in range(n):
+            lo, hi = (c1, c2 + 1) if c2 >= c1 else (c2, c1)
+            assert masks[c1, c2].tolist() == [lo <= g < hi for g in range(n)]
