@@ -27,6 +27,7 @@ from trisar_gcs.links.bus import FleetView, SimControl
 logger = logging.getLogger(__name__)
 
 DEFAULT_STALL_TIMEOUT_S = 3.0
+RETICK_S = 0.5
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,10 +94,20 @@ class LockstepClock:
         wanted = tuple(ids)
         t_next = round((self._steps + 1) * self.dt_s, 9)
         self._control.tick(ClockTick(tick, t_next, dict(setpoint_seqs)))
-        states, lost = self._view.wait_tick(tick, wanted, self._stall_timeout_s)
+        deadline = time.monotonic() + self._stall_timeout_s
+        while True:
+            wait_s = min(RETICK_S, deadline - time.monotonic())
+            states, lost = self._view.wait_tick(tick, wanted, max(0.0, wait_s))
+            missing = [v for v in wanted if v not in states and v not in lost]
+            if not missing or time.monotonic() >= deadline:
+                break
+            # A tick can miss a drone whose subscription was still propagating: say it again,
+            # naming setpoints only for the silent ones (the others just repeat their state).
+            logger.debug("tick %d: no state yet from %s, re-publishing", tick, missing)
+            seqs = {v: setpoint_seqs[v] for v in missing if v in setpoint_seqs}
+            self._control.tick(ClockTick(tick, t_next, seqs))
         self._tick += 1
         self._steps += 1  # the tick is spent even if some vehicles did not answer it
-        missing = [v for v in wanted if v not in states and v not in lost]
         if missing:
             raise ClockStalled(tick, missing)
         return StepStates(t_next, states, lost)

@@ -353,6 +353,16 @@ class MavlinkLink:
         )
         self.last_heartbeat_s = now_s
 
+    def forget_vehicle_state(self) -> None:
+        """Drop what telemetry said (pre-arm, landed, params), as after the vehicle rebooted.
+
+        For a simulated fleet reset: the next SYS_STATUS tells afresh whether it may arm.
+        """
+        self.prearm_ok = False
+        self.sys_status_seen = False
+        self.landed_state = None
+        self.params.clear()
+
     def statustexts_since(self, count: int) -> list[str]:
         """Return the STATUSTEXTs received after the first `count` (those still kept)."""
         fresh = self.statustext_count - count

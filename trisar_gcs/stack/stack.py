@@ -206,6 +206,9 @@ class FleetStack:
         ):
             raise GcsError(f"fleet {self.config.fleet} did not confirm reset {episode!r} "
                            f"within {RESET_TIMEOUT_S:.0f} s")
+        for link in self.links:  # what they said before the reset is in the socket by now
+            link.poll()
+            link.forget_vehicle_state()
         self.clock.restart()
         self._episodes += 1
 

@@ -1,0 +1,67 @@
+"""One fleet of drone processes, reset between episodes: the same seed gives the same episode
+exactly (record and trajectories), a different seed different jitter, and no process restarts."""
+
+from __future__ import annotations
+
+import uuid
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from trisar_gcs.episode.loop import EpisodeResult, run_episode
+from trisar_gcs.episode.variants import Variant
+from trisar_gcs.mission.scenario import Scenario, TargetType, default_scenario_path, load_scenario
+from trisar_gcs.stack.stack import FleetStack, StackConfig
+
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
+
+
+@pytest.fixture(scope="module")
+def flights() -> Iterator[tuple[Scenario, dict[str, EpisodeResult], list[list[int]]]]:
+    """Seeds 5, 5 and 6 flown on one lockstep fleet with a sim reset before each."""
+    scenario = load_scenario(default_scenario_path())
+    config = StackConfig(
+        fleet=f"det{uuid.uuid4().hex[:10]}",
+        spawns_enu_m=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in scenario.agents),
+        origin=scenario.origin,
+        dt_s=scenario.thresholds.dt_s,
+    )
+    results: dict[str, EpisodeResult] = {}
+    pids: list[list[int]] = []
+    with FleetStack(config) as stack:
+        assert stack.launcher is not None
+        for name, seed in (("a", 5), ("b", 5), ("c", 6)):
+            stack.reset(f"episode-{name}")
+            pids.append([p.pid for p in stack.launcher.procs if p.poll() is None])
+            fleet = stack.episode_fleet([a.agent_id for a in scenario.agents],
+                                        land_at_finish=False)
+            results[name] = run_episode(scenario, Variant.FULL, seed, fleet, backend="jsbsim")
+    yield scenario, results, pids
+
+
+def test_fleet_is_reset_not_restarted(flights: tuple) -> None:
+    _, results, pids = flights
+    assert len(pids[0]) == 5 and pids[0] == pids[1] == pids[2]
+    assert all(r.record.completed for r in results.values())
+
+
+def test_same_seed_gives_identical_record_and_trajectories(flights: tuple) -> None:
+    _, results, _ = flights
+    a, b = results["a"], results["b"]
+    assert a.record.deterministic_dict() == b.record.deterministic_dict()
+    assert a.trajectories.keys() == b.trajectories.keys()
+    for key, value in a.trajectories.items():
+        assert np.array_equal(value, b.trajectories[key]), key
+    assert a.record.steps > 50  # a real episode, not an empty one
+
+
+def test_different_seed_gives_different_jitter(flights: tuple) -> None:
+    scenario, results, _ = flights
+    a, c = results["a"].record, results["c"].record
+    kinds = {t.target_id: t.target_type for t in scenario.targets}
+    ground = [t for t, k in kinds.items() if k is TargetType.GROUND]
+    rooftop = [t for t, k in kinds.items() if k is TargetType.ROOFTOP]
+    assert all(a.targets[t].pos_enu_m != c.targets[t].pos_enu_m for t in ground)
+    assert all(a.targets[t].pos_enu_m == c.targets[t].pos_enu_m for t in rooftop)
+    assert a.deterministic_dict() != c.deterministic_dict()
