@@ -193,9 +193,12 @@ class Drone:
         if tick >= 0 or state.sim_time_s + 1e-9 >= self._next_state_s:
             self.bus.publish_state(telemetry_of(self.sysid, state, tick))
             self._next_state_s = state.sim_time_s + STATE_PERIOD_S
-        if now >= self._next_stats_wall_s:
+        self._publish_stats(state.sim_time_s, now)
+
+    def _publish_stats(self, sim_time_s: float, now: float) -> None:
+        if self.bus is not None and now >= self._next_stats_wall_s:
             self._next_stats_wall_s = now + STATS_PERIOD_S
-            self.bus.publish_stats(self.stats(state.sim_time_s))
+            self.bus.publish_stats(self.stats(sim_time_s))
 
     def _drain_events(self) -> list[Any]:
         return list(getattr(self.vehicle, "events", ()))  # the Vehicle drains on read
@@ -265,6 +268,7 @@ class Drone:
             except queue.Empty:
                 now = time.monotonic()
                 self.endpoint.service(self.vehicle.state(), now)  # wall-clock heartbeat floor
+                self._publish_stats(self.vehicle.sim_time_s, now)
                 if now >= next_warn:
                     self._clock_quiet(now - last_tick_wall)
                     next_warn = now + CLOCK_WARN_PERIOD_S
