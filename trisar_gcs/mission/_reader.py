@@ -194,7 +194,10 @@ class Table:
         names = [f.name for f in dataclasses.fields(cls)]  # type: ignore[arg-type]
         for f in dataclasses.fields(cls):  # type: ignore[arg-type]
             if f.name not in values:
-                values[f.name] = readers[str(f.type)](f.name)
+                kind = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", "")
+                if kind not in readers:
+                    raise TypeError(f"{cls.__name__}.{f.name}: cannot read a {f.type!r} field")
+                values[f.name] = readers[kind](f.name)
         self.finish()
         try:
             return cls(**values)
