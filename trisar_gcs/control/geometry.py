@@ -39,9 +39,7 @@ class BoxArrays:
 def inside_boxes(points_enu_m: np.ndarray, boxes: BoxArrays, margin_m: float) -> np.ndarray:
     """Return a bool array (..., M): point inside box m inflated by margin_m on every side."""
     p = points_enu_m[..., None, :]
-    lo = boxes.min_enu_m - margin_m
-    hi = boxes.max_enu_m + margin_m
-    return np.all((p >= lo) & (p <= hi), axis=-1)
+    return ((p >= boxes.min_enu_m - margin_m) & (p <= boxes.max_enu_m + margin_m)).all(axis=-1)
 
 
 def nearest_box_points(points_enu_m: np.ndarray, boxes: BoxArrays) -> np.ndarray:
@@ -80,6 +78,6 @@ def norms(vectors: np.ndarray) -> np.ndarray:
 
 def clamp_speed(vel_m_s: np.ndarray, v_max_m_s: float) -> np.ndarray:
     """Scale every vector (..., 3) longer than v_max_m_s back to that length, keeping direction."""
-    speed = norms(vel_m_s)[..., None]
-    scale = np.minimum(1.0, v_max_m_s / np.maximum(speed, 1e-12))
-    return vel_m_s * scale
+    speed2 = np.einsum("...k,...k->...", vel_m_s, vel_m_s)
+    # v_max / max(|v|, v_max) is 1 inside the limit and v_max / |v| beyond it.
+    return vel_m_s * (v_max_m_s / np.sqrt(np.maximum(speed2, v_max_m_s * v_max_m_s)))[..., None]

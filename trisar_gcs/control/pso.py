@@ -31,74 +31,103 @@ def target_heading(pos_enu_m: np.ndarray, target_enu_m: np.ndarray, v_max_m_s: f
     return delta / np.maximum(dist, 1e-12) * np.minimum(v_max_m_s, dist)
 
 
+def penalty_reach_m(config: ControlConfig) -> float:
+    """Return d_safe + v_max dt: no neighbour or box farther than this can penalise a candidate."""
+    return config.avoidance.d_safe_m + config.v_max_m_s * config.dt_s
+
+
 @dataclass(frozen=True, slots=True)
 class PenaltyPairs:
-    """Who can be penalised this step: (row, neighbour index) and (row, box index) pairs.
+    """Who can be penalised this step: (row, neighbour) and (row, box) pairs, found once.
 
-    Rows index the optimised agents (pos_enu_m[owner]); neighbours index all agents.
+    Rows index the optimised agents (pos_enu_m[owner]). Everything is relative to the row's
+    own position, so a candidate is tested by its step s = v dt alone: neighbour j is hit when
+    |s + (p - p_j)| < d_safe, box b when lo_b - p <= s <= hi_b - p (inflated corners). `flat`
+    maps every pair's P candidates to their cell of the (R, P) count, so one bincount adds all.
     """
 
-    rows: np.ndarray
-    neighbours_enu_m: np.ndarray  # (E, 3) position of each pair's neighbour
-    box_rows: np.ndarray
-    box_lo_enu_m: np.ndarray  # (Eb, 3) inflated box corners of each (row, box) pair
-    box_hi_enu_m: np.ndarray
+    neighbour_rows: np.ndarray  # (E,)
+    neighbour_rel_m: np.ndarray  # (E, 3) p_row - p_neighbour
+    box_rows: np.ndarray  # (Eb,)
+    box_lo_rel_m: np.ndarray  # (Eb, 3) inflated min corner - p_row
+    box_hi_rel_m: np.ndarray  # (Eb, 3) inflated max corner - p_row
+    flat: np.ndarray  # ((E + Eb) * P,) cell index into the raveled (R, P) count
+    shape: tuple[int, int]
 
     @classmethod
-    def find(cls, pos_enu_m: np.ndarray, owner: np.ndarray, config: ControlConfig) -> PenaltyPairs:
-        """Return the pairs within d_safe + v_max dt of the owners' positions."""
-        d_safe = config.avoidance.d_safe_m
-        reach = d_safe + config.v_max_m_s * config.dt_s
+    def find(
+        cls,
+        pos_enu_m: np.ndarray,
+        owner: np.ndarray,
+        config: ControlConfig,
+        near: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> PenaltyPairs:
+        """Return the pairs within penalty_reach_m of the owners' positions.
+
+        `near` may pass close_pairs(pos_enu_m, r) for any r >= penalty_reach_m (a superset).
+        """
+        d_safe, reach = config.avoidance.d_safe_m, penalty_reach_m(config)
+        size = config.pso.particles
         row_of = np.full(pos_enu_m.shape[0], -1)
         row_of[owner] = np.arange(owner.size)
-        i, j = close_pairs(pos_enu_m, reach)
+        i, j = near if near is not None else close_pairs(pos_enu_m, reach)
         rows = np.concatenate([row_of[i], row_of[j]])
-        other = np.concatenate([j, i])
+        me, other = np.concatenate([i, j]), np.concatenate([j, i])
         keep = rows >= 0
+        rows, me, other = rows[keep], me[keep], other[keep]
         box_rows = box_idx = np.empty(0, dtype=np.intp)
         if config.boxes.count:
             box_rows, box_idx = np.nonzero(inside_boxes(pos_enu_m[owner], config.boxes, reach))
+        p_box = pos_enu_m[owner[box_rows]]
+        flat = (np.concatenate([rows, box_rows])[:, None] * size + np.arange(size)).ravel()
         return cls(
-            rows[keep],
-            pos_enu_m[other[keep]],
+            rows,
+            pos_enu_m[me] - pos_enu_m[other],
             box_rows,
-            config.boxes.min_enu_m[box_idx] - d_safe,
-            config.boxes.max_enu_m[box_idx] + d_safe,
+            config.boxes.min_enu_m[box_idx] - d_safe - p_box,
+            config.boxes.max_enu_m[box_idx] + d_safe - p_box,
+            flat,
+            (owner.size, size),
         )
 
-    def hits(self, q_enu_m: np.ndarray, d_safe_m: float) -> np.ndarray | None:
-        """Count, per candidate (R, P), close neighbours plus inflated boxes containing q."""
-        if self.rows.size == 0 and self.box_rows.size == 0:
+    def hits(self, step_m: np.ndarray, d_safe_m: float) -> np.ndarray | None:
+        """Count, per candidate step s = v dt (R, P, 3), close neighbours plus boxes holding q.
+
+        Returns None when no pair can be hit this step (the common case in open air).
+        """
+        if self.flat.size == 0:
             return None
-        count = np.zeros(q_enu_m.shape[:2])
-        if self.rows.size:
-            diff = q_enu_m[self.rows] - self.neighbours_enu_m[:, None, :]
-            np.add.at(count, self.rows, np.einsum("epk,epk->ep", diff, diff) < d_safe_m**2)
+        flags = []
+        if self.neighbour_rows.size:
+            diff = step_m[self.neighbour_rows] + self.neighbour_rel_m[:, None, :]
+            flags.append(np.einsum("epk,epk->ep", diff, diff).ravel() < d_safe_m**2)
         if self.box_rows.size:
-            q = q_enu_m[self.box_rows]
-            lo, hi = self.box_lo_enu_m[:, None, :], self.box_hi_enu_m[:, None, :]
-            np.add.at(count, self.box_rows, np.all((q >= lo) & (q <= hi), axis=-1))
-        return count
+            s = step_m[self.box_rows]
+            inside = (s >= self.box_lo_rel_m[:, None, :]) & (s <= self.box_hi_rel_m[:, None, :])
+            flags.append(inside.all(axis=-1).ravel())
+        weights = flags[0] if len(flags) == 1 else np.concatenate(flags)
+        cells = self.shape[0] * self.shape[1]
+        return np.bincount(self.flat, weights=weights, minlength=cells).reshape(self.shape)
 
 
 def candidate_cost(
     vel_m_s: np.ndarray,
-    pos_enu_m: np.ndarray,
-    target_enu_m: np.ndarray,
+    offset_m: np.ndarray,
     pairs: PenaltyPairs | None,
     config: ControlConfig,
 ) -> np.ndarray:
     """Score candidates (R, P, 3): |q - target| + penalty per close neighbour and per box.
 
-    q = p + v dt. With penalties (pairs not None) a penalty is added for every agent other than
-    the candidate's own strictly within d_safe of q and every box, inflated by d_safe, holding q.
+    offset_m is (p - target)[:, None, :], so q - target = v dt + offset. With penalties (pairs
+    not None) a penalty is added for every agent other than the candidate's own strictly within
+    d_safe of q = p + v dt and for every box, inflated by d_safe, that holds q.
     """
-    q = pos_enu_m[:, None, :] + vel_m_s * config.dt_s
-    cost = norms(q - target_enu_m[:, None, :])
+    step = vel_m_s * config.dt_s
+    cost = norms(step + offset_m)
     if pairs is not None:
-        hits = pairs.hits(q, config.avoidance.d_safe_m)
+        hits = pairs.hits(step, config.avoidance.d_safe_m)
         if hits is not None:
-            cost = cost + config.pso.collision_penalty * hits
+            cost += config.pso.collision_penalty * hits
     return cost
 
 
@@ -108,6 +137,8 @@ def pso_velocities(
     has_target: np.ndarray,
     config: ControlConfig,
     rng: np.random.Generator,
+    *,
+    near: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Return the PSO's velocity (N, 3) for every agent; agents without a target get zero.
 
@@ -117,6 +148,7 @@ def pso_velocities(
         has_target: (N,) bool; False holds the agent (zero velocity, no random draws).
         config: speed limit, period, PSO and avoidance parameters, obstacles.
         rng: the episode's generator.
+        near: optional close_pairs(pos_enu_m, r), r >= penalty_reach_m, to reuse.
     """
     out = np.zeros((pos_enu_m.shape[0], 3))
     owner = np.flatnonzero(has_target)
@@ -125,18 +157,22 @@ def pso_velocities(
     p, tgt = pos_enu_m[owner], target_enu_m[owner]
     pso, v_max = config.pso, config.v_max_m_s
     rows, size = owner.size, pso.particles
-    pairs = PenaltyPairs.find(pos_enu_m, owner, config) if config.avoidance.pso_penalties else None
+    pairs = None
+    if config.avoidance.pso_penalties:
+        pairs = PenaltyPairs.find(pos_enu_m, owner, config, near)
+    offset = (p - tgt)[:, None, :]
     base = target_heading(p, tgt, v_max)
     vel = clamp_speed(base[:, None, :] + rng.normal(0.0, pso.noise_std_m_s, (rows, size, 3)), v_max)
-    best_v, best_c = vel, candidate_cost(vel, p, tgt, pairs, config)
+    best_v, best_c = vel, candidate_cost(vel, offset, pairs, config)
     arange = np.arange(rows)
     g = np.argmin(best_c, axis=1)
     r = rng.random((pso.iterations, 2, rows, size, 1))
+    c1r1, c2r2 = pso.c1 * r[:, 0], pso.c2 * r[:, 1]
     for k in range(pso.iterations):
         g_v = best_v[arange, g][:, None, :]
-        vel = pso.inertia * vel + pso.c1 * r[k, 0] * (best_v - vel) + pso.c2 * r[k, 1] * (g_v - vel)
+        vel = pso.inertia * vel + c1r1[k] * (best_v - vel) + c2r2[k] * (g_v - vel)
         vel = clamp_speed(vel, v_max)
-        cost = candidate_cost(vel, p, tgt, pairs, config)
+        cost = candidate_cost(vel, offset, pairs, config)
         better = (cost < best_c)[..., None]
         best_v = np.where(better, vel, best_v)
         best_c = np.minimum(cost, best_c)

@@ -25,11 +25,18 @@ def _push(away_m: np.ndarray, dist_m: np.ndarray, avoidance: AvoidanceParams) ->
 
 
 def repulsion_velocities(
-    pos_enu_m: np.ndarray, boxes: BoxArrays, avoidance: AvoidanceParams
+    pos_enu_m: np.ndarray,
+    boxes: BoxArrays,
+    avoidance: AvoidanceParams,
+    near: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
-    """Return the repulsion velocity (N, 3) in m/s of every agent from neighbours and boxes."""
+    """Return the repulsion velocity (N, 3) in m/s of every agent from neighbours and boxes.
+
+    `near` may pass close_pairs(pos_enu_m, r) for any r >= d_safe to reuse (pairs beyond d_safe
+    contribute nothing).
+    """
     out = np.zeros_like(pos_enu_m, dtype=float)
-    i, j = close_pairs(pos_enu_m, avoidance.d_safe_m)
+    i, j = near if near is not None else close_pairs(pos_enu_m, avoidance.d_safe_m)
     if i.size:
         away = pos_enu_m[i] - pos_enu_m[j]
         push = _push(away, norms(away), avoidance)

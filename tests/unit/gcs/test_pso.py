@@ -125,7 +125,7 @@ def test_prefiltered_penalties_equal_brute_force_counts() -> None:
     owner = np.arange(0, 40, 2)
     vel = clamp_speed(rng.normal(0, 12, (owner.size, 10, 3)), V_MAX)
     q = pos[owner][:, None, :] + vel * DT
-    got = PenaltyPairs.find(pos, owner, cfg).hits(q, 2.5)
+    got = PenaltyPairs.find(pos, owner, cfg).hits(vel * DT, 2.5)
     d = np.linalg.norm(q[:, :, None, :] - pos[None, None, :, :], axis=-1) < 2.5
     d[np.arange(owner.size), :, owner] = False
     lo, hi = np.array([2.5, 2.5, -2.5]), np.array([14.5, 14.5, 12.5])
