@@ -12,7 +12,7 @@ import shlex
 import sys
 from pathlib import Path
 
-DEFAULT_BACKEND = "kinematic"  # until the JSBSim-over-MAVLink fleet is available to the runner
+DEFAULT_BACKEND = "jsbsim"  # the real stack: drone processes over MAVLink + Zenoh
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -18,6 +18,9 @@ from trisar_gcs.experiments.design import CELLS, Cell, cell_of
 CONTINUOUS: tuple[tuple[str, str], ...] = (
     ("steps", "Steps"), ("path_length_m", "Path (m)"), ("energy_pct", "Energy (%)"))
 COUNT_METRIC = "violation_steps"
+DRONE_DRONE = "violations_drone_drone"
+DRONE_OBSTACLE = "violations_drone_obstacle"
+COUNTS = (COUNT_METRIC, DRONE_DRONE, DRONE_OBSTACLE)
 
 
 @dataclass(frozen=True, slots=True)
@@ -27,7 +30,7 @@ class VariantSummary:
     cell: Cell
     n: int
     completed: int
-    metrics: dict[str, stats.Describe]  # CONTINUOUS keys and COUNT_METRIC
+    metrics: dict[str, stats.Describe]  # CONTINUOUS keys and COUNTS
     with_violation: int
 
 
@@ -42,9 +45,10 @@ class WelchRow:
 
 @dataclass(frozen=True, slots=True)
 class RepulsionRow:
-    """Repulsion off vs on within one allocator: violation-steps and episodes with a violation."""
+    """Repulsion off vs on within one allocator: a violation count and episodes with one."""
 
     allocator: str
+    metric: str
     mann_whitney: stats.MannWhitneyResult
     fisher: stats.FisherResult
 
@@ -64,10 +68,14 @@ class StudyAnalysis:
 
     variants: tuple[VariantSummary, ...]
     welch: tuple[WelchRow, ...]
-    repulsion: tuple[RepulsionRow, ...]
-    interactions: dict[str, stats.InteractionResult]  # continuous metrics (OLS) and the count
+    repulsion: tuple[RepulsionRow, ...]  # COUNT_METRIC rows first (the paper's), then DRONE_DRONE
+    interactions: dict[str, stats.InteractionResult]  # continuous (OLS) and counts (GLM)
     violation_additive: stats.InteractionResult  # OLS on violation-steps: difference of differences
     timing: AllocationTiming
+
+    def repulsion_rows(self, metric: str = COUNT_METRIC) -> tuple[RepulsionRow, ...]:
+        """The repulsion off-vs-on tests of one count, greedy first."""
+        return tuple(r for r in self.repulsion if r.metric == metric)
 
     @property
     def n_episodes(self) -> int:
@@ -82,7 +90,7 @@ def _cell_rows(frame: pd.DataFrame, cell: Cell) -> pd.DataFrame:
 def _variant_summary(frame: pd.DataFrame, cell: Cell) -> VariantSummary:
     rows = _cell_rows(frame, cell)
     metrics = {m: stats.describe(rows[m].to_numpy(float)) for m, _ in CONTINUOUS}
-    metrics[COUNT_METRIC] = stats.describe(rows[COUNT_METRIC].to_numpy(float))
+    metrics |= {m: stats.describe(rows[m].to_numpy(float)) for m in COUNTS}
     return VariantSummary(cell, len(rows), int(rows["completed"].sum()), metrics,
                           int(rows["any_violation"].sum()))
 
@@ -100,11 +108,12 @@ def _welch_rows(frame: pd.DataFrame) -> tuple[WelchRow, ...]:
 
 def _repulsion_rows(frame: pd.DataFrame) -> tuple[RepulsionRow, ...]:
     out = []
-    for alloc in ("greedy", "ga"):
-        off = _values(frame, alloc, "off", COUNT_METRIC)
-        on = _values(frame, alloc, "on", COUNT_METRIC)
-        fisher = stats.fisher(int(np.sum(off > 0)), off.size, int(np.sum(on > 0)), on.size)
-        out.append(RepulsionRow(alloc, stats.mann_whitney(off, on), fisher))
+    for metric in (COUNT_METRIC, DRONE_DRONE):
+        for alloc in ("greedy", "ga"):
+            off = _values(frame, alloc, "off", metric)
+            on = _values(frame, alloc, "on", metric)
+            fisher = stats.fisher(int(np.sum(off > 0)), off.size, int(np.sum(on > 0)), on.size)
+            out.append(RepulsionRow(alloc, metric, stats.mann_whitney(off, on), fisher))
     return tuple(out)
 
 
@@ -121,6 +130,7 @@ def analyse(frame: pd.DataFrame) -> StudyAnalysis:
     """Compute the whole study's statistics from summary.study_frame(rows)."""
     interactions = {m: stats.ols_interaction(frame, m) for m, _ in CONTINUOUS}
     interactions[COUNT_METRIC] = stats.count_interaction(frame, COUNT_METRIC)
+    interactions[DRONE_DRONE] = stats.count_interaction(frame, DRONE_DRONE)
     return StudyAnalysis(
         variants=tuple(_variant_summary(frame, c) for c in CELLS),
         welch=_welch_rows(frame),

@@ -71,7 +71,7 @@ def _rq2(a: StudyAnalysis, alpha: float) -> str:
         return ("**RQ2 (repulsion vs violations): cannot be answered from this run**: no "
                 "episode of any variant had a violation-step, with or without repulsion.")
     parts, confirmed = [], 0
-    for row in a.repulsion:
+    for row in a.repulsion_rows():
         mw, f = row.mann_whitney, row.fisher
         effect = _significant(mw.p, alpha) and mw.r > 0
         confirmed += effect
@@ -87,7 +87,7 @@ def _rq2(a: StudyAnalysis, alpha: float) -> str:
 
 def _rq3(a: StudyAnalysis, alpha: float) -> str:
     count = a.interactions[COUNT_METRIC]
-    rs = {row.allocator: row.mann_whitney.r for row in a.repulsion}
+    rs = {row.allocator: row.mann_whitney.r for row in a.repulsion_rows()}
     r_text = f"rank-biserial r = {num(rs['greedy'])} under greedy vs {num(rs['ga'])} under GA"
     if math.isnan(count.p):
         verdict = "not testable in the count model"
@@ -95,7 +95,8 @@ def _rq3(a: StudyAnalysis, alpha: float) -> str:
     else:
         verdict = ("yes, a detectable interaction" if _significant(count.p, alpha)
                    else "no detectable interaction")
-        detail = (f"{count.model} interaction = {num(count.estimate, 3)} on the log-rate scale, "
+        model = count.model[0].upper() + count.model[1:]
+        detail = (f"{model} interaction = {num(count.estimate, 3)} on the log-rate scale, "
                   f"95 % CI [{num(count.ci_low, 3)}, {num(count.ci_high, 3)}], p = {pval(count.p)}")
         if count.note:
             detail += f" ({count.note})"

@@ -11,14 +11,21 @@ from dataclasses import dataclass, field
 
 from trisar_gcs.experiments import paper_reference as paper
 from trisar_gcs.experiments import reading
-from trisar_gcs.experiments.analysis import CONTINUOUS, COUNT_METRIC, StudyAnalysis
+from trisar_gcs.experiments.analysis import (
+    CONTINUOUS,
+    COUNT_METRIC,
+    DRONE_DRONE,
+    DRONE_OBSTACLE,
+    StudyAnalysis,
+)
 from trisar_gcs.experiments.fmt import ND, num, pval
 from trisar_gcs.experiments.stats import Describe, InteractionResult
 
 ALPHA = 0.05
 _PAPER_FIELD = {"steps": "steps", "path_length_m": "path_m", "energy_pct": "energy_pct",
                 COUNT_METRIC: "violation_steps"}
-_METRIC_NAME = dict(CONTINUOUS) | {COUNT_METRIC: "Violation-steps"}
+_METRIC_NAME = dict(CONTINUOUS) | {COUNT_METRIC: "Violation-steps",
+                                   DRONE_DRONE: "Drone-drone violation-steps"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,9 +53,11 @@ def _pct(k: int, n: int) -> str:
 
 def _variant_table(a: StudyAnalysis) -> list[str]:
     lines = ["| Variant | source | n | completed | Steps | Path (m) | Energy (%) | Violation-steps "
-             "| episodes with ≥ 1 violation |", "|---|---|---|---|---|---|---|---|---|"]
+             "| drone-drone | drone-obstacle | episodes with ≥ 1 violation |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for v in a.variants:
-        cells = [mean_sd(v.metrics[m]) for m in (*dict(CONTINUOUS), COUNT_METRIC)]
+        cells = [mean_sd(v.metrics[m]) for m in (*dict(CONTINUOUS), COUNT_METRIC, DRONE_DRONE,
+                                                  DRONE_OBSTACLE)]
         lines.append(f"| {v.cell.display} | this run | {v.n} | {v.completed}/{v.n} | "
                      + " | ".join(cells) + f" | {_pct(v.with_violation, v.n)} |")
         ref = paper.PAPER_TABLE[v.cell.display]
@@ -57,7 +66,7 @@ def _variant_table(a: StudyAnalysis) -> list[str]:
                      for m in (*dict(CONTINUOUS), COUNT_METRIC)]
         n_ref = paper.PAPER_N_PER_VARIANT
         lines.append(f"| | paper | {n_ref} | not reported | " + " | ".join(ref_cells)
-                     + f" | {_pct(ref.episodes_with_violation, n_ref)} |")
+                     + f" | – | 0 | {_pct(ref.episodes_with_violation, n_ref)} |")
     return lines
 
 
@@ -75,19 +84,22 @@ def _welch_table(a: StudyAnalysis) -> list[str]:
 
 
 def _repulsion_table(a: StudyAnalysis) -> list[str]:
-    lines = ["| Allocator | off vs on | U | p | rank-biserial r | paper: U, p, r "
-             "| with ≥ 1 violation (off / on) | Fisher odds ratio | Fisher p |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| Count | Allocator | off vs on | U | p | rank-biserial r | paper: U, p, r "
+             "| with ≥ 1 (off / on) | Fisher odds ratio | Fisher p |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     names = {"greedy": "Floor vs No-GA", "ga": "No-Repulsion vs Full"}
+    counts = {COUNT_METRIC: "all (as the paper)", DRONE_DRONE: "drone-drone only"}
     for row in a.repulsion:
         mw, f, ref = row.mann_whitney, row.fisher, paper.PAPER_MANN_WHITNEY[row.allocator]
         (w_off, wo_off), (w_on, wo_on) = f.table
+        ref_text = f"{ref.u:.0f}, {ref.p:.3g}, {ref.r:.2f}" if row.metric == COUNT_METRIC else "–"
         lines.append(
-            f"| {row.allocator} | {names[row.allocator]} | {num(mw.u, 1)} | {pval(mw.p)} | "
-            f"{num(mw.r)} | {ref.u:.0f}, {ref.p:.3g}, {ref.r:.2f} | {w_off}/{w_off + wo_off} / "
-            f"{w_on}/{w_on + wo_on} | {num(f.odds_ratio)} | {pval(f.p)} |")
-    notes = [f"- {row.allocator}: {row.mann_whitney.note}" for row in a.repulsion
-             if row.mann_whitney.note]
+            f"| {counts[row.metric]} | {row.allocator} | {names[row.allocator]} | "
+            f"{num(mw.u, 1)} | {pval(mw.p)} | {num(mw.r)} | {ref_text} | "
+            f"{w_off}/{w_off + wo_off} / {w_on}/{w_on + wo_on} | {num(f.odds_ratio)} | "
+            f"{pval(f.p)} |")
+    notes = [f"- {counts[row.metric]}, {row.allocator}: {row.mann_whitney.note}"
+             for row in a.repulsion if row.mann_whitney.note]
     return lines + (["", *notes] if notes else [])
 
 
@@ -104,6 +116,7 @@ def _interaction_table(a: StudyAnalysis) -> list[str]:
         lines.append(_interaction_line(metric, a.interactions[metric], "metric units"))
     lines.append(_interaction_line(COUNT_METRIC, a.interactions[COUNT_METRIC], "log rate ratio"))
     lines.append(_interaction_line(COUNT_METRIC, a.violation_additive, "violation-steps"))
+    lines.append(_interaction_line(DRONE_DRONE, a.interactions[DRONE_DRONE], "log rate ratio"))
     return lines
 
 
@@ -140,9 +153,12 @@ def render_report(a: StudyAnalysis, meta: ReportMeta) -> str:
     """Return report.md's text."""
     out = _header(meta)
     out += ["## Four-variant table (mean ± sd)", "", *_variant_table(a), "",
-            "Violation-steps are drone-drone plus drone-obstacle, as the paper combines them.", "",
+            "Violation-steps are drone-drone plus drone-obstacle, as the paper combines them (it "
+            "recorded no drone-obstacle violation, so its figures are all drone-drone).", "",
             "## GA vs greedy within each repulsion level (Welch's t)", "", *_welch_table(a), "",
             "## Repulsion off vs on within each allocator (violation-steps)", "",
+            "U and r are of the repulsion-OFF sample (r > 0: more violations without repulsion).",
+            "",
             *_repulsion_table(a), "",
             "## Allocator × repulsion interaction (not fitted in the paper)", "",
             "Two-way models `metric ~ C(allocator) * C(repulsion)` (reference levels greedy and "

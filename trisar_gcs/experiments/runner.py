@@ -193,11 +193,18 @@ class _Worker:
 
 
 class _Pool:
-    """J workers, the dispatch of jobs to them, and the replacement of any that dies."""
+    """J workers, each with a fixed share of the jobs, and the replacement of any that dies.
+
+    Worker j runs todo[j::J] in order (no work stealing): a reused JSBSim fleet's episodes depend
+    on the fleet's history of resets, so a fixed order is what makes the same command give the
+    same numbers whatever the machine's timing.
+    """
 
     def __init__(self, config: StudyConfig, todo: list[EpisodeJob], bar: ProgressBar,
                  on_done: Any) -> None:
-        self._config, self._queue, self._bar, self._on_done = config, deque(todo), bar, on_done
+        self._config, self._bar, self._on_done = config, bar, on_done
+        n = max(1, min(config.jobs, len(todo)))
+        self._queues = {j: deque(todo[j::n]) for j in range(n)}
         self._token = uuid.uuid4().hex[:6]
         self._taken: set[int] = set()
         self._sel = selectors.DefaultSelector()
@@ -221,7 +228,7 @@ class _Pool:
         w.stop(timeout_s=5.0)
         self._workers.remove(w)
         self._respawns += 1
-        if self._queue and self._respawns <= MAX_RESPAWNS * self._config.jobs:
+        if self._queues[w.index] and self._respawns <= MAX_RESPAWNS * self._config.jobs:
             self._workers.append(self._spawn(w.index))
 
     def _handle(self, w: _Worker, msg: dict[str, Any]) -> None:
@@ -239,8 +246,9 @@ class _Pool:
                 self.failed.append(w.job.name)
             self._bar.advance(ok=bool(msg["ok"]))
             w.job = None
-        if w.ready and w.job is None and self._queue:
-            w.send(self._queue.popleft())
+        queue = self._queues[w.index]
+        if w.ready and w.job is None and queue:
+            w.send(queue.popleft())
 
     def _check_timeouts(self) -> None:
         now = time.monotonic()
@@ -254,10 +262,9 @@ class _Pool:
 
     def run(self) -> None:
         """Dispatch every job; returns when the queue is empty and no worker is busy."""
-        n = min(self._config.jobs, len(self._queue))
-        self._workers = [self._spawn(j) for j in range(n)]
+        self._workers = [self._spawn(j) for j in self._queues]
         try:
-            while self._workers and (self._queue or any(w.job for w in self._workers)):
+            while self._workers and any(w.job or self._queues[w.index] for w in self._workers):
                 for key, _ in self._sel.select(timeout=1.0):
                     w = key.data
                     for msg in w.read_lines():
@@ -265,8 +272,9 @@ class _Pool:
                             self._handle(w, msg)
                 self._check_timeouts()
                 self._bar.draw()
-            if self._queue:
-                raise StudyError(f"{len(self._queue)} episodes not run: workers kept failing "
+            left = sum(len(q) for q in self._queues.values())
+            if left:
+                raise StudyError(f"{left} episodes not run: workers kept failing "
                                  f"(see {self._config.out_dir / 'logs'})")
         finally:
             for w in self._workers:

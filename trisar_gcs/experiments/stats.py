@@ -26,6 +26,7 @@ NAN = float("nan")
 CONFIDENCE = 0.95
 OVERDISPERSION_LIMIT = 1.5  # Pearson chi2 / df above which the Poisson model is replaced by NB
 ZERO_CELL_PSEUDO_COUNT = 0.5  # Haldane-Anscombe-style correction added to an all-zero cell
+MIN_NB_ALPHA = 1e-3  # below this the NB is the Poisson: overdispersion is handled quasi-Poisson
 
 ALLOCATOR_TERM = 'C(allocator, Treatment("greedy"))[T.ga]'
 REPULSION_TERM = 'C(repulsion, Treatment("off"))[T.on]'
@@ -207,12 +208,15 @@ def _with_pseudo_counts(data: pd.DataFrame, metric: str) -> pd.DataFrame:
 def _nb_alpha(y: np.ndarray, mu: np.ndarray) -> float:
     """Cameron-Trivedi auxiliary regression: ((y - mu)^2 - y) / mu = alpha * mu, no intercept."""
     lhs = ((y - mu) ** 2 - y) / mu
-    return max(float(np.sum(lhs * mu) / np.sum(mu * mu)), 1e-8)
+    return float(np.sum(lhs * mu) / np.sum(mu * mu))
 
 
 def count_interaction(frame: pd.DataFrame, metric: str,
                       confidence: float = CONFIDENCE) -> InteractionResult:
     """Poisson GLM (log link) of a count, or negative binomial when overdispersed; interaction term.
+
+    Overdispersed (Pearson chi2/df > OVERDISPERSION_LIMIT): NB with alpha from the Cameron-Trivedi
+    auxiliary regression, or quasi-Poisson (scale = Pearson chi2/df) when that alpha is ~0.
 
     A cell whose every episode counts zero puts the log-rate MLE at -inf (quasi-separation); then
     every cell gets one pseudo-episode of 0.5 counts before fitting, and the note says so.
@@ -239,11 +243,16 @@ def count_interaction(frame: pd.DataFrame, metric: str,
         dispersion = float(fit.pearson_chi2 / fit.df_resid) if fit.df_resid > 0 else NAN
         model = "Poisson GLM"
         if dispersion > OVERDISPERSION_LIMIT:
-            alpha = _nb_alpha(data[metric].to_numpy(float), fit.mu)
-            family = sm.families.NegativeBinomial(alpha=alpha)
-            fit = smf.glm(f"{metric} ~ {RHS}", data=data, family=family).fit()
-            model = f"negative binomial GLM (alpha = {alpha:.3g})"
             notes.append(f"Poisson overdispersed (Pearson chi2/df = {dispersion:.2f})")
+            alpha = _nb_alpha(data[metric].to_numpy(float), fit.mu)
+            if alpha > MIN_NB_ALPHA:
+                family = sm.families.NegativeBinomial(alpha=alpha)
+                fit = smf.glm(f"{metric} ~ {RHS}", data=data, family=family).fit()
+                model = f"negative binomial GLM (alpha = {alpha:.3g})"
+            else:  # variance not growing with the mean squared: scale the Poisson instead
+                fit = smf.glm(f"{metric} ~ {RHS}", data=data,
+                              family=sm.families.Poisson()).fit(scale="X2")
+                model = "quasi-Poisson GLM"
         low, high = fit.conf_int(alpha=1.0 - confidence).loc[INTERACTION_TERM]
     return InteractionResult(model, float(fit.params[INTERACTION_TERM]), float(low), float(high),
                              float(fit.pvalues[INTERACTION_TERM]), NAN, "; ".join(notes))

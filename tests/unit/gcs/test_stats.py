@@ -179,3 +179,15 @@ def test_all_zero_cells_are_regularised_and_said_so() -> None:
     nothing = {k: [0.0] * 6 for k in counts}
     empty = stats.count_interaction(_frame(nothing, "v"), "v")
     assert math.isnan(empty.estimate) and "no violation-step" in empty.note
+
+
+def test_overdispersion_without_mean_variance_growth_is_quasi_poisson() -> None:
+    # Two episodes per cell at mu -+ 2, mu = 32/7: Pearson chi2 = 4 * 8 / mu = 7 on 4 df (1.75),
+    # but sum((y - mu)^2 - y) < 0, so the NB alpha is not positive: quasi-Poisson, SE * sqrt(1.75).
+    mu = 32.0 / 7.0
+    cells = {key: [mu - 2.0, mu + 2.0] for key in CELL_VALUES}
+    res = stats.count_interaction(_frame(cells, "v"), "v")
+    assert res.model == "quasi-Poisson GLM" and "overdispersed" in res.note
+    se = math.sqrt(1.75 * 4 / (2 * mu))  # Wald SE of the saturated model, scaled
+    assert res.estimate == pytest.approx(0.0, abs=1e-9)
+    assert res.ci_high == pytest.approx(sps.norm.ppf(0.975) * se, rel=1e-6)
