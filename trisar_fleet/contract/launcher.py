@@ -129,6 +129,20 @@ def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def drone_argv(args: argparse.Namespace) -> list[str]:
+    """Return the `python -m trisar_fleet` options that reproduce parsed drone options."""
+    parser = argparse.ArgumentParser(add_help=False)
+    add_drone_arguments(parser)
+    argv: list[str] = []
+    for action in parser._actions:
+        value = getattr(args, action.dest, None)
+        if value is None or value in ([], action.default):
+            continue
+        for item in value if isinstance(value, list) else [value]:
+            argv += [action.option_strings[0], str(item)]
+    return argv
+
+
 def parse_vec3(text: str, what: str) -> Vec3:
     """Parse 'a,b,c' into three floats; raise ValueError naming the option."""
     parts = text.split(",")

@@ -1,0 +1,165 @@
+"""`trisar fleet up`: run N drone processes, print their system ids and endpoints, stop them all.
+
+Each drone is its own process group; Ctrl-C or SIGTERM stops every one (terminate, wait, kill),
+leaving no process behind. Without --zenoh-connect the command opens a Zenoh router itself (on
+the default endpoint if free, else a free port) and prints it, so subscribers can join.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import socket
+import threading
+
+from trisar_fleet.contract.zenoh_config import DEFAULT_ZENOH_ENDPOINT
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register `fleet` and its `up` action."""
+    parser = sub.add_parser(
+        "fleet",
+        help="run a fleet of simulated drones",
+        description=__doc__,
+        epilog="example: trisar fleet up --count 5 --personality px4",
+    )
+    actions = parser.add_subparsers(dest="fleet_action", metavar="ACTION")
+    actions.required = True
+    up = actions.add_parser(
+        "up",
+        help="start N drones and keep them running until Ctrl-C",
+        description=__doc__,
+        epilog="example: trisar fleet up --count 3 --speedup 2",
+    )
+    up.add_argument("--count", type=int, default=1, help="number of drones (default %(default)s)")
+    up.add_argument(
+        "--personality",
+        choices=["arducopter", "px4"],
+        default="arducopter",
+        help="autopilot the drones imitate (default %(default)s)",
+    )
+    up.add_argument("--fleet", default="default", help="Zenoh fleet name (default %(default)s)")
+    up.add_argument(
+        "--clock",
+        choices=["realtime", "lockstep"],
+        default="realtime",
+        help="time source (default %(default)s)",
+    )
+    up.add_argument(
+        "--speedup",
+        type=float,
+        default=1.0,
+        help="realtime: sim seconds per wall second (default %(default)s)",
+    )
+    up.add_argument(
+        "--mavlink-host",
+        default="127.0.0.1",
+        help="host the MAVLink streams go to (default %(default)s)",
+    )
+    up.add_argument(
+        "--mavlink-port-base",
+        type=int,
+        default=None,
+        help="GCS port of drone 0 (default 14550 ArduCopter, 14540 PX4)",
+    )
+    up.add_argument(
+        "--zenoh-connect",
+        action="append",
+        default=[],
+        metavar="tcp/HOST:PORT",
+        help=f"existing Zenoh router (default: open one, {DEFAULT_ZENOH_ENDPOINT} if free)",
+    )
+    up.add_argument(
+        "--zenoh-listen",
+        default=None,
+        metavar="tcp/HOST:PORT",
+        help=f"where the router this command opens listens (default {DEFAULT_ZENOH_ENDPOINT} "
+        "if free, else a free port)",
+    )
+    up.add_argument(
+        "--origin",
+        default=None,
+        metavar="LAT,LON,ALT",
+        help="geodetic origin of local (0,0,0) (default the drone's)",
+    )
+    up.add_argument(
+        "--ready-timeout",
+        type=float,
+        default=60.0,
+        help="seconds to wait for every drone to come up (default %(default)s)",
+    )
+    up.add_argument("--json", action="store_true", help="print the fleet as JSON lines")
+    up.set_defaults(run=run)
+
+
+def _router_endpoint() -> str:
+    """Return the default Zenoh endpoint if its port is free, else one on a free port."""
+    host, port = DEFAULT_ZENOH_ENDPOINT.removeprefix("tcp/").rsplit(":", 1)
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((host, int(port)))
+            return DEFAULT_ZENOH_ENDPOINT
+        except OSError:
+            s.bind((host, 0))
+            return f"tcp/{host}:{s.getsockname()[1]}"
+
+
+def run(args: argparse.Namespace) -> int:
+    """Start the fleet, print it, and serve until SIGINT / SIGTERM."""
+    import contextlib
+
+    from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec, parse_vec3
+    from trisar_fleet.contract.personality import Personality
+    from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
+    from trisar_gcs.links.bus import Bus
+
+    stop = threading.Event()
+    previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        with contextlib.ExitStack() as stack:
+            connect = tuple(args.zenoh_connect)
+            if not connect:
+                endpoint = args.zenoh_listen or _router_endpoint()
+                stack.enter_context(Bus(ZenohSettings(mode=ZenohMode.ROUTER, listen=(endpoint,))))
+                connect = (endpoint,)
+                print(f"zenoh router listening on {endpoint}", flush=True)
+            spec = FleetSpec(
+                count=args.count,
+                personality=Personality(args.personality),
+                fleet=args.fleet,
+                clock=args.clock,
+                speedup=args.speedup,
+                mavlink_host=args.mavlink_host,
+                mavlink_port_base=args.mavlink_port_base,
+                zenoh_connect=connect,
+                origin=parse_vec3(args.origin, "--origin") if args.origin else None,
+            )
+            launcher = stack.enter_context(FleetLauncher(spec, ready_timeout_s=args.ready_timeout))
+            for d in launcher.drones:
+                info = {
+                    "sysid": d.sysid,
+                    "pid": d.pid,
+                    "mavlink": f"udpin:{d.gcs_host}:{d.gcs_port}",
+                    "vehicle_port": d.local_port,
+                    "zenoh": list(connect),
+                    "fleet": args.fleet,
+                }
+                print(
+                    json.dumps(info)
+                    if args.json
+                    else f"vehicle {d.sysid}: MAVLink -> udpin:{d.gcs_host}:{d.gcs_port} "
+                    f"(from port {d.local_port}), state on trisar/{args.fleet}/vehicle/"
+                    f"{d.sysid}/state, pid {d.pid}",
+                    flush=True,
+                )
+            print(f"fleet {args.fleet!r} up: {args.count} drone(s); Ctrl-C to stop", flush=True)
+            while not stop.wait(0.5):
+                if not all(launcher.alive()):
+                    print("a drone process exited; stopping the fleet", flush=True)
+                    return 1
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    print("fleet stopped", flush=True)
+    return 0
