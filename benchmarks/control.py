@@ -12,6 +12,7 @@ loop a user would write: per agent, numpy over its candidates and all neighbours
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numpy as np
@@ -164,6 +165,8 @@ def _show(results: dict[str, Any]) -> None:
         ],
         rows,
     )
+    one, five, fifteen = results["load_avg_1_5_15"]
+    print(f"load average during the run (1, 5, 15 min): {one:.2f} {five:.2f} {fifteen:.2f}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -177,7 +180,8 @@ def main(argv: list[str] | None = None) -> int:
         help="fleet sizes (default 5 100 1000)",
     )
     args = p.parse_args(argv)
-    emit(args.json, {"control_step": bench(args.sizes)}, _show)
+    results = {"control_step": bench(args.sizes), "load_avg_1_5_15": list(os.getloadavg())}
+    emit(args.json, results, _show)
     return 0
 
 
