@@ -122,3 +122,45 @@ def test_parameter_protocol_and_integer_encoding(fleet, personality: Personality
         assert _param(gcs, "TKOFF_ALT").param_value == pytest.approx(10.0)
     finally:
         gcs.close()
+
+
+def _stream_setpoints(gcs: PymavlinkGcs, until: object, timeout_s: float) -> None:
+    """Send a zero velocity setpoint every pump (~20 Hz wall) until until() holds."""
+    import time
+
+    deadline = time.monotonic() + timeout_s
+    while not until():  # type: ignore[operator]
+        assert time.monotonic() < deadline, "condition not reached while streaming"
+        gcs.mav.set_position_target_local_ned_send(0, 1, 1, 1, 3527, 0, 0, 0, 0, 0, 0,
+                                                   0, 0, 0, 0, 0)
+        gcs.pump(0.05)
+
+
+def test_px4_offboard_gate_and_offboard_loss(fleet) -> None:
+    drone = fleet(count=1, personality=Personality.PX4, speedup=2.0).drones[0]
+    gcs = PymavlinkGcs(drone.gcs_host, drone.gcs_port)
+    try:
+        hb = gcs.connect()
+        assert hb.autopilot == mavlink2.MAV_AUTOPILOT_PX4 and gcs.mode() == "POSCTL"
+        gcs.wait("pre-arm", lambda: "SYS_STATUS" in gcs.last and bool(
+            gcs.last["SYS_STATUS"].onboard_control_sensors_health
+            & mavlink2.MAV_SYS_STATUS_PREARM_CHECK), 20.0)
+        assert gcs.command(400, 1).result == mavlink2.MAV_RESULT_ACCEPTED
+        nan = float("nan")
+        assert gcs.command(22, nan, nan, nan, nan, nan, nan, nan).result == 0  # MIS_TAKEOFF_ALT
+        gcs.wait("LOITER after take-off", lambda: gcs.mode() == "LOITER", 30.0)
+        assert gcs.rel_alt_m() > 9.0
+        assert gcs.command(176, 1, 6, 0).result == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED
+        t0 = gcs.last["LOCAL_POSITION_NED"].time_boot_ms
+        _stream_setpoints(gcs, lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t0 + 1500,
+                          10.0)
+        gcs.mav.command_long_send(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0)
+        _stream_setpoints(gcs, lambda: gcs.mode() == "OFFBOARD", 5.0)
+        k = len(gcs.seen)
+        t_last = gcs.last["LOCAL_POSITION_NED"].time_boot_ms  # setpoints stop here
+        gcs.wait("offboard loss", lambda: gcs.mode() != "OFFBOARD", 10.0)
+        lost_after_s = (gcs.last["LOCAL_POSITION_NED"].time_boot_ms - t_last) / 1000.0
+        assert gcs.mode() == "LOITER" and 0.9 <= lost_after_s <= 2.0
+        gcs.wait_msg("STATUSTEXT", lambda m: "offboard lost" in m.text, 5.0, since=k)
+    finally:
+        gcs.close()
