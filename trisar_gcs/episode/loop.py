@@ -154,6 +154,39 @@ class _Episode:
                 )
             )
 
+    def fly(
+        self, snap: FleetSnapshot, metrics: MetricsAccumulator, progress: Progress | None
+    ) -> tuple[FleetSnapshot, list[FleetSnapshot], list[int], list[int]]:
+        """Run the measured control steps; return the last snapshot, all snapshots and the
+        per-step wall times (ns) of the controller and of the fleet step."""
+        th, fleet = self.scenario.thresholds, self.fleet
+        history = [snap]
+        control_ns: list[int] = []
+        step_ns: list[int] = []
+        total = len(self.targets)
+        while (
+            not self.board.all_reached and metrics.steps < th.max_steps and not self.stranded(snap)
+        ):
+            c0 = time.perf_counter_ns()
+            vel = self.command(snap)
+            c1 = time.perf_counter_ns()
+            fleet.send_setpoints(vel)
+            alive_before = snap.alive
+            snap = fleet.step()
+            step_ns.append(time.perf_counter_ns() - c1)
+            control_ns.append(c1 - c0)
+            metrics.update(snap)
+            history.append(snap)
+            k = metrics.steps
+            self.board.mark_reached(
+                snap.pos_enu_m, snap.alive, k, th.reach_3d_m, th.reach_horizontal_m
+            )
+            if not np.array_equal(alive_before, snap.alive):
+                self.handle_losses(alive_before, snap, k)
+            if progress is not None:
+                progress(k, self.board.reached_count, total)
+        return snap, history, control_ns, step_ns
+
     def stranded(self, snap: FleetSnapshot) -> bool:
         """True when targets remain but no live search agent could reach them."""
         return not self.board.all_reached and not (self.search & snap.alive).any()
@@ -190,27 +223,7 @@ def run_episode(
     metrics = MetricsAccumulator(ep.ids, snap, ep.config.boxes, ep.config.avoidance.d_safe_m)
     th = scenario.thresholds
     ep.board.mark_reached(snap.pos_enu_m, snap.alive, 0, th.reach_3d_m, th.reach_horizontal_m)
-    history = [snap]
-    control_ns: list[int] = []
-    step_ns: list[int] = []
-    total = len(ep.targets)
-    while not ep.board.all_reached and metrics.steps < th.max_steps and not ep.stranded(snap):
-        c0 = time.perf_counter_ns()
-        vel = ep.command(snap)
-        c1 = time.perf_counter_ns()
-        fleet.send_setpoints(vel)
-        alive_before = snap.alive
-        snap = fleet.step()
-        step_ns.append(time.perf_counter_ns() - c1)
-        control_ns.append(c1 - c0)
-        metrics.update(snap)
-        history.append(snap)
-        k = metrics.steps
-        ep.board.mark_reached(snap.pos_enu_m, snap.alive, k, th.reach_3d_m, th.reach_horizontal_m)
-        if not np.array_equal(alive_before, snap.alive):
-            ep.handle_losses(alive_before, snap, k)
-        if progress is not None:
-            progress(k, ep.board.reached_count, total)
+    snap, history, control_ns, step_ns = ep.fly(snap, metrics, progress)
     fleet.finish()
     result = metrics.result()
     timing = _timing(wall0, alloc_ms + ep.realloc_ms, control_ns, step_ns)

@@ -1,6 +1,6 @@
 """The trajectory plot of one episode: top-down paths over the obstacles and targets, and altitude.
 
-matplotlib with the Agg backend (no display); imported only when a plot is written.
+matplotlib's object API (no pyplot, no display); imported only when a plot is written.
 """
 
 from __future__ import annotations
@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
     from trisar_gcs.episode.loop import EpisodeResult
 
 FIGSIZE_IN = (13.0, 6.0)
@@ -19,53 +21,18 @@ MARGIN_M = 8.0
 
 
 def plot_episode(result: EpisodeResult, path: Path) -> Path:
-    """Draw the episode into a PNG at path (written via a temp name and os.replace)."""
-    import matplotlib
+    """Draw the episode into a PNG at path (written via a temp name, then renamed)."""
+    from matplotlib.figure import Figure  # no pyplot: no global state, Agg canvas for PNG
 
-    matplotlib.use("Agg")
-    from matplotlib import pyplot as plt
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Rectangle
-
-    rec, tr, scenario = result.record, result.trajectories, result.scenario
     fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
     top, alt = fig.subplots(1, 2, width_ratios=(1.15, 1.0))
-    colours = plt.get_cmap("tab10")
-    for box in scenario.obstacles:
-        (x0, y0, _), (x1, y1, z1) = box.min_enu_m, box.max_enu_m
-        top.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.75", zorder=0))
-        top.text(
-            (x0 + x1) / 2,
-            y0 + 0.8,
-            f"{box.name}, {z1:.0f} m",
-            ha="center",
-            va="bottom",
-            fontsize=7,
-            color="0.3",
-        )
-    pos, t_s, alive = tr["pos_enu_m"], tr["t_s"], tr["alive"]
-    for i, agent in enumerate(scenario.agents):
-        c = colours(i)
-        p = pos[:, i, :]
-        label = f"{agent.agent_id} ({agent.role.value})"
-        top.plot(p[:, 0], p[:, 1], color=c, lw=1.4, label=label)
-        if agent.station_enu_m is not None:
-            top.plot(*agent.station_enu_m[:2], "^", color=c, ms=9, mfc="none", mew=1.5)
-        top.plot(*p[0, :2], "o", color=c, ms=6)
-        top.plot(*p[-1, :2], "s", color=c, ms=6, mfc="white" if not alive[-1, i] else c)
-        alt.plot(t_s - t_s[0], p[:, 2], color=c, lw=1.4, label=label)
-    for tid, tpos in zip(tr["target_ids"], tr["target_pos_enu_m"], strict=True):
-        reached = rec.targets[str(tid)].reached_step is not None
-        top.plot(tpos[0], tpos[1], "*", ms=13, color="gold" if reached else "red", mec="k")
-        top.annotate(
-            f"{tid} z {tpos[2]:.0f} m",
-            tpos[:2],
-            textcoords="offset points",
-            xytext=(7, 4),
-            fontsize=8,
-            weight="bold",
-        )
-    extent = np.abs(np.concatenate([pos[..., :2].reshape(-1, 2), tr["target_pos_enu_m"][:, :2]]))
+    _draw_obstacles(top, result)
+    _draw_paths(top, alt, result)
+    _draw_targets(top, result)
+    tr = result.trajectories
+    extent = np.abs(
+        np.concatenate([tr["pos_enu_m"][..., :2].reshape(-1, 2), tr["target_pos_enu_m"][:, :2]])
+    )
     lim = float(extent.max()) + MARGIN_M
     top.set(
         xlim=(-lim, lim),
@@ -80,6 +47,7 @@ def plot_episode(result: EpisodeResult, path: Path) -> Path:
     top.legend(loc="upper right", fontsize=8)
     alt.set(xlabel="time since start (s)", ylabel="altitude z (m)", title="altitude")
     alt.grid(alpha=0.3)
+    rec = result.record
     v = rec.violations
     fig.suptitle(
         f"{rec.scenario.name}  variant {rec.variant}  seed {rec.seed}  backend {rec.backend}: "
@@ -91,3 +59,56 @@ def plot_episode(result: EpisodeResult, path: Path) -> Path:
     fig.savefig(tmp)
     tmp.replace(path)
     return path
+
+
+def _draw_obstacles(top: Axes, result: EpisodeResult) -> None:
+    from matplotlib.patches import Rectangle
+
+    for box in result.scenario.obstacles:
+        (x0, y0, _), (x1, y1, z1) = box.min_enu_m, box.max_enu_m
+        top.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.75", zorder=0))
+        top.text(
+            (x0 + x1) / 2,
+            y0 + 0.8,
+            f"{box.name}, {z1:.0f} m",
+            ha="center",
+            va="bottom",
+            fontsize=7,
+            color="0.3",
+        )
+
+
+def _draw_paths(top: Axes, alt: Axes, result: EpisodeResult) -> None:
+    from matplotlib import colormaps
+
+    colours = colormaps["tab10"]
+    tr = result.trajectories
+    pos, t_s, alive = tr["pos_enu_m"], tr["t_s"], tr["alive"]
+    for i, agent in enumerate(result.scenario.agents):
+        c = colours(i % colours.N)
+        flown = int(np.flatnonzero(alive[:, i])[-1]) + 1 if alive[:, i].any() else 1
+        p, t = pos[:flown, i, :], t_s[:flown]  # a lost vehicle's trace ends where it was lost
+        label = f"{agent.agent_id} ({agent.role.value})"
+        top.plot(p[:, 0], p[:, 1], color=c, lw=1.4, label=label)
+        if agent.station_enu_m is not None:
+            top.plot(*agent.station_enu_m[:2], "^", color=c, ms=9, mfc="none", mew=1.5)
+        top.plot(*p[0, :2], "o", color=c, ms=6)
+        top.plot(*p[-1, :2], "s", color=c, ms=6, mfc=c if alive[-1, i] else "white")
+        if not alive[-1, i]:
+            alt.plot(t[-1] - t_s[0], p[-1, 2], "x", color=c, ms=9, mew=2)
+        alt.plot(t - t_s[0], p[:, 2], color=c, lw=1.4, label=label)
+
+
+def _draw_targets(top: Axes, result: EpisodeResult) -> None:
+    tr = result.trajectories
+    for tid, tpos in zip(tr["target_ids"], tr["target_pos_enu_m"], strict=True):
+        reached = result.record.targets[str(tid)].reached_step is not None
+        top.plot(tpos[0], tpos[1], "*", ms=13, color="gold" if reached else "red", mec="k")
+        top.annotate(
+            f"{tid} z {tpos[2]:.0f} m",
+            tpos[:2],
+            textcoords="offset points",
+            xytext=(7, 4),
+            fontsize=8,
+            weight="bold",
+        )
