@@ -40,12 +40,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run or resume the study, then write its outputs; 1 if any episode failed."""
+    import json
     import os
     import time
 
     from trisar_gcs.experiments.outputs import write_outputs
     from trisar_gcs.experiments.report import ReportMeta
-    from trisar_gcs.experiments.runner import StudyConfig, run_study
+    from trisar_gcs.experiments.runner import MANIFEST, StudyConfig, run_study
     from trisar_gcs.experiments.seeds import DEFAULT_MASTER_SEED
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
@@ -56,8 +57,13 @@ def run(args: argparse.Namespace) -> int:
         print("trisar ablation: --episodes and --jobs must be >= 1", file=sys.stderr)
         return 2
     seed = DEFAULT_MASTER_SEED if args.seed is None else args.seed
+    backend = args.backend
+    manifest = args.out / MANIFEST
+    if args.report_only and manifest.is_file():  # describe the study that is there
+        recorded = json.loads(manifest.read_text(encoding="utf-8"))
+        seed, backend = int(recorded["master_seed"]), str(recorded["backend"])
     config = StudyConfig(scenario_path, args.out.resolve(), args.episodes,
-                         args.jobs or os.cpu_count() or 1, args.backend, seed,
+                         args.jobs or os.cpu_count() or 1, backend, seed,
                          n_agents=len(scenario.agents))
     failed: list[str] = []
     if not args.report_only:
@@ -65,9 +71,9 @@ def run(args: argparse.Namespace) -> int:
         failed = outcome.failed
         print(f"episodes: {outcome.planned} planned, {outcome.skipped} already recorded, "
               f"{outcome.ran} run, {len(failed)} failed, {outcome.wall_s:.1f} s")
-    meta = ReportMeta(args.backend, str(scenario_path), scenario.sha256, seed, args.episodes,
+    meta = ReportMeta(backend, str(scenario_path), scenario.sha256, seed, args.episodes,
                       command=shlex.join(["trisar", "ablation", "--episodes", str(args.episodes),
-                                          "--backend", args.backend, "--seed", str(seed),
+                                          "--backend", backend, "--seed", str(seed),
                                           "--scenario", str(scenario_path)]),
                       wall_time_s=time.monotonic() - t0)
     for path in write_outputs(config.out_dir, scenario, meta):

@@ -166,7 +166,7 @@ def trajectories(frame: pd.DataFrame, episodes_dir: Path, names: dict[tuple[str,
         assert row is not None
         with np.load(episodes_dir / names[(row["variant"], int(row["seed"]))]
                      / TRAJECTORY_FILE) as data:
-            title = (f"{CELL_BY_KEY[row['variant']].display}, seed {int(row['seed'])}: "
+            title = (f"{CELL_BY_KEY[row['variant']].display}, seed {int(row['seed'])}\n"
                      f"{int(row['violations_drone_drone'])} drone-drone + "
                      f"{int(row['violations_drone_obstacle'])} drone-obstacle violation-steps")
             _draw_paths(ax, data, obstacles, title)

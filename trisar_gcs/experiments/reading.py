@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from trisar_gcs.experiments.analysis import CONTINUOUS, COUNT_METRIC, StudyAnalysis
+from trisar_gcs.experiments.analysis import CONTINUOUS, COUNT_METRIC, DRONE_DRONE, StudyAnalysis
 from trisar_gcs.experiments.fmt import num, pval
 
 _LOWER = {"steps": "fewer steps", "path_length_m": "shorter paths", "energy_pct": "less energy"}
@@ -82,7 +82,24 @@ def _rq2(a: StudyAnalysis, alpha: float) -> str:
                      f"r = {num(mw.r)}; "
                      f"Fisher p = {pval(f.p)} on episodes with a violation)")
     verdict = {2: "yes, under both allocators", 1: "under one allocator only", 0: "not detectably"}
-    return f"**RQ2 (repulsion vs violations): {verdict[confirmed]}.** " + "; ".join(parts) + "."
+    return (f"**RQ2 (repulsion vs violations): {verdict[confirmed]}.** " + "; ".join(parts)
+            + f". {_rq2_drone_drone(a, alpha)}")
+
+
+def _rq2_drone_drone(a: StudyAnalysis, alpha: float) -> str:
+    """The same question on drone-drone violation-steps alone (the paper had no others)."""
+    if all(v.metrics[DRONE_DRONE].maximum == 0 for v in a.variants if v.n):
+        return "No episode had a drone-drone violation: every violation-step was drone-obstacle."
+    parts = []
+    for row in a.repulsion_rows(DRONE_DRONE):
+        mw = row.mann_whitney
+        effect = _significant(mw.p, alpha) and mw.r > 0
+        parts.append(f"under {row.allocator}, {'fewer' if effect else 'no detectable reduction'} "
+                     f"(p = {pval(mw.p)}, r = {num(mw.r)})")
+    share = {v.cell.display: v.metrics[DRONE_DRONE].mean for v in a.variants}
+    means = ", ".join(f"{k} {num(m)}" for k, m in share.items())
+    return (f"On drone-drone violation-steps alone (means {means}), repulsion ON gives: "
+            + "; ".join(parts) + ".")
 
 
 def _rq3(a: StudyAnalysis, alpha: float) -> str:
