@@ -104,6 +104,10 @@ class KinematicFleet:
 
     def send_setpoints(self, vel_enu_m_s: np.ndarray) -> None:
         """Hold the commands (N, 3) for the next step; dead rows are ignored."""
+        if np.shape(vel_enu_m_s) != self._cmd.shape:
+            raise ValueError(
+                f"setpoints have shape {np.shape(vel_enu_m_s)}, need {self._cmd.shape}"
+            )
         self._cmd = np.where(self._alive[:, None], vel_enu_m_s, 0.0)
 
     def step(self) -> FleetSnapshot:
@@ -116,8 +120,8 @@ class KinematicFleet:
         accel = np.sqrt(np.einsum("ij,ij->i", self._acc, self._acc))
         drain = self._energy.drain_pct(speed, accel, self._dt)  # type: ignore[arg-type]
         self._battery = np.where(self._alive, np.maximum(0.0, self._battery - drain), self._battery)
-        self._time_s += self._dt
         self._steps += 1
+        self._time_s = self._steps * self._dt  # no drift from summing dt
         self._lose(self._alive & (self._battery <= 0.0), "battery empty")
         for i, k in self._fail_step.items():
             if k == self._steps and self._alive[i]:

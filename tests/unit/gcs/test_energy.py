@@ -59,3 +59,12 @@ def test_snapshots_are_read_only_copies() -> None:
     fleet.send_setpoints(np.ones((2, 3)))
     fleet.step()
     assert snap.pos_enu_m[0, 0] == 0.0
+
+
+def test_setpoints_of_the_wrong_shape_are_refused_and_time_does_not_drift() -> None:
+    fleet = _fleet()
+    with pytest.raises(ValueError, match="shape"):
+        fleet.send_setpoints(np.zeros((3, 3)))
+    for _ in range(1000):
+        snap = fleet.step()
+    assert snap.sim_time_s == 100.0

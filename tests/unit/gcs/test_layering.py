@@ -38,6 +38,15 @@ GCS_CORES = (
     "trisar_gcs.episode.variants",
     "trisar_gcs.episode.record",
     "trisar_gcs.episode.loop",
+    "trisar_gcs.experiments.errors",
+    "trisar_gcs.experiments.design",
+    "trisar_gcs.experiments.seeds",
+    "trisar_gcs.experiments.paper_reference",
+    "trisar_gcs.experiments.fmt",
+    "trisar_gcs.experiments.summary",
+    "trisar_gcs.experiments.scenario_gen",
+    # Not listed: experiments.stats (and analysis, reading through it) import scipy.stats, which
+    # pulls in the standard library's socket via email.utils.
 )
 
 FLEET_CORES = (
