@@ -1,4 +1,4 @@
-"""Layering: each pure core imports, in a fresh interpreter, no adapter library, and no fleet
+"""Layering: each pure core imports, in a fresh module table, no adapter library, and no fleet
 module pulls in the ground station.
 
 To cover a new core module, add its dotted name to GCS_CORES or FLEET_CORES.
@@ -69,22 +69,53 @@ FLEET_CORES = (
     "trisar_fleet.vehicle.autopilot",
 )
 
-_PROBE = (
-    "import importlib, json, sys; importlib.import_module(sys.argv[1]); "
-    "print(json.dumps(sorted(sys.modules)))"
-)
+# One interpreter that imports nothing of the project; each module is imported in a child forked
+# from it (a fresh module table but for the standard library and numpy, which the parent checks
+# carry no adapter library), so all modules cost one interpreter start.
+_PROBE = """
+import importlib, json, os, sys
+import numpy
+forbidden = set(sys.argv[1].split(","))
+assert not forbidden & {m.split(".")[0] for m in sys.modules}, "the probe itself is tainted"
+assert not any(m.startswith("trisar") for m in sys.modules)
+found = {}
+for module in sys.argv[2:]:
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(read)
+        try:
+            importlib.import_module(module)
+            payload = json.dumps(sorted(sys.modules)).encode()
+        except BaseException as exc:
+            payload = json.dumps({"error": repr(exc)}).encode()
+        with os.fdopen(write, "wb") as f:
+            f.write(payload)
+        os._exit(0)
+    os.close(write)
+    with os.fdopen(read, "rb") as f:
+        found[module] = json.loads(f.read())
+    os.waitpid(pid, 0)
+print(json.dumps(found))
+"""
 
 
-def _modules_after_import(module: str) -> set[str]:
+@pytest.fixture(scope="module")
+def imported() -> dict[str, set[str]]:
+    """Module -> every module loaded after importing it (see _PROBE)."""
+    forbidden = ",".join((*ADAPTER_LIBRARIES, "trisar_gcs"))
     done = subprocess.run(
-        [sys.executable, "-c", _PROBE, module],
+        [sys.executable, "-c", _PROBE, forbidden, *GCS_CORES, *FLEET_CORES],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=300,
         check=False,
     )
     assert done.returncode == 0, done.stderr
-    return set(json.loads(done.stdout))
+    found = json.loads(done.stdout)
+    errors = {m: v["error"] for m, v in found.items() if isinstance(v, dict)}
+    assert not errors, errors
+    return {m: set(v) for m, v in found.items()}
 
 
 def _roots(modules: set[str]) -> set[str]:
@@ -92,16 +123,18 @@ def _roots(modules: set[str]) -> set[str]:
 
 
 @pytest.mark.parametrize("module", GCS_CORES)
-def test_gcs_core_pulls_in_no_adapter_library(module: str) -> None:
-    modules = _modules_after_import(module)
+def test_gcs_core_pulls_in_no_adapter_library(module: str, imported: dict[str, set[str]]) -> None:
+    modules = imported[module]
     roots = _roots(modules)
     assert module in modules
     assert not roots & set(ADAPTER_LIBRARIES), sorted(roots & set(ADAPTER_LIBRARIES))
 
 
 @pytest.mark.parametrize("module", FLEET_CORES)
-def test_fleet_core_pulls_in_no_adapter_library_and_no_ground_station(module: str) -> None:
-    modules = _modules_after_import(module)
+def test_fleet_core_pulls_in_no_adapter_library_and_no_ground_station(
+    module: str, imported: dict[str, set[str]]
+) -> None:
+    modules = imported[module]
     roots = _roots(modules)
     assert module in modules
     forbidden = {*ADAPTER_LIBRARIES, "trisar_gcs"}
