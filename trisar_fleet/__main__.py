@@ -61,6 +61,7 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         tlog=Path(args.tlog) if args.tlog else None,
         loop_hz=args.loop_hz,
         clock_timeout_s=args.clock_timeout,
+        parent_pid=args.parent_pid,
     )
 
 

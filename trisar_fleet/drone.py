@@ -15,6 +15,7 @@ import enum
 import json
 import logging
 import math
+import os
 import queue
 import select
 import sys
@@ -76,6 +77,7 @@ class DroneConfig:
     tlog: Path | None = None
     loop_hz: float = DEFAULT_LOOP_HZ
     clock_timeout_s: float = 0.0  # 0: wait for the clock forever (warning periodically)
+    parent_pid: int | None = None  # stop when this process is no longer our parent
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.speedup) and self.speedup > 0):
@@ -143,6 +145,7 @@ class Drone:
         self._next_state_s = 0.0
         self._next_stats_wall_s = 0.0
         self._last_tick: int | None = None
+        self._next_parent_check_s = 0.0
         self.missed_setpoints = 0
 
     # ---- shared pieces -----------------------------------------------------------------------
@@ -200,6 +203,18 @@ class Drone:
             self._next_stats_wall_s = now + STATS_PERIOD_S
             self.bus.publish_stats(self.stats(sim_time_s))
 
+    def _orphaned(self) -> bool:
+        """Return True (once a second at most) when the launching process has died."""
+        now = time.monotonic()
+        if self.config.parent_pid is None or now < self._next_parent_check_s:
+            return False
+        self._next_parent_check_s = now + 1.0
+        if os.getppid() == self.config.parent_pid:
+            return False
+        logger.warning("sysid %d: launcher pid %d is gone; stopping", self.sysid,
+                       self.config.parent_pid)
+        return True
+
     def _drain_events(self) -> list[Any]:
         return list(getattr(self.vehicle, "events", ()))  # the Vehicle drains on read
 
@@ -241,7 +256,7 @@ class Drone:
         t0_wall = time.monotonic()
         sim0 = self.vehicle.sim_time_s
         next_wall = t0_wall + period
-        while not stop.is_set():
+        while not stop.is_set() and not self._orphaned():
             self._wait_fds(next_wall - time.monotonic())
             self.endpoint.drain()
             if self._sim_control():
@@ -258,7 +273,7 @@ class Drone:
     def _run_lockstep(self, stop: threading.Event) -> None:
         last_tick_wall = time.monotonic()
         next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
-        while not stop.is_set():
+        while not stop.is_set() and not self._orphaned():
             self._wait_fds(IDLE_SELECT_S)
             self.endpoint.drain()
             if self._sim_control():

@@ -54,11 +54,12 @@ def _close(proc: subprocess.Popen[str]) -> None:
 
 
 def _gone(pid: int) -> bool:
+    """Return True when pid no longer runs (absent or a zombie)."""
     try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] == "Z"
+    except FileNotFoundError:
         return True
-    return False
 
 
 def test_fleet_up_prints_endpoints_and_stops_everything(fleet_name: str,
@@ -80,6 +81,27 @@ def test_fleet_up_prints_endpoints_and_stops_everything(fleet_name: str,
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=20) == 0
         assert all(_gone(i["pid"]) for i in infos)
+    finally:
+        _close(proc)
+
+
+def test_drones_stop_when_fleet_up_is_killed(fleet_name: str, zenoh_endpoint: str) -> None:
+    base = find_free_port_block(1, 10)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "trisar_gcs.cli.main", "fleet", "up", "--count", "1",
+         "--fleet", fleet_name, "--mavlink-port-base", str(base), "--json",
+         "--zenoh-listen", zenoh_endpoint],
+        stdout=subprocess.PIPE, text=True, start_new_session=True,
+    )
+    try:
+        lines = _lines_until(proc, "up:", 60.0)
+        pid = next(json.loads(x)["pid"] for x in lines if x.startswith("{"))
+        proc.kill()  # no chance to clean up: the drone must notice by itself
+        proc.wait(timeout=5)
+        deadline = time.monotonic() + 10.0
+        while not _gone(pid):
+            assert time.monotonic() < deadline, "orphaned drone kept running"
+            time.sleep(0.1)
     finally:
         _close(proc)
 

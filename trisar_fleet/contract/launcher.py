@@ -127,6 +127,12 @@ def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
         help="lockstep: exit with an error after this many wall seconds "
         "without a tick; 0 waits forever (default %(default)s)",
     )
+    parser.add_argument(
+        "--parent-pid",
+        type=int,
+        default=None,
+        help="stop when this process (the launcher) dies (default: run on)",
+    )
 
 
 def drone_argv(args: argparse.Namespace) -> list[str]:
@@ -214,6 +220,7 @@ class FleetSpec:
             argv.append("--origin=" + ",".join(repr(v) for v in self.origin))
         if self.tlog_dir is not None:
             argv += ["--tlog", str(self.tlog_dir / f"vehicle{system_id(i)}.tlog")]
+        argv += ["--parent-pid", str(os.getpid())]
         return argv + list(self.extra_args)
 
 
