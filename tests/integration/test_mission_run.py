@@ -1,5 +1,6 @@
-"""`trisar run` on the JSBSim backend: every variant flies the mission in lockstep, and Ctrl-C
-leaves nothing behind."""
+"""`trisar run` on the JSBSim backend: the default mission in lockstep with its record, phases and
+tlogs, and Ctrl-C leaving nothing behind. (The other variants fly on one shared fleet in
+test_mission_fleet.py, through the same seam.)"""
 
 from __future__ import annotations
 
@@ -17,8 +18,8 @@ from tests.integration.mission_helpers import TRISAR, drone_pids, read_record, r
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
 
 
-@pytest.mark.parametrize("variant", ["full", "no-ga", "no-repulsion", "floor"])
-def test_every_variant_completes_on_jsbsim_in_lockstep(variant: str, tmp_path: Path) -> None:
+def test_trisar_run_flies_the_mission_on_jsbsim_in_lockstep(tmp_path: Path) -> None:
+    variant = "full"
     out = tmp_path / variant
     done = run_trisar(["run", "--backend", "jsbsim", "--variant", variant, "--seed", "3",
                        "--out", str(out)])
@@ -38,13 +39,13 @@ def test_every_variant_completes_on_jsbsim_in_lockstep(variant: str, tmp_path: P
     assert info["timing"]["real_time_factor"] > 1.0
     assert "phase: take-off" in done.stderr and "phase: mission" in done.stderr
     assert (out / "trajectory.png").stat().st_size > 0
-    if variant == "full":  # one tlog per vehicle, readable by pymavlink
-        log = mavutil.mavlink_connection(str(out / "tlogs" / "vehicle1.tlog"))
-        kinds = set()
-        while (msg := log.recv_match()) is not None:
-            kinds.add(msg.get_type())
-        log.close()
-        assert {"HEARTBEAT", "SET_POSITION_TARGET_LOCAL_NED", "COMMAND_ACK"} <= kinds
+    assert "phase: landing" in done.stderr
+    log = mavutil.mavlink_connection(str(out / "tlogs" / "vehicle1.tlog"))  # one per vehicle
+    kinds = set()
+    while (msg := log.recv_match()) is not None:
+        kinds.add(msg.get_type())
+    log.close()
+    assert {"HEARTBEAT", "SET_POSITION_TARGET_LOCAL_NED", "COMMAND_ACK"} <= kinds
 
 
 def test_ctrl_c_stops_every_process(tmp_path: Path) -> None:

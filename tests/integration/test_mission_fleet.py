@@ -1,5 +1,6 @@
-"""One fleet of drone processes, reset between episodes: the same seed gives the same episode
-exactly (record and trajectories), a different seed different jitter, and no process restarts."""
+"""One fleet of drone processes, reset between episodes (no process restarts): every variant
+completes on JSBSim in lockstep, the same seed gives the same episode exactly (record and
+trajectories), a different seed different jitter."""
 
 from __future__ import annotations
 
@@ -16,10 +17,17 @@ from trisar_gcs.stack.stack import FleetStack, StackConfig
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
 
+EPISODES = (
+    ("a", 5, Variant.FULL),
+    ("b", 5, Variant.FULL),
+    ("c", 6, Variant.FULL),
+    *((v.value, 3, v) for v in (Variant.NO_GA, Variant.NO_REPULSION, Variant.FLOOR)),
+)
+
 
 @pytest.fixture(scope="module")
 def flights() -> Iterator[tuple[Scenario, dict[str, EpisodeResult], list[list[int]]]]:
-    """Seeds 5, 5 and 6 flown on one lockstep fleet with a sim reset before each."""
+    """Seeds 5, 5, 6 (full) and the other variants on one lockstep fleet, reset before each."""
     scenario = load_scenario(default_scenario_path())
     config = StackConfig(
         fleet=f"det{uuid.uuid4().hex[:10]}",
@@ -31,19 +39,28 @@ def flights() -> Iterator[tuple[Scenario, dict[str, EpisodeResult], list[list[in
     pids: list[list[int]] = []
     with FleetStack(config) as stack:
         assert stack.launcher is not None
-        for name, seed in (("a", 5), ("b", 5), ("c", 6)):
+        for name, seed, variant in EPISODES:
             stack.reset(f"episode-{name}")
             pids.append([p.pid for p in stack.launcher.procs if p.poll() is None])
             fleet = stack.episode_fleet([a.agent_id for a in scenario.agents],
                                         land_at_finish=False)
-            results[name] = run_episode(scenario, Variant.FULL, seed, fleet, backend="jsbsim")
+            results[name] = run_episode(scenario, variant, seed, fleet, backend="jsbsim")
     yield scenario, results, pids
 
 
 def test_fleet_is_reset_not_restarted(flights: tuple) -> None:
-    _, results, pids = flights
-    assert len(pids[0]) == 5 and pids[0] == pids[1] == pids[2]
-    assert all(r.record.completed for r in results.values())
+    _, _, pids = flights
+    assert len(pids[0]) == 5 and all(p == pids[0] for p in pids)
+
+
+@pytest.mark.parametrize("variant", list(Variant))
+def test_every_variant_completes(flights: tuple, variant: Variant) -> None:
+    _, results, _ = flights
+    name = "a" if variant is Variant.FULL else variant.value
+    rec = results[name].record
+    assert rec.variant == variant.value and rec.completed and 0 < rec.steps < 1000
+    assert rec.allocation.allocator == variant.allocator_name
+    assert rec.start_phase.sim_time_s > 0.0
 
 
 def test_same_seed_gives_identical_record_and_trajectories(flights: tuple) -> None:
