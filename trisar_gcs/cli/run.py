@@ -64,7 +64,7 @@ BACKENDS: dict[str, Backend] = {
                 _jsbsim_arguments),
     )
 }
-DEFAULT_BACKEND = "kinematic"
+DEFAULT_BACKEND = "jsbsim"  # five drone processes, lockstep; kinematic for quick checks
 VARIANTS = ("full", "no-ga", "no-repulsion", "floor")  # episode.variants.Variant values
 
 

@@ -40,7 +40,8 @@ def test_two_runs_of_one_seed_write_identical_records(tmp_path: Path) -> None:
 def test_progress_goes_to_stderr_and_the_summary_to_stdout(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["run", "--seed", "2", "--out", str(tmp_path), "--no-plot"]) == EXIT_OK
+    argv = ["run", "--backend", "kinematic", "--seed", "2", "--out", str(tmp_path), "--no-plot"]
+    assert main(argv) == EXIT_OK
     captured = capsys.readouterr()
     assert "targets 8/8" in captured.err and "targets 8/8" not in captured.out
 
