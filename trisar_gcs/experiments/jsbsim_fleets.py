@@ -1,11 +1,12 @@
 """The study's JSBSim backend: one long-lived drone fleet per worker, reset between episodes.
 
-A worker starts its `FleetStack` (drone processes, Zenoh router session, MAVLink links) at the
+A worker starts its `FleetStack` (drone processes, Zenoh router session, MAVLink links) at its
 first episode and keeps it; before every episode it resets the fleet through sim/reset (vehicles
-back on the ground at their spawn, sim time zero, batteries full), so every episode, the first
-included, starts from the same reset state and a seed fixes the episode whichever worker runs it.
-Vehicles boot and reset on the ground below their ring position; the episode's bring-to-start
-phase takes them up to it.
+back on the ground below their ring position, sim time zero, batteries full); the episode's
+bring-to-start phase takes them up. Measured: the k-th episode on a fleet is reproducible run to
+run, but a reset fleet does not fly a seed bit-for-bit like a fresh one (the result depends on
+the fleet's history), hence the runner's fixed job order per worker. A fleet that failed an
+episode, or lost a vehicle in one, is discarded; the next episode starts a fresh fleet.
 """
 
 from __future__ import annotations
@@ -31,24 +32,33 @@ class JsbsimFleets:
                  log_dir: Path | None = None) -> None:
         ground = tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], GROUND_Z_M) for a in scenario.agents)
         self._agent_ids = tuple(a.agent_id for a in scenario.agents)
-        self._stack = FleetStack(StackConfig(
+        self._config = StackConfig(
             fleet=fleet_name, spawns_enu_m=ground, origin=scenario.origin,
-            dt_s=scenario.thresholds.dt_s, mavlink_port_base=port_base))
-        self._started = False
+            dt_s=scenario.thresholds.dt_s, mavlink_port_base=port_base)
+        self._stack: FleetStack | None = None
         self._episodes = 0
         self._log_dir = log_dir
 
     @contextlib.contextmanager
     def episode_fleet(self) -> Iterator[Fleet]:
-        """Start the stack once, reset it, and yield the episode's fleet seam."""
-        if not self._started:
-            self._stack.start()
-            self._started = True
+        """Start the stack if needed, reset it, and yield the episode's fleet seam."""
+        if self._stack is None:
+            self._stack = FleetStack(self._config).start()
             logger.info("fleet up in %.1f s", self._stack.startup_wall_s)
         self._episodes += 1
         self._stack.reset(f"episode-{self._episodes}")
         yield self._stack.episode_fleet(self._agent_ids)
 
+    def discard(self) -> None:
+        """Stop this fleet; the next episode starts a fresh one (same ports and name)."""
+        if self._stack is not None:
+            logger.warning("fleet %s discarded after %d episodes", self._config.fleet,
+                           self._episodes)
+            self._stack.close()
+            self._stack = None
+
     def close(self) -> None:
         """Stop the drone processes and the ground side."""
-        self._stack.close()
+        if self._stack is not None:
+            self._stack.close()
+            self._stack = None

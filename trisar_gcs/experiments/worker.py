@@ -37,6 +37,7 @@ logger = logging.getLogger(__name__)
 
 EPISODES_DIR = "episodes"
 TMP_PREFIX = ".tmp-"
+ATTEMPTS = 2  # an episode that fails or loses a vehicle is run again once, on a fresh fleet
 _PR_SET_PDEATHSIG = 1
 
 
@@ -47,9 +48,17 @@ class EpisodeFleets(Protocol):
         """Return a context manager yielding a fleet in its pre-episode state."""
         ...
 
+    def discard(self) -> None:
+        """Drop the current fleet (it misbehaved); the next episode gets a fresh one."""
+        ...
+
     def close(self) -> None:
         """Release every resource (drone processes, sessions)."""
         ...
+
+
+class EpisodeUnusable(Exception):
+    """An episode ran but lost a vehicle to the infrastructure; the study does not keep it."""
 
 
 class KinematicFleets:
@@ -63,6 +72,9 @@ class KinematicFleets:
         """Yield a new KinematicFleet of the scenario's agents."""
         with KinematicFleet.for_scenario(self._scenario) as fleet:
             yield fleet
+
+    def discard(self) -> None:
+        """Nothing to drop: every episode has its own fleet."""
 
     def close(self) -> None:
         """Nothing outlives an episode."""
@@ -87,25 +99,42 @@ def die_with_parent(parent_pid: int) -> None:
         sys.exit(1)
 
 
+def _attempt(job: dict[str, Any], scenario: Scenario, fleets: EpisodeFleets, backend: str,
+             tmp: Path) -> None:
+    """Run the episode into tmp; raise EpisodeUnusable if a vehicle was lost on the way."""
+    shutil.rmtree(tmp, ignore_errors=True)
+    with fleets.episode_fleet() as fleet:
+        result = run_episode(scenario, Variant(job["variant"]), int(job["seed"]), fleet,
+                             backend=backend)
+    lost = [v for v, rec in result.record.vehicles.items() if rec.lost_at_step is not None]
+    if lost:  # the study's vehicles never fail on purpose: a loss is a stalled or dead process
+        raise EpisodeUnusable(f"vehicles {lost} lost mid-episode")
+    write_episode(result, tmp, plot=False)
+
+
 def run_job(job: dict[str, Any], scenario: Scenario, fleets: EpisodeFleets,
             backend: str, out_dir: Path) -> dict[str, Any]:
-    """Run one episode into a temp dir, then rename it into place; answer the runner."""
+    """Run one episode into a temp dir, then rename it into place; answer the runner.
+
+    A failed or unusable attempt discards the fleet and tries again on a fresh one, once.
+    """
     name = str(job["name"])
-    final = out_dir / EPISODES_DIR / name
     tmp = out_dir / EPISODES_DIR / f"{TMP_PREFIX}{name}-{os.getpid()}"
     t0 = time.monotonic()
-    shutil.rmtree(tmp, ignore_errors=True)
-    try:
-        with fleets.episode_fleet() as fleet:
-            result = run_episode(scenario, Variant(job["variant"]), int(job["seed"]), fleet,
-                                 backend=backend)
-        write_episode(result, tmp, plot=False)
-        os.rename(tmp, final)
-    except Exception as exc:  # report any episode failure to the runner, keep serving
-        logger.exception("episode %s failed", name)
-        shutil.rmtree(tmp, ignore_errors=True)
-        return {"name": name, "ok": False, "wall_s": time.monotonic() - t0, "error": repr(exc)}
-    return {"name": name, "ok": True, "wall_s": time.monotonic() - t0, "error": ""}
+    error = ""
+    for attempt in range(1, ATTEMPTS + 1):
+        try:
+            _attempt(job, scenario, fleets, backend, tmp)
+            os.rename(tmp, out_dir / EPISODES_DIR / name)
+            return {"name": name, "ok": True, "wall_s": time.monotonic() - t0, "error": "",
+                    "attempts": attempt}
+        except Exception as exc:  # report any episode failure to the runner, keep serving
+            logger.exception("episode %s, attempt %d failed", name, attempt)
+            shutil.rmtree(tmp, ignore_errors=True)
+            error = repr(exc)
+            fleets.discard()
+    return {"name": name, "ok": False, "wall_s": time.monotonic() - t0, "error": error,
+            "attempts": ATTEMPTS}
 
 
 def _answer(message: dict[str, Any]) -> None:

@@ -2,16 +2,23 @@
 
 from __future__ import annotations
 
+import contextlib
 import io
+import json
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from trisar_gcs.episode.fleet import Fleet
+from trisar_gcs.episode.kinematic import KinematicFleet
 from trisar_gcs.experiments.errors import StudyMismatch
 from trisar_gcs.experiments.progress import ProgressBar, clock_text
 from trisar_gcs.experiments.runner import StudyConfig, is_done, prepare_out_dir
 from trisar_gcs.experiments.seeds import episode_seed, study_jobs
+from trisar_gcs.experiments.worker import run_job
+from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 
 def test_seeds_derive_from_the_master_seed_and_are_stable() -> None:
@@ -73,3 +80,36 @@ def test_progress_eta_from_this_runs_pace() -> None:
     assert bar.eta_s() == pytest.approx(45.0) and "1 failed" in bar.line()
     assert out.getvalue().count("\n") == 3  # not a terminal: one line per finished episode
     assert clock_text(3725) == "1:02:05"
+
+
+class _FlakyFleets:
+    """First episode: a fleet that loses UAV_1 at step 5; afterwards healthy fleets."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.scenario, self.calls, self.discarded = scenario, 0, 0
+
+    @contextlib.contextmanager
+    def episode_fleet(self) -> Iterator[Fleet]:
+        self.calls += 1
+        failures = {"UAV_1": 5} if self.discarded == 0 else None
+        with KinematicFleet.for_scenario(self.scenario, failures=failures) as fleet:
+            yield fleet
+
+    def discard(self) -> None:
+        self.discarded += 1
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+def test_an_episode_losing_a_vehicle_is_rerun_on_a_fresh_fleet(tmp_path: Path) -> None:
+    scenario = load_scenario(default_scenario_path())
+    job = study_jobs(3, 1)[0]
+    (tmp_path / "episodes").mkdir()
+    fleets = _FlakyFleets(scenario)
+    answer = run_job({"variant": job.variant, "index": 0, "seed": job.seed, "name": job.name},
+                     scenario, fleets, "kinematic", tmp_path)
+    assert answer["ok"] and answer["attempts"] == 2 and fleets.discarded == 1
+    record = json.loads((tmp_path / "episodes" / job.name / "episode.json").read_text())
+    assert all(v["lost_at_step"] is None for v in record["vehicles"].values())
+    assert [p.name for p in (tmp_path / "episodes").iterdir()] == [job.name]  # no temp left
