@@ -60,8 +60,9 @@ BACKENDS: dict[str, Backend] = {
     b.name: b
     for b in (
         Backend("kinematic", "point masses, p += v dt (the paper's setup)", _open_kinematic),
-        Backend("jsbsim", "JSBSim drone processes over MAVLink + Zenoh", _open_jsbsim,
-                _jsbsim_arguments),
+        Backend(
+            "jsbsim", "JSBSim drone processes over MAVLink + Zenoh", _open_jsbsim, _jsbsim_arguments
+        ),
     )
 }
 DEFAULT_BACKEND = "jsbsim"  # five drone processes, lockstep; kinematic for quick checks
@@ -124,7 +125,7 @@ def _progress(quiet: bool) -> Callable[[int, int, int], None] | None:
 
     def show(step: int, reached: int, total: int) -> None:
         if step % every == 0 or reached == total:
-            end = "\r" if tty and reached < total else "\n"
+            end = "\r" if tty else "\n"  # run() ends a tty's line once the episode is over
             print(
                 f"step {step:5d}  targets {reached}/{total}", end=end, file=sys.stderr, flush=True
             )
@@ -143,15 +144,15 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or DEFAULT_OUT_ROOT / f"{scenario.name}-{variant.value}-s{args.seed}"
     args.out_dir = out  # backends may write beside the record (tlogs)
     backend = BACKENDS[args.backend]
+    progress = _progress(getattr(args, "quiet", False))
     with backend.open_fleet(args, scenario) as fleet:
-        result = run_episode(
-            scenario,
-            variant,
-            args.seed,
-            fleet,
-            backend=backend.name,
-            progress=_progress(getattr(args, "quiet", False)),
-        )
+        try:
+            result = run_episode(
+                scenario, variant, args.seed, fleet, backend=backend.name, progress=progress
+            )
+        finally:
+            if progress is not None and sys.stderr.isatty():
+                print(file=sys.stderr)
         info = getattr(fleet, "record_info", None)  # optional backend hook
         if info is not None:
             result = replace(result, record=replace(result.record, backend_info=info()))

@@ -51,11 +51,12 @@ def test_a_bad_scenario_file_is_a_usage_error(
 ) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text("name = 3\n")
-    assert main(["run", "--scenario", str(bad), "--out", str(tmp_path / "o")]) == EXIT_USAGE
+    args = ["run", "--backend", "kinematic", "--scenario", str(bad), "--out", str(tmp_path / "o")]
+    assert main(args) == EXIT_USAGE
     assert "bad.toml" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
 
 
-def test_the_backend_registry_defaults_to_kinematic() -> None:
+def test_the_backend_registry_holds_the_default_and_the_kinematic_backend() -> None:
     assert run_cli.DEFAULT_BACKEND in run_cli.BACKENDS
     assert "kinematic" in run_cli.BACKENDS
