@@ -83,6 +83,25 @@ def is_done(out_dir: Path, job: EpisodeJob) -> bool:
     return (episode_dir(out_dir, job) / RECORD_FILE).is_file()
 
 
+def set_aside_unusable(out_dir: Path, jobs: list[EpisodeJob]) -> list[str]:
+    """Move records that lost a vehicle (older runs kept them) to episodes/.unusable-NAME.
+
+    The worker no longer keeps such episodes; this makes a resumed study run them again.
+    """
+    moved = []
+    for job in jobs:
+        if is_done(out_dir, job):
+            vehicles = read_record(episode_dir(out_dir, job)).get("vehicles", {})
+            if any(v.get("lost_at_step") is not None for v in vehicles.values()):
+                target = out_dir / EPISODES_DIR / f".unusable-{job.name}"
+                shutil.rmtree(target, ignore_errors=True)
+                os.rename(episode_dir(out_dir, job), target)
+                moved.append(job.name)
+    if moved:
+        logger.warning("re-running %d episodes that lost a vehicle: %s", len(moved), moved)
+    return moved
+
+
 def prepare_out_dir(config: StudyConfig, scenario_sha256: str) -> None:
     """Create DIR, drop a killed run's temp dirs, and write or check the manifest."""
     episodes = config.out_dir / EPISODES_DIR
@@ -288,6 +307,7 @@ def run_study(config: StudyConfig, scenario_sha256: str,
     t0 = time.monotonic()
     prepare_out_dir(config, scenario_sha256)
     jobs = study_jobs(config.master_seed, config.episodes)
+    set_aside_unusable(config.out_dir, jobs)
     todo = [j for j in jobs if not is_done(config.out_dir, j)]
     outcome = StudyOutcome(planned=len(jobs), skipped=len(jobs) - len(todo))
     summary = config.out_dir / SUMMARY

@@ -15,7 +15,12 @@ from trisar_gcs.episode.fleet import Fleet
 from trisar_gcs.episode.kinematic import KinematicFleet
 from trisar_gcs.experiments.errors import StudyMismatch
 from trisar_gcs.experiments.progress import ProgressBar, clock_text
-from trisar_gcs.experiments.runner import StudyConfig, is_done, prepare_out_dir
+from trisar_gcs.experiments.runner import (
+    StudyConfig,
+    is_done,
+    prepare_out_dir,
+    set_aside_unusable,
+)
 from trisar_gcs.experiments.seeds import episode_seed, study_jobs
 from trisar_gcs.experiments.worker import run_job
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
@@ -113,3 +118,14 @@ def test_an_episode_losing_a_vehicle_is_rerun_on_a_fresh_fleet(tmp_path: Path) -
     record = json.loads((tmp_path / "episodes" / job.name / "episode.json").read_text())
     assert all(v["lost_at_step"] is None for v in record["vehicles"].values())
     assert [p.name for p in (tmp_path / "episodes").iterdir()] == [job.name]  # no temp left
+
+
+def test_records_that_lost_a_vehicle_are_set_aside_for_a_rerun(tmp_path: Path) -> None:
+    good, bad = study_jobs(5, 1)[:2]
+    for job, lost in ((good, None), (bad, 12)):
+        d = tmp_path / "episodes" / job.name
+        d.mkdir(parents=True)
+        (d / "episode.json").write_text(json.dumps({"vehicles": {"UAV_1": {"lost_at_step": lost}}}))
+    assert set_aside_unusable(tmp_path, [good, bad]) == [bad.name]
+    assert is_done(tmp_path, good) and not is_done(tmp_path, bad)
+    assert (tmp_path / "episodes" / f".unusable-{bad.name}" / "episode.json").is_file()
