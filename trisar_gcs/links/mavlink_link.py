@@ -59,8 +59,10 @@ _DECODED_IDS = frozenset(
         mavlink2.MAVLINK_MSG_ID_STATUSTEXT,
         mavlink2.MAVLINK_MSG_ID_PARAM_VALUE,
         mavlink2.MAVLINK_MSG_ID_EXTENDED_SYS_STATE,
+        mavlink2.MAVLINK_MSG_ID_POSITION_TARGET_LOCAL_NED,
     }
 )
+POSITION_TARGET_LOCAL_NED_ID = mavlink2.MAVLINK_MSG_ID_POSITION_TARGET_LOCAL_NED
 
 #: Telemetry a bridge folds into fleet-bus samples (besides what the link decodes anyway).
 LOCAL_POSITION_NED_ID = mavlink2.MAVLINK_MSG_ID_LOCAL_POSITION_NED
@@ -264,10 +266,16 @@ class MavlinkLink:
         self.statustext_count = 0
         self._transactions: dict[int, CommandTransaction] = {}
         self.last_setpoint_seq: int | None = None
+        # What the vehicle says it flies (POSITION_TARGET_LOCAL_NED): (vn, ve, vd m/s, when).
+        self.target_echo: tuple[float, float, float, float] | None = None
         self.frames_in = 0
         self.frames_bad = 0
 
     # -- receiving -------------------------------------------------------------------------
+
+    def fileno(self) -> int:
+        """Return the socket's descriptor, for waiting on several links with select."""
+        return self._transport.fileno()
 
     def poll(self, timeout_s: float = 0.0) -> int:
         """Read all waiting datagrams, waiting up to timeout_s for the first; return frames read."""
@@ -324,6 +332,8 @@ class MavlinkLink:
                                   & mavlink2.MAV_SYS_STATUS_PREARM_CHECK)
         elif msg_id == mavlink2.MAVLINK_MSG_ID_EXTENDED_SYS_STATE:
             self.landed_state = msg.landed_state
+        elif msg_id == mavlink2.MAVLINK_MSG_ID_POSITION_TARGET_LOCAL_NED:
+            self.target_echo = (msg.vx, msg.vy, msg.vz, now_s)
         elif msg_id == mavlink2.MAVLINK_MSG_ID_PARAM_VALUE:
             name = msg.param_id.rstrip("\x00") if isinstance(msg.param_id, str) else ""
             self.params[name] = float(msg.param_value)

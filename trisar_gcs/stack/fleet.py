@@ -34,6 +34,7 @@ GCS_HEARTBEAT_PERIOD_S = 1.0
 DEFAULT_MAX_START_S = 120.0
 DEFAULT_MAX_LAND_S = 60.0
 FIRST_STATE_TIMEOUT_S = 10.0
+MISSION_LINK_POLL_STEPS = 5  # telemetry is for liveness there; 0.5 s of fleet time is plenty
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,6 +86,7 @@ class MavlinkFleet:
         self._alive = np.ones(n, dtype=bool)
         self._landed = np.ones(n, dtype=bool)
         self._seqs: dict[int, int] = {}
+        self._steps = 0
         self._heard = False
         self._last_gcs_heartbeat_s = -GCS_HEARTBEAT_PERIOD_S
         self.losses: list[VehicleLoss] = []
@@ -169,6 +171,10 @@ class MavlinkFleet:
             self._landed[i] = state.landed
 
     def _check_links(self) -> None:
+        """Drain the links and check heartbeats; in the mission only every few steps (cheap)."""
+        self._steps += 1
+        if self._episode_t0 is not None and self._steps % MISSION_LINK_POLL_STEPS:
+            return
         now = time.monotonic()
         for i, link in enumerate(self._links):
             link.poll()

@@ -1,0 +1,214 @@
+"""Episodes on the JSBSim fleet: lockstep real-time factor beside the kinematic backend, scaling
+with fleet size, and realtime setpoint latency and control-period jitter.
+
+1. The default mission (metropolis, variant full) in lockstep with 5 drone processes, repeated on
+   one fleet reset between episodes: wall time of the measured episode against its sim time (the
+   real-time factor, target >= 20x), the take-off phase and the process start-up apart; beside
+   it, the kinematic backend flying the same episodes in the same run.
+2. Lockstep real-time factor for 5, 10, 25 and 50 drone processes (the metropolis for 5, then
+   `scenario_gen` ring scenarios with 8 targets per 5 agents; episodes cut at --max-steps).
+3. Realtime mode (vehicles on the wall clock, GCS at 10 Hz wall): the control period's jitter
+   over a realtime episode, then the setpoint-to-vehicle latency: from sending a velocity
+   setpoint to the vehicle echoing it in POSITION_TARGET_LOCAL_NED (requested at 50 Hz, so the
+   figure includes up to one 20 ms vehicle loop period; it bounds the one-way latency above).
+
+    python -m benchmarks.episode [--repeats 3] [--sizes 5 10 25 50] [--max-steps 300]
+                                 [--latency-s 10] [--json]
+"""
+
+from __future__ import annotations
+
+import math
+import select
+import time
+import uuid
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from benchmarks._common import emit, parser, print_table
+from trisar_gcs.episode.kinematic import KinematicFleet
+from trisar_gcs.episode.loop import run_episode
+from trisar_gcs.episode.variants import Variant
+from trisar_gcs.experiments.scenario_gen import GenerateSpec, generate_scenario
+from trisar_gcs.links.clock import RealtimeClock
+from trisar_gcs.links.mavlink_link import POSITION_TARGET_LOCAL_NED_ID, message_interval_command
+from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
+from trisar_gcs.stack.stack import FleetStack, StackConfig
+
+SEED = 1
+ECHO_RATE_HZ = 50.0
+ECHO_TOL_M_S = 1e-4
+PROBE_SPEED_M_S = 0.2
+
+
+def _config(scenario: Scenario, lockstep: bool = True) -> StackConfig:
+    return StackConfig(
+        fleet=f"bench{uuid.uuid4().hex[:8]}",
+        spawns_enu_m=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in scenario.agents),
+        origin=scenario.origin, lockstep=lockstep, dt_s=scenario.thresholds.dt_s,
+    )
+
+
+def _ids(scenario: Scenario) -> list[str]:
+    return [a.agent_id for a in scenario.agents]
+
+
+def lockstep_episodes(scenario: Scenario, repeats: int) -> dict[str, Any]:
+    """Fly `repeats` episodes on one lockstep fleet; return start-up and per-episode figures."""
+    rows = []
+    with FleetStack(_config(scenario)) as stack:
+        for r in range(repeats):
+            stack.reset(f"bench-{r}")
+            fleet = stack.episode_fleet(_ids(scenario), land_at_finish=False)
+            result = run_episode(scenario, Variant.FULL, SEED + r, fleet, backend="jsbsim")
+            timing = fleet.record_info()["timing"]
+            rows.append({
+                "steps": result.record.steps, "completed": result.record.completed,
+                "episode_sim_s": timing["episode_sim_s"],
+                "episode_wall_s": timing["episode_wall_s"],
+                "rtf": timing["real_time_factor"],
+                "takeoff_sim_s": result.record.start_phase.sim_time_s,
+                "takeoff_wall_s": timing["start_phase_wall_s"],
+                "step_ms_median": result.record.timing.step_ms_median,
+            })
+        startup = stack.startup_wall_s
+    return {"drones": len(scenario.agents), "startup_wall_s": startup, "episodes": rows}
+
+
+def kinematic_episodes(scenario: Scenario, repeats: int) -> list[dict[str, Any]]:
+    """The same episodes on the point-mass backend."""
+    rows = []
+    for r in range(repeats):
+        fleet = KinematicFleet.for_scenario(scenario)
+        t0 = time.perf_counter()
+        result = run_episode(scenario, Variant.FULL, SEED + r, fleet, backend="kinematic")
+        wall = time.perf_counter() - t0
+        sim = result.record.steps * scenario.thresholds.dt_s
+        rows.append({"steps": result.record.steps, "episode_sim_s": sim,
+                     "episode_wall_s": wall, "rtf": sim / wall})
+    return rows
+
+
+def scaled_scenario(base: Scenario, n: int, max_steps: int) -> Scenario:
+    """The metropolis for 5 agents, else a generated ring scenario; cut at max_steps."""
+    scenario = base if n == len(base.agents) else generate_scenario(
+        base, GenerateSpec(agents=n, targets=max(8, 8 * n // 5)), np.random.default_rng(n))
+    return replace(scenario, thresholds=replace(scenario.thresholds, max_steps=max_steps))
+
+
+def realtime_figures(scenario: Scenario, max_steps: int, latency_s: float) -> dict[str, Any]:
+    """Control-period jitter over a realtime episode, then setpoint-to-echo latencies."""
+    scenario = replace(scenario, thresholds=replace(scenario.thresholds, max_steps=max_steps))
+    with FleetStack(_config(scenario, lockstep=False)) as stack:
+        fleet = stack.episode_fleet(_ids(scenario), land_at_finish=False)
+        clock = stack.clock
+        assert isinstance(clock, RealtimeClock)
+        clock.restart()
+        run_episode(scenario, Variant.FULL, SEED, fleet, backend="jsbsim")
+        periods = np.asarray(clock.periods_s[1:])
+        latencies = _echo_latencies(stack, scenario.thresholds.dt_s, latency_s)
+    dt = scenario.thresholds.dt_s
+    dev_ms = np.abs(periods - dt) * 1e3
+    lat_ms = np.asarray(latencies) * 1e3
+    return {
+        "periods": int(periods.size), "period_ms_median": float(np.median(periods) * 1e3),
+        "jitter_ms_p50": float(np.median(dev_ms)),
+        "jitter_ms_p99": float(np.percentile(dev_ms, 99)),
+        "jitter_ms_max": float(dev_ms.max()),
+        "latency_samples": int(lat_ms.size),
+        "latency_ms_p50": float(np.median(lat_ms)) if lat_ms.size else math.nan,
+        "latency_ms_p99": float(np.percentile(lat_ms, 99)) if lat_ms.size else math.nan,
+    }
+
+
+def _echo_latencies(stack: FleetStack, dt_s: float, duration_s: float) -> list[float]:
+    """Send alternating small north velocities at 10 Hz; time each until its echo comes back."""
+    links = stack.links
+    for link in links:
+        link.command(message_interval_command(POSITION_TARGET_LOCAL_NED_ID, ECHO_RATE_HZ))
+    latencies: list[float] = []
+    next_s = time.monotonic()
+    for k in range(int(duration_s / dt_s)):
+        north = PROBE_SPEED_M_S if k % 2 else -PROBE_SPEED_M_S
+        sent = {}
+        for link in links:
+            link.send_velocity((0.0, north, 0.0))
+            sent[link.system_id] = time.monotonic()
+        next_s += dt_s
+        while sent and (left := next_s - time.monotonic()) > 0.0:
+            select.select(links, [], [], left)
+            for link in links:
+                link.poll()
+                echo, sysid = link.target_echo, link.system_id
+                if (sysid in sent and echo is not None and abs(echo[0] - north) < ECHO_TOL_M_S
+                        and echo[3] >= sent[sysid]):
+                    latencies.append(echo[3] - sent.pop(sysid))
+        if (left := next_s - time.monotonic()) > 0.0:
+            time.sleep(left)
+    return latencies
+
+
+def _median(rows: list[dict[str, Any]], key: str) -> float:
+    return float(np.median([r[key] for r in rows]))
+
+
+def _show(results: dict[str, Any]) -> None:
+    lock, kin = results["lockstep"], results["kinematic"]
+    eps = lock["episodes"]
+    print_table(
+        f"Default mission (metropolis, full), {len(eps)} episodes, medians",
+        ["backend", "drones", "start-up s", "take-off sim s", "take-off wall s", "episode sim s",
+         "episode wall s", "real-time factor", "step ms"],
+        [["jsbsim lockstep", lock["drones"], lock["startup_wall_s"], _median(eps, "takeoff_sim_s"),
+          _median(eps, "takeoff_wall_s"), _median(eps, "episode_sim_s"),
+          _median(eps, "episode_wall_s"), _median(eps, "rtf"), _median(eps, "step_ms_median")],
+         ["kinematic", lock["drones"], 0.0, 0.0, 0.0, _median(kin, "episode_sim_s"),
+          _median(kin, "episode_wall_s"), _median(kin, "rtf"), math.nan]],
+    )
+    each = ", ".join(f"{e['rtf']:.1f}" for e in eps)
+    print(f"target: jsbsim lockstep >= 20x real time; per episode {each}\n")
+    print_table(
+        "Lockstep scaling (one episode each, cut at --max-steps)",
+        ["drones", "start-up s", "steps", "episode sim s", "episode wall s", "real-time factor"],
+        [[s["drones"], s["startup_wall_s"], s["episodes"][0]["steps"],
+          s["episodes"][0]["episode_sim_s"], s["episodes"][0]["episode_wall_s"],
+          s["episodes"][0]["rtf"]] for s in results["scaling"]],
+    )
+    rt = results["realtime"]
+    print()
+    print_table(
+        "Realtime mode, 5 drones, GCS at 10 Hz wall",
+        ["periods", "period ms", "jitter p50 ms", "jitter p99 ms", "jitter max ms",
+         "latency n", "latency p50 ms", "latency p99 ms"],
+        [[rt["periods"], rt["period_ms_median"], rt["jitter_ms_p50"], rt["jitter_ms_p99"],
+          rt["jitter_ms_max"], rt["latency_samples"], rt["latency_ms_p50"],
+          rt["latency_ms_p99"]]],
+    )
+
+
+def main() -> None:
+    """Run every section and print (or --json) the results."""
+    p = parser(__doc__.splitlines()[0])
+    p.add_argument("--repeats", type=int, default=3, help="default-mission episodes (3)")
+    p.add_argument("--sizes", type=int, nargs="+", default=[5, 10, 25, 50],
+                   help="fleet sizes for the scaling table (5 10 25 50)")
+    p.add_argument("--max-steps", type=int, default=300,
+                   help="cut-off of scaling and realtime episodes, steps (300)")
+    p.add_argument("--latency-s", type=float, default=10.0,
+                   help="wall seconds of setpoint-latency probing (10)")
+    args = p.parse_args()
+    base = load_scenario(default_scenario_path())
+    results: dict[str, Any] = {
+        "lockstep": lockstep_episodes(base, args.repeats),
+        "kinematic": kinematic_episodes(base, args.repeats),
+        "scaling": [lockstep_episodes(scaled_scenario(base, n, args.max_steps), 1)
+                    for n in args.sizes],
+        "realtime": realtime_figures(base, min(args.max_steps, 150), args.latency_s),
+    }
+    emit(args.json, results, _show)
+
+
+if __name__ == "__main__":
+    main()
