@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 import socket
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -26,7 +25,6 @@ pytestmark = [pytest.mark.integration, pytest.mark.timeout(150)]
 SEED = 20261213
 TOTAL = 100_000
 CHUNK = 1_000
-RATE_PER_S = 10_000  # about what one drone parses while flying, on a shared 2-core machine
 
 
 def _frames(sysid: int) -> dict[str, list[bytes]]:
@@ -117,6 +115,11 @@ def test_fuzz_does_not_change_a_hovering_drone(fleet, zenoh_router: str, fleet_n
         gcs.wait("pre-arm", lambda: "SYS_STATUS" in gcs.last and bool(
             gcs.last["SYS_STATUS"].onboard_control_sensors_health
             & mavlink2.MAV_SYS_STATUS_PREARM_CHECK), 20.0)
+        # The flood may delay the GCS's own heartbeats on a loaded machine; this test is about
+        # bad input, not the GCS-loss failsafe, so give that one room.
+        gcs.mav.param_set_send(1, 1, b"FS_GCS_TIMEOUT", 60.0, 9)
+        gcs.wait_msg("PARAM_VALUE", lambda m: m.param_id == "FS_GCS_TIMEOUT"
+                     and m.param_value == 60.0, 5.0)
         gcs.conn.set_mode("GUIDED")
         gcs.wait("GUIDED", lambda: gcs.mode() == "GUIDED", 5.0)
         assert gcs.command(400, 1).result == mavlink2.MAV_RESULT_ACCEPTED
@@ -131,13 +134,15 @@ def test_fuzz_does_not_change_a_hovering_drone(fleet, zenoh_router: str, fleet_n
         datagrams, counts = _datagrams(drone.sysid, np.random.default_rng(SEED))
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as tx:
             target = ("127.0.0.1", drone.local_port)
-            t0 = time.monotonic()
             for i in range(0, TOTAL, CHUNK):
                 for d in datagrams[i : i + CHUNK]:
                     tx.sendto(d, target)
-                gcs.pump(0.01)
-                while time.monotonic() < t0 + (i + CHUNK) / RATE_PER_S:  # pace the flood
-                    gcs.pump(0.01)
+                # Flow control: the drone handles datagrams in order, so the answer to this
+                # request (sent from the GCS link) means the chunk has been consumed.
+                k, index = len(gcs.seen), i // CHUNK % 30
+                gcs.mav.param_request_read_send(1, 1, b"", index)
+                gcs.wait_msg("PARAM_VALUE", lambda m, j=index: m.param_index == j, 20.0,
+                             since=k)
 
         def all_counted() -> bool:
             with lock:

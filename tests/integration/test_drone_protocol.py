@@ -154,8 +154,12 @@ def test_px4_offboard_gate_and_offboard_loss(fleet) -> None:
         t0 = gcs.last["LOCAL_POSITION_NED"].time_boot_ms
         _stream_setpoints(gcs, lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t0 + 1500,
                           10.0)
-        gcs.mav.command_long_send(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0)
-        _stream_setpoints(gcs, lambda: gcs.mode() == "OFFBOARD", 5.0)
+
+        def offboard() -> bool:  # (re)ask while streaming, as MAVSDK's retries do
+            gcs.mav.command_long_send(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0)
+            return gcs.mode() == "OFFBOARD"
+
+        _stream_setpoints(gcs, offboard, 10.0)
         k = len(gcs.seen)
         t_last = gcs.last["LOCAL_POSITION_NED"].time_boot_ms  # setpoints stop here
         gcs.wait("offboard loss", lambda: gcs.mode() != "OFFBOARD", 10.0)

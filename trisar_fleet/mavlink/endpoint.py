@@ -57,6 +57,7 @@ logger = logging.getLogger(__name__)
 
 STATUSTEXT_MAX_CHARS = 50
 HEARTBEAT_WALL_PERIOD_S = 1.0
+MAX_DATAGRAMS_PER_DRAIN = 256
 RECV_BUFFER_BYTES = 1 << 21  # bursts (MAVProxy param fetches, fuzzing) wait here, not dropped
 _GCS_TYPES = frozenset({mavlink2.MAV_TYPE_GCS})
 _SEVERITY_BY_NAME = {
@@ -169,6 +170,7 @@ class MavlinkEndpoint:
         self._state = vehicle.state()
         self._latest: DecodedSetpoint | None = None
         self._last_heartbeat_wall_s = -math.inf
+        self._beat_status = (self._state.mode, self._state.armed)
         self.last_setpoint_seq: int | None = None
         self.setpoints_received = 0
 
@@ -191,10 +193,14 @@ class MavlinkEndpoint:
         if self._tlog is not None:
             self._tlog.write(frame)
 
-    def drain(self) -> int:
-        """Read and handle every datagram waiting on the socket; return how many."""
+    def drain(self, max_datagrams: int = MAX_DATAGRAMS_PER_DRAIN) -> int:
+        """Read and handle the datagrams waiting (at most max_datagrams); return how many.
+
+        The bound keeps a flood from starving the loop: physics and heartbeats go on between
+        drains, and the rest waits in the socket buffer.
+        """
         count = 0
-        while True:
+        while count < max_datagrams:
             try:
                 data = self._sock.recv(MAX_DATAGRAM_BYTES)
             except (BlockingIOError, InterruptedError):
@@ -205,6 +211,7 @@ class MavlinkEndpoint:
             count += 1
             for msg in self._parser.parse(data):
                 self._handle(msg)
+        return count
 
     # ---- periodic ----------------------------------------------------------------------------
 
@@ -215,7 +222,9 @@ class MavlinkEndpoint:
             self._offboard_loss(state)
         due = self.schedule.due(state.sim_time_s)
         wall_due = wall_s - self._last_heartbeat_wall_s >= HEARTBEAT_WALL_PERIOD_S
-        if ids.HEARTBEAT in due or wall_due:
+        changed = (state.mode, state.armed) != self._beat_status  # mode changes show at once
+        if ids.HEARTBEAT in due or wall_due or changed:
+            self._beat_status = (state.mode, state.armed)
             self._last_heartbeat_wall_s = wall_s
             self._writer.send(self._builder.heartbeat(state))
         for msg_id in due:
