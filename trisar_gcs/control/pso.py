@@ -42,15 +42,16 @@ class PenaltyPairs:
 
     Rows index the optimised agents (pos_enu_m[owner]). Everything is relative to the row's
     own position, so a candidate is tested by its step s = v dt alone: neighbour j is hit when
-    |s + (p - p_j)| < d_safe, box b when lo_b - p <= s <= hi_b - p (inflated corners). `flat`
+    |s + (p - p_j)| < d_safe, box b when |s - (c_b - p)| <= h_b + d_safe on every axis (centre
+    c_b, half extents h_b). `flat`
     maps every pair's P candidates to their cell of the (R, P) count, so one bincount adds all.
     """
 
     neighbour_rows: np.ndarray  # (E,)
     neighbour_rel_m: np.ndarray  # (E, 3) p_row - p_neighbour
     box_rows: np.ndarray  # (Eb,)
-    box_lo_rel_m: np.ndarray  # (Eb, 3) inflated min corner - p_row
-    box_hi_rel_m: np.ndarray  # (Eb, 3) inflated max corner - p_row
+    box_centre_rel_m: np.ndarray  # (Eb, 3) box centre - p_row
+    box_half_m: np.ndarray  # (Eb, 3) half extents of the inflated box
     flat: np.ndarray  # ((E + Eb) * P,) cell index into the raveled (R, P) count
     shape: tuple[int, int]
 
@@ -78,14 +79,14 @@ class PenaltyPairs:
         box_rows = box_idx = np.empty(0, dtype=np.intp)
         if config.boxes.count:
             box_rows, box_idx = np.nonzero(inside_boxes(pos_enu_m[owner], config.boxes, reach))
-        p_box = pos_enu_m[owner[box_rows]]
+        lo, hi = config.boxes.min_enu_m[box_idx], config.boxes.max_enu_m[box_idx]
         flat = (np.concatenate([rows, box_rows])[:, None] * size + np.arange(size)).ravel()
         return cls(
             rows,
             pos_enu_m[me] - pos_enu_m[other],
             box_rows,
-            config.boxes.min_enu_m[box_idx] - d_safe - p_box,
-            config.boxes.max_enu_m[box_idx] + d_safe - p_box,
+            (lo + hi) / 2 - pos_enu_m[owner[box_rows]],
+            (hi - lo) / 2 + d_safe,
             flat,
             (owner.size, size),
         )
@@ -102,9 +103,8 @@ class PenaltyPairs:
             diff = step_m[self.neighbour_rows] + self.neighbour_rel_m[:, None, :]
             flags.append(np.einsum("epk,epk->ep", diff, diff).ravel() < d_safe_m**2)
         if self.box_rows.size:
-            s = step_m[self.box_rows]
-            inside = (s >= self.box_lo_rel_m[:, None, :]) & (s <= self.box_hi_rel_m[:, None, :])
-            flags.append(inside.all(axis=-1).ravel())
+            off = np.abs(step_m[self.box_rows] - self.box_centre_rel_m[:, None, :])
+            flags.append((off <= self.box_half_m[:, None, :]).all(axis=-1).ravel())
         weights = flags[0] if len(flags) == 1 else np.concatenate(flags)
         cells = self.shape[0] * self.shape[1]
         return np.bincount(self.flat, weights=weights, minlength=cells).reshape(self.shape)
@@ -167,11 +167,12 @@ def pso_velocities(
     arange = np.arange(rows)
     g = np.argmin(best_c, axis=1)
     r = rng.random((pso.iterations, 2, rows, size, 1))
-    c1r1, c2r2 = pso.c1 * r[:, 0], pso.c2 * r[:, 1]
+    # w v + a (pbest - v) + b (gbest - v) = (w - a - b) v + a pbest + b gbest, a = c1 r1, b = c2 r2
+    a, b = pso.c1 * r[:, 0], pso.c2 * r[:, 1]
+    keep = pso.inertia - a - b
     for k in range(pso.iterations):
         g_v = best_v[arange, g][:, None, :]
-        vel = pso.inertia * vel + c1r1[k] * (best_v - vel) + c2r2[k] * (g_v - vel)
-        vel = clamp_speed(vel, v_max)
+        vel = clamp_speed(keep[k] * vel + a[k] * best_v + b[k] * g_v, v_max)
         cost = candidate_cost(vel, offset, pairs, config)
         better = (cost < best_c)[..., None]
         best_v = np.where(better, vel, best_v)
