@@ -8,6 +8,7 @@ the parameter protocol with each personality's integer encoding, SET_MODE, mode 
 from __future__ import annotations
 
 import struct
+import time
 
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
@@ -126,8 +127,6 @@ def test_parameter_protocol_and_integer_encoding(fleet, personality: Personality
 
 def _stream_setpoints(gcs: PymavlinkGcs, until: object, timeout_s: float) -> None:
     """Send a zero velocity setpoint every pump (~20 Hz wall) until until() holds."""
-    import time
-
     deadline = time.monotonic() + timeout_s
     while not until():  # type: ignore[operator]
         assert time.monotonic() < deadline, "condition not reached while streaming"
@@ -160,6 +159,17 @@ def test_px4_offboard_gate_and_offboard_loss(fleet) -> None:
             return gcs.mode() == "OFFBOARD"
 
         _stream_setpoints(gcs, offboard, 10.0)
+
+        def echoed_global_int() -> bool:  # SET_POSITION_TARGET_GLOBAL_INT, frame 6, 2 m/s north
+            gcs.mav.set_position_target_global_int_send(0, 1, 1, 6, 3527, 0, 0, 0, 2.0, 0, 0,
+                                                        0, 0, 0, 0, 0)
+            t = gcs.last.get("POSITION_TARGET_LOCAL_NED")
+            return t is not None and abs(t.vx - 2.0) < 1e-6
+
+        deadline = time.monotonic() + 10.0
+        while not echoed_global_int():
+            assert time.monotonic() < deadline, "GLOBAL_INT setpoint not echoed"
+            gcs.pump(0.05)
         k = len(gcs.seen)
         t_last = gcs.last["LOCAL_POSITION_NED"].time_boot_ms  # setpoints stop here
         gcs.wait("offboard loss", lambda: gcs.mode() != "OFFBOARD", 10.0)

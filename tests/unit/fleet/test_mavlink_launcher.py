@@ -1,0 +1,56 @@
+"""The launcher's command lines and the drone options they round-trip through (no processes)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+import pytest
+
+from trisar_fleet.contract.launcher import (
+    FleetSpec,
+    add_drone_arguments,
+    drone_argv,
+    expected_gcs_ports,
+    parse_vec3,
+)
+from trisar_fleet.contract.personality import Personality
+
+
+def _parse(argv: list[str]) -> argparse.Namespace:
+    p = argparse.ArgumentParser()
+    add_drone_arguments(p)
+    return p.parse_args(argv)
+
+
+def test_command_of_each_drone() -> None:
+    spec = FleetSpec(count=3, personality=Personality.PX4, fleet="f1", clock="lockstep",
+                     mavlink_port_base=20000, zenoh_connect=("tcp/127.0.0.1:7000",),
+                     spawns=((0.0, 0.0, 0.0), (1.0, 2.0, 0.0), (3.0, 4.0, 0.0)),
+                     tlog_dir=Path("/tmp/x"))
+    args = _parse(spec.command(1)[3:])
+    assert args.instance == 1 and args.personality == "px4" and args.fleet == "f1"
+    assert args.clock == "lockstep" and args.mavlink_port_base == 20000
+    assert args.zenoh_connect == ["tcp/127.0.0.1:7000"]
+    assert parse_vec3(args.spawn, "spawn") == (1.0, 2.0, 0.0)
+    assert args.tlog == "/tmp/x/vehicle2.tlog" and args.parent_pid == os.getpid()
+    assert list(expected_gcs_ports(spec)) == [20000, 20001, 20002]
+
+
+def test_drone_argv_round_trips_non_defaults() -> None:
+    argv = ["--instance", "4", "--speedup", "2.5", "--zenoh-connect", "tcp/h:1",
+            "--zenoh-connect", "tcp/h:2"]
+    again = _parse(drone_argv(_parse(argv)))
+    assert again.instance == 4 and again.speedup == 2.5
+    assert again.zenoh_connect == ["tcp/h:1", "tcp/h:2"]
+    assert drone_argv(_parse([])) == []
+
+
+def test_bad_specs_and_vectors() -> None:
+    with pytest.raises(ValueError, match="count"):
+        FleetSpec(count=0)
+    with pytest.raises(ValueError, match="spawns"):
+        FleetSpec(count=2, spawns=((0.0, 0.0, 0.0),))
+    with pytest.raises(ValueError, match="--spawn"):
+        parse_vec3("1,2", "--spawn")
