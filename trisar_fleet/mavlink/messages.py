@@ -2,8 +2,9 @@
 
 Local ENU about the mission origin inside, NED and WGS-84 on the wire, converted only through
 trisar_fleet.contract.frames. time_boot_ms is sim time. Sensor bits in SYS_STATUS are honest: the
-GPS and the attitude estimate report healthy, and MAV_SYS_STATUS_PREARM_CHECK is set, only once
-the vehicle says it is ready to arm (its simulated settling time after boot).
+GPS and the attitude estimate report healthy from the first time the vehicle is ready to arm (its
+simulated settling time after boot or reset) and stay so; MAV_SYS_STATUS_PREARM_CHECK is set only
+while it is ready to arm.
 """
 
 from __future__ import annotations
@@ -113,6 +114,7 @@ class MessageBuilder:
         self._mav = mav
         self._id = identity
         self.target_ned: tuple[Vec3, float] = ((0.0, 0.0, 0.0), float("nan"))
+        self.settled = False  # GPS fix and attitude estimate converged (latched; reset clears)
         self._builders = {
             ids.HEARTBEAT: self.heartbeat,
             ids.SYS_STATUS: self.sys_status,
@@ -137,6 +139,11 @@ class MessageBuilder:
         """Return message `msg_id` describing `state`; raise KeyError for one it cannot build."""
         return self._builders[msg_id](state)
 
+    def _settled(self, state: VehicleState) -> bool:
+        """Sensors count as converged from the first time the vehicle was ready or armed."""
+        self.settled = self.settled or state.ready_to_arm or state.armed
+        return self.settled
+
     def heartbeat(self, state: VehicleState) -> Message:
         """HEARTBEAT: quad, personality's autopilot, custom mode from the mode table."""
         base = mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink2.MAV_MODE_FLAG_STABILIZE_ENABLED
@@ -157,7 +164,7 @@ class MessageBuilder:
         """SYS_STATUS with honest sensor bits and the pre-arm bit once ready to arm."""
         enabled = _SENSORS_ALWAYS | _SENSORS_SETTLED | (_CONTROL_ARMED if state.armed else 0)
         health = _SENSORS_ALWAYS | _CONTROL_ARMED
-        if state.ready_to_arm or state.armed:
+        if self._settled(state):
             health |= _SENSORS_SETTLED
         if state.ready_to_arm:
             health |= mavlink2.MAV_SYS_STATUS_PREARM_CHECK
@@ -197,7 +204,7 @@ class MessageBuilder:
 
     def gps_raw_int(self, state: VehicleState) -> Message:
         """GPS_RAW_INT: a 3D fix once settled, none before."""
-        settled = state.ready_to_arm or state.armed
+        settled = self._settled(state)
         fix = mavlink2.GPS_FIX_TYPE_3D_FIX if settled else mavlink2.GPS_FIX_TYPE_NO_FIX
         lat, lon, alt_mm = self._geodetic(state.pos_enu_m)
         speed = math.hypot(state.vel_enu_m_s[0], state.vel_enu_m_s[1])

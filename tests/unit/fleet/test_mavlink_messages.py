@@ -18,10 +18,20 @@ ORIGIN = GeodeticOrigin(47.0, 8.0, 400.0)
 
 
 def _state(**kw: object) -> VehicleState:
-    base = dict(sim_time_s=12.345, pos_enu_m=(10.0, 20.0, 5.0), vel_enu_m_s=(1.0, 2.0, 0.5),
-                accel_enu_m_s2=(0, 0, 0), attitude_rpy_rad=(0.1, -0.2, 1.0),
-                body_rates_rad_s=(0, 0, 0), battery_pct=80.0, mode=FlightMode.GUIDED,
-                armed=True, landed=False, ready_to_arm=False, home_enu_m=(0.0, 0.0, 0.0))
+    base = dict(
+        sim_time_s=12.345,
+        pos_enu_m=(10.0, 20.0, 5.0),
+        vel_enu_m_s=(1.0, 2.0, 0.5),
+        accel_enu_m_s2=(0, 0, 0),
+        attitude_rpy_rad=(0.1, -0.2, 1.0),
+        body_rates_rad_s=(0, 0, 0),
+        battery_pct=80.0,
+        mode=FlightMode.GUIDED,
+        armed=True,
+        landed=False,
+        ready_to_arm=False,
+        home_enu_m=(0.0, 0.0, 0.0),
+    )
     base.update(kw)
     return VehicleState(**base)  # type: ignore[arg-type]
 
@@ -31,15 +41,18 @@ def _builder(personality: Personality) -> MessageBuilder:
     return MessageBuilder(mav, Identity(3, personality, mode_table(personality), ORIGIN))
 
 
-@pytest.mark.parametrize(("personality", "mode", "name"), [
-    (Personality.ARDUCOPTER, FlightMode.GUIDED, "GUIDED"),
-    (Personality.ARDUCOPTER, FlightMode.LAND, "LAND"),
-    (Personality.ARDUCOPTER, FlightMode.RTL, "RTL"),
-    (Personality.ARDUCOPTER, FlightMode.HOLD, "LOITER"),
-    (Personality.PX4, FlightMode.GUIDED, "OFFBOARD"),
-    (Personality.PX4, FlightMode.HOLD, "LOITER"),
-    (Personality.PX4, FlightMode.TAKEOFF, "TAKEOFF"),
-])
+@pytest.mark.parametrize(
+    ("personality", "mode", "name"),
+    [
+        (Personality.ARDUCOPTER, FlightMode.GUIDED, "GUIDED"),
+        (Personality.ARDUCOPTER, FlightMode.LAND, "LAND"),
+        (Personality.ARDUCOPTER, FlightMode.RTL, "RTL"),
+        (Personality.ARDUCOPTER, FlightMode.HOLD, "LOITER"),
+        (Personality.PX4, FlightMode.GUIDED, "OFFBOARD"),
+        (Personality.PX4, FlightMode.HOLD, "LOITER"),
+        (Personality.PX4, FlightMode.TAKEOFF, "TAKEOFF"),
+    ],
+)
 def test_heartbeat_mode_names_as_pymavlink_prints(personality, mode, name) -> None:
     hb = _builder(personality).heartbeat(_state(mode=mode))
     assert mavutil.mode_string_v10(hb) == name
@@ -50,8 +63,9 @@ def test_heartbeat_mode_names_as_pymavlink_prints(personality, mode, name) -> No
 
 
 def test_disarmed_heartbeat_is_standby_and_unarmed() -> None:
-    hb = _builder(Personality.ARDUCOPTER).heartbeat(_state(armed=False, landed=True,
-                                                           mode=FlightMode.MANUAL))
+    hb = _builder(Personality.ARDUCOPTER).heartbeat(
+        _state(armed=False, landed=True, mode=FlightMode.MANUAL)
+    )
     assert not hb.base_mode & mavlink2.MAV_MODE_FLAG_SAFETY_ARMED
     assert hb.system_status == mavlink2.MAV_STATE_STANDBY and hb.custom_mode == 0
 
@@ -90,3 +104,16 @@ def test_every_streamed_id_builds() -> None:
     b = _builder(Personality.PX4)
     for msg_id in [*ids.DEFAULT_RATES_HZ, ids.AUTOPILOT_VERSION]:
         assert b.build(msg_id, _state()).get_msgId() == msg_id
+
+
+def test_sensor_health_latches_once_settled() -> None:
+    b = _builder(Personality.ARDUCOPTER)
+    gps = 32
+    assert (
+        not b.sys_status(_state(armed=False, ready_to_arm=False)).onboard_control_sensors_health
+        & gps
+    )
+    b.sys_status(_state(armed=False, ready_to_arm=True))
+    later = b.sys_status(_state(armed=False, ready_to_arm=False, battery_pct=5.0))
+    assert later.onboard_control_sensors_health & gps  # a low battery is no GPS problem
+    assert b.gps_raw_int(_state(armed=False, ready_to_arm=False)).fix_type == 3
