@@ -76,8 +76,8 @@ def show(r: dict[str, Any]) -> None:
                        ("jsbsim_fresh_fleet", "JSBSim, fleet started per episode (baseline)"),
                        ("jsbsim_first_with_startup", "JSBSim, first episode incl. start-up")):
         s = r[key]
-        rows.append((label, s["n"], s["median_ms"] / 1e3, s["p95_ms"] / 1e3,
-                     s["median_ms"] * STUDY_EPISODES / 1e3 / 60))
+        study = "-" if key.endswith("startup") else s["median_ms"] * STUDY_EPISODES / 1e3 / 60
+        rows.append((label, s["n"], s["median_ms"] / 1e3, s["p95_ms"] / 1e3, study))
     speedup = r["jsbsim_fresh_fleet"]["median_ms"] / r["jsbsim_reset"]["median_ms"]
     print_table("Wall time per episode (metropolis, Full, one worker)",
                 ("way", "n", "median s", "p95 s", "4x30 study, 1 worker (min)"), rows)
