@@ -78,6 +78,7 @@ class QuadFdm:
         self._get = [self._node(pm, n).get_double_value for n in _READ]
         self._set = [self._node(pm, n).set_double_value for n in _WRITE]
         self._wind = [self._node(pm, n).set_double_value for n in _WIND]
+        self._wind_enu_m_s: Vec3 = (0.0, 0.0, 0.0)
         self._gains = [self._node(pm, n).set_double_value for n in _GAINS]
         self._run = self._fdm.run
         self.mass_kg = self._fdm["inertia/weight-lbs"] * 0.45359237
@@ -112,6 +113,7 @@ class QuadFdm:
         fdm.reset_to_initial_conditions(0)
         if not fdm.run_ic():
             raise FdmError(f"JSBSim model {MODEL_NAME}: initial conditions rejected")
+        self.set_wind(self._wind_enu_m_s)  # the re-init zeroed the atmosphere's wind
 
     def step(self, n: int) -> None:
         """Advance the physics by n steps of dt_s."""
@@ -130,7 +132,8 @@ class QuadFdm:
         s[4](1.0 if armed else 0.0)
 
     def set_wind(self, wind_enu_m_s: Vec3) -> None:
-        """Set the steady wind (air velocity, local ENU m/s)."""
+        """Set the steady wind (air velocity, local ENU m/s); it survives resets."""
+        self._wind_enu_m_s = wind_enu_m_s
         e, n, u = wind_enu_m_s
         self._wind[0](n / FT_M)
         self._wind[1](e / FT_M)

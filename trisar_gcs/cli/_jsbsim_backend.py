@@ -38,8 +38,18 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
     group.add_argument("--zenoh-connect", default=None, metavar="tcp/HOST:PORT",
                        help="join this Zenoh router instead of serving one (default: serve on "
                             "a free 127.0.0.1 port)")
+    group.add_argument("--wind", type=_vec3, default=(0.0, 0.0, 0.0), metavar="E,N,U",
+                       help="steady wind, local ENU m/s (default 0,0,0)")
     group.add_argument("--no-tlogs", action="store_true",
                        help="do not record per-vehicle tlogs under DIR/tlogs (default: record)")
+
+
+def _vec3(text: str) -> tuple[float, float, float]:
+    try:
+        e, n, u = (float(x) for x in text.split(","))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r} is not E,N,U in m/s") from exc
+    return e, n, u
 
 
 def _drone_args(args: argparse.Namespace, lockstep: bool) -> tuple[str, ...]:
@@ -82,6 +92,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
         zenoh_connect=args.zenoh_connect,
         tlog_dir=None if (out is None or args.no_tlogs) else out / "tlogs",
         drone_args=_drone_args(args, lockstep),
+        wind_enu_m_s=args.wind,
     )
 
     def say(text: str) -> None:

@@ -74,6 +74,7 @@ class _FleetSlots:
     latest: dict[int, VehicleTelemetry] = field(default_factory=dict)
     alive: set[int] = field(default_factory=set)
     lost_at_s: dict[int, float] = field(default_factory=dict)
+    samples: dict[int, int] = field(default_factory=dict)
     bad_samples: int = 0
 
 
@@ -84,7 +85,6 @@ class FleetView:
         self.fleet = keys.check_fleet_name(fleet)
         self._cond = threading.Condition()
         self._slots = _FleetSlots()
-        self._listeners: list[Callable[[VehicleTelemetry], None]] = []
         session = bus.session
         self._sub = session.declare_subscriber(keys.vehicle_states(fleet), self._on_state)
         self._alive_sub = session.liveliness().declare_subscriber(
@@ -102,9 +102,9 @@ class FleetView:
             return
         with self._cond:
             self._slots.latest[state.vehicle_id] = state
+            counts = self._slots.samples
+            counts[state.vehicle_id] = counts.get(state.vehicle_id, 0) + 1
             self._cond.notify_all()
-        for listener in self._listeners:
-            listener(state)
 
     def _on_alive(self, sample: zenoh.Sample) -> None:
         try:
@@ -122,9 +122,10 @@ class FleetView:
                 logger.warning("fleet %s: vehicle %d lost its liveliness", self.fleet, vehicle_id)
             self._cond.notify_all()
 
-    def add_listener(self, listener: Callable[[VehicleTelemetry], None]) -> None:
-        """Call listener (on a Zenoh thread) with every decoded state; keep it quick."""
-        self._listeners.append(listener)
+    def sample_counts(self) -> dict[int, int]:
+        """Return how many state samples each vehicle has published so far."""
+        with self._cond:
+            return dict(self._slots.samples)
 
     def latest(self) -> dict[int, VehicleTelemetry]:
         """Return a copy of the latest state of every vehicle heard."""

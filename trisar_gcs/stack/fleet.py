@@ -93,6 +93,7 @@ class MavlinkFleet:
         self.start_report: StartPhaseReport | None = None
         self._on_phase = on_phase
         self.startup_wall_s = float("nan")  # set by whoever started the processes
+        self.wind_enu_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)  # as the stack set it
         self._episode_t0: tuple[float, float] | None = None  # (sim s, wall s) after take-off
         self._episode_span: tuple[float, float] | None = None  # (sim s, wall s) of the episode
 
@@ -267,6 +268,7 @@ class MavlinkFleet:
         return {
             "clock": "lockstep" if self._clock.lockstep else "realtime",
             "personality": self._links[0].personality.value,
+            "wind_enu_m_s": list(self.wind_enu_m_s),
             "start_phase": None if start is None else {
                 "steps": start.steps,
                 "sim_time_s": start.sim_time_s,

@@ -48,6 +48,7 @@ class StackConfig:
         mavlink_urls: attach to vehicles already running at these links (vehicle i at URL i)
             instead of launching drones; spawns_enu_m may then be empty (no resets).
         zenoh_listen: serve the router on this endpoint instead of a free port.
+        wind_enu_m_s: steady wind of a launched fleet, set before its first episode.
     """
 
     fleet: str
@@ -63,6 +64,7 @@ class StackConfig:
     drone_args: tuple[str, ...] = ()
     mavlink_urls: tuple[str, ...] = ()
     zenoh_listen: str | None = None
+    wind_enu_m_s: Vec3 = (0.0, 0.0, 0.0)
 
 
 def free_tcp_endpoint() -> str:
@@ -119,6 +121,9 @@ class FleetStack:
         except BaseException:
             self.close()
             raise
+        if self.launcher is not None and any(self.config.wind_enu_m_s):
+            self.set_wind(self.config.wind_enu_m_s)
+            self.reset("wind")  # confirmed by every drone, so the wind holds from tick zero
         self.startup_wall_s = time.perf_counter() - t0
         logger.info("fleet %s: %d drones up in %.1f s (zenoh %s)", self.config.fleet, self.count,
                     self.startup_wall_s, self.endpoint)
@@ -189,6 +194,7 @@ class FleetStack:
         fleet = MavlinkFleet(agent_ids, self.links, self.view, self.clock,
                              land_at_finish=land_at_finish, on_phase=on_phase)
         fleet.startup_wall_s = self.startup_wall_s
+        fleet.wind_enu_m_s = self.config.wind_enu_m_s
         return fleet
 
     def reset(self, episode: str, spawns_enu_m: Sequence[Vec3] | None = None) -> None:
@@ -197,13 +203,17 @@ class FleetStack:
             raise GcsError("the fleet stack is not started")
         spawns = tuple(spawns_enu_m or self.config.spawns_enu_m)
         starts = tuple(VehicleStart(i + 1, (p[0], p[1], p[2])) for i, p in enumerate(spawns))
+        view = self.view
+        ids = view.alive_ids()
+        before = view.sample_counts()
         self.control.reset(SimReset(episode, starts))
-        ids = self.view.alive_ids()
-        if not self.view.wait_until(
-            lambda latest, _: all(i in latest and latest[i].tick < 0
-                                  and latest[i].sim_time_s < self.config.dt_s for i in ids),
-            RESET_TIMEOUT_S,
-        ):
+
+        def confirmed(latest: dict, _: object) -> bool:  # a fresh sample at sim time zero
+            counts = view.sample_counts()
+            return all(counts.get(i, 0) > before.get(i, 0) and latest[i].tick < 0
+                       and latest[i].sim_time_s < self.config.dt_s for i in ids)
+
+        if not view.wait_until(confirmed, RESET_TIMEOUT_S):
             raise GcsError(f"fleet {self.config.fleet} did not confirm reset {episode!r} "
                            f"within {RESET_TIMEOUT_S:.0f} s")
         for link in self.links:  # what they said before the reset is in the socket by now
@@ -213,7 +223,7 @@ class FleetStack:
         self._episodes += 1
 
     def set_wind(self, wind_enu_m_s: Vec3) -> None:
-        """Publish the fleet's steady wind (ENU m/s)."""
+        """Publish the fleet's steady wind (ENU m/s); it holds from the next reset on."""
         if self.control is None:
             raise GcsError("the fleet stack is not started")
         self.control.wind(SimWind(wind_enu_m_s))
