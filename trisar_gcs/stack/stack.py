@@ -111,6 +111,7 @@ class FleetStack:
         self.clock: Clock | None = None
         self.endpoint = config.zenoh_connect or config.zenoh_listen or free_tcp_endpoint()
         self.startup_wall_s = float("nan")
+        self.wind_enu_m_s: Vec3 = (0.0, 0.0, 0.0)
         self._episodes = 0
 
     def start(self) -> FleetStack:
@@ -194,7 +195,7 @@ class FleetStack:
         fleet = MavlinkFleet(agent_ids, self.links, self.view, self.clock,
                              land_at_finish=land_at_finish, on_phase=on_phase)
         fleet.startup_wall_s = self.startup_wall_s
-        fleet.wind_enu_m_s = self.config.wind_enu_m_s
+        fleet.wind_enu_m_s = self.wind_enu_m_s
         return fleet
 
     def reset(self, episode: str, spawns_enu_m: Sequence[Vec3] | None = None) -> None:
@@ -227,6 +228,7 @@ class FleetStack:
         if self.control is None:
             raise GcsError("the fleet stack is not started")
         self.control.wind(SimWind(wind_enu_m_s))
+        self.wind_enu_m_s = wind_enu_m_s
 
     def close(self) -> None:
         """Stop the drones, close links, view and session; safe to call twice."""
