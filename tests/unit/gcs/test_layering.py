@@ -45,6 +45,8 @@ GCS_CORES = (
     "trisar_gcs.experiments.fmt",
     "trisar_gcs.experiments.summary",
     "trisar_gcs.experiments.scenario_gen",
+    "trisar_gcs.links.mavframe",
+    "trisar_gcs.links.bridge",
     # Not listed: experiments.stats (and analysis, reading through it) import scipy.stats, which
     # pulls in the standard library's socket via email.utils.
 )
