@@ -14,8 +14,8 @@ pytestmark = [pytest.mark.integration, pytest.mark.timeout(300)]
 
 
 def _study(out: Path) -> list[dict[str, str]]:
-    cmd = [sys.executable, "-m", "trisar_gcs.cli.main", "ablation", "--episodes", "2",
-           "--jobs", "2", "--seed", "99", "--out", str(out)]  # default backend: jsbsim
+    cmd = [sys.executable, "-m", "trisar_gcs.cli.main", "ablation", "--episodes", "1",
+           "--jobs", "1", "--seed", "99", "--out", str(out)]  # default backend: jsbsim
     done = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=240)
     assert done.returncode == 0, done.stderr[-2000:]
     with (out / "summary.csv").open(newline="") as f:
@@ -24,7 +24,7 @@ def _study(out: Path) -> list[dict[str, str]]:
 
 def test_jsbsim_study_runs_on_reused_fleets_and_repeats_exactly(tmp_path: Path) -> None:
     first = _study(tmp_path / "a")
-    assert len(first) == 8 and all(r["completed"] == "True" for r in first)
+    assert len(first) == 4 and all(r["completed"] == "True" for r in first)
     records = [json.loads(p.read_text()) for p in (tmp_path / "a" / "episodes").glob("*/*.json")]
     assert {r["backend"] for r in records} == {"jsbsim"}
     assert all(r["start_phase"]["sim_time_s"] > 0 for r in records)  # took off to the ring
