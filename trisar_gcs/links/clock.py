@@ -6,9 +6,9 @@ setpoint}), then blocks on the fleet view until every vehicle published its stat
 lost its liveliness token (reported as lost), or the bound passed (ClockStalled naming who is
 missing). Nothing here reads the wall clock except that bound, so a seed fixes the episode.
 
-Realtime: `step` waits for the next 10 Hz wall deadline (vehicles run on their own clocks, as real
-ones do) and returns the latest states; a vehicle whose token went or whose state is older than the
-bound counts as lost. It keeps the achieved control periods for the jitter figure.
+Realtime: `step` waits for the next wall deadline, every dt / speedup (10 Hz for real vehicles,
+which run on their own clocks), and returns the latest states; a vehicle whose token went or
+whose state is older than the bound counts as lost. It keeps the achieved periods (jitter).
 """
 
 from __future__ import annotations
@@ -123,14 +123,15 @@ class RealtimeClock:
     lockstep = False
 
     def __init__(self, view: FleetView, dt_s: float,
-                 stale_after_s: float = DEFAULT_STALL_TIMEOUT_S) -> None:
-        if dt_s <= 0.0:
-            raise ValueError(f"dt_s = {dt_s} must be > 0")
+                 stale_after_s: float = DEFAULT_STALL_TIMEOUT_S, speedup: float = 1.0) -> None:
+        if dt_s <= 0.0 or speedup <= 0.0:
+            raise ValueError(f"dt_s = {dt_s} and speedup = {speedup} must be > 0")
         self.dt_s = dt_s
+        self.period_s = dt_s / speedup  # vehicles run `speedup` sim seconds per wall second
         self._view = view
         self._stale_after_s = stale_after_s
         self._start_s = time.monotonic()
-        self._next_s = self._start_s + dt_s
+        self._next_s = self._start_s + self.period_s
         self._last_s = self._start_s
         self._steps = 0
         self.periods_s: list[float] = []
@@ -148,11 +149,11 @@ class RealtimeClock:
         if self._next_s > now:
             time.sleep(self._next_s - now)
             now = time.monotonic()
-        elif now - self._next_s > self.dt_s:  # overran by a whole period: do not burst to catch up
+        elif now - self._next_s > self.period_s:  # overran a whole period: no burst to catch up
             self._next_s = now
         self.periods_s.append(now - self._last_s)
         self._last_s = now
-        self._next_s += self.dt_s
+        self._next_s += self.period_s
         self._steps += 1
         latest = self._view.latest()
         lost = set(self._view.lost_ids())
@@ -171,5 +172,6 @@ class RealtimeClock:
     def restart(self) -> None:
         """Start the nominal time again from zero."""
         self._steps = 0
-        self._next_s = time.monotonic() + self.dt_s
+        self._last_s = time.monotonic()
+        self._next_s = self._last_s + self.period_s
         self.periods_s.clear()

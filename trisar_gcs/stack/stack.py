@@ -149,7 +149,7 @@ class FleetStack:
         if cfg.lockstep:
             self.clock = LockstepClock(self.view, self.control, cfg.dt_s)
         else:
-            self.clock = RealtimeClock(self.view, cfg.dt_s)
+            self.clock = RealtimeClock(self.view, cfg.dt_s, speedup=cfg.speedup)
 
     def _open_links(self, urls: Sequence[str]) -> None:
         tlogs = self.config.tlog_dir
