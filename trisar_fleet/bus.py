@@ -19,7 +19,7 @@ from typing import Any
 import zenoh
 
 from trisar_fleet.contract import keys
-from trisar_fleet.contract.errors import ContractError
+from trisar_fleet.contract.errors import ContractError, TrisarError
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind
 from trisar_fleet.contract.telemetry import VehicleTelemetry
@@ -28,12 +28,20 @@ from trisar_fleet.contract.zenoh_config import ZenohSettings
 logger = logging.getLogger(__name__)
 
 
+class BusError(TrisarError):
+    """The Zenoh session could not be opened (no router at the endpoint, port taken, ...)."""
+
+
 def open_session(settings: ZenohSettings) -> zenoh.Session:
-    """Open a Zenoh session from contract settings (any mode: router, peer or client)."""
+    """Open a Zenoh session from contract settings; raise BusError naming the endpoints."""
     config = zenoh.Config()
     for key, value in settings.json5_items():
         config.insert_json5(key, value)
-    return zenoh.open(config)
+    try:
+        return zenoh.open(config)
+    except zenoh.ZError as exc:
+        where = ", ".join(settings.connect or settings.listen) or "no endpoint"
+        raise BusError(f"zenoh {settings.mode.value} session on {where} failed: {exc}") from exc
 
 
 class Wakeup:

@@ -140,8 +140,14 @@ class Drone:
         if config.zenoh_connect:
             from trisar_fleet.bus import DroneBus
 
-            settings = ZenohSettings(connect=config.zenoh_connect)
-            self.bus = DroneBus(settings, config.fleet, self.sysid)
+            try:
+                self.bus = DroneBus(
+                    ZenohSettings(connect=config.zenoh_connect), config.fleet, self.sysid
+                )
+            except BaseException:
+                self.endpoint.close()
+                self._close_vehicle()
+                raise
         self._next_state_s = 0.0
         self._next_stats_wall_s = 0.0
         self._last_tick: int | None = None
@@ -211,8 +217,9 @@ class Drone:
         self._next_parent_check_s = now + 1.0
         if os.getppid() == self.config.parent_pid:
             return False
-        logger.warning("sysid %d: launcher pid %d is gone; stopping", self.sysid,
-                       self.config.parent_pid)
+        logger.warning(
+            "sysid %d: launcher pid %d is gone; stopping", self.sysid, self.config.parent_pid
+        )
         return True
 
     def _drain_events(self) -> list[Any]:
@@ -335,6 +342,9 @@ class Drone:
         self.endpoint.close()
         if self.bus is not None:
             self.bus.close()
+        self._close_vehicle()
+
+    def _close_vehicle(self) -> None:
         close = getattr(self.vehicle, "close", None)
         if close is not None:
             close()

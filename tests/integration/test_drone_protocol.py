@@ -81,7 +81,20 @@ def test_commands_acks_and_refusals(fleet) -> None:
         gcs.wait("armed", gcs.armed, 5.0)
         assert gcs.command(400, 0, 21196).result == mavlink2.MAV_RESULT_ACCEPTED
         gcs.wait("disarmed", lambda: not gcs.armed(), 5.0)
+        k = len(gcs.seen)
         assert gcs.command(176, 1, 2).result == mavlink2.MAV_RESULT_DENIED  # ALT_HOLD: not flown
+        gcs.wait_msg("STATUSTEXT", lambda m: "ALT_HOLD" in m.text, 5.0, since=k)
+        # NAV_TAKEOFF as COMMAND_INT in a relative-altitude frame (position stream back on).
+        gcs.mav.request_data_stream_send(1, 1, mavlink2.MAV_DATA_STREAM_POSITION, 5, 1)
+        gcs.wait_msg("GLOBAL_POSITION_INT", lambda m: True, 5.0)
+        assert gcs.command(400, 1).result == mavlink2.MAV_RESULT_ACCEPTED
+        gcs.mav.command_int_send(1, 1, mavlink2.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 22, 0, 0,
+                                 0, 0, 0, 0, 0, 0, 4.0)
+        ack = gcs.wait_msg("COMMAND_ACK", lambda m: m.command == 22, 5.0)
+        assert ack.result == mavlink2.MAV_RESULT_ACCEPTED
+        gcs.wait("4 m", lambda: gcs.rel_alt_m() > 3.3, 20.0)
+        gcs.wait("climb over", lambda: gcs.mode() == "GUIDED", 10.0)
+        assert gcs.rel_alt_m() < 4.5
     finally:
         gcs.close()
 

@@ -117,7 +117,7 @@ class Commander:
         try:
             mode = self._ctx.modes.decode(custom_mode)
         except ContractError:
-            return Reply(DENIED, f"Mode {self._ctx.modes.name(custom_mode)} not available")
+            return Reply(DENIED, f"Mode {self._mode_name(custom_mode)} not available")
         if mode is FlightMode.TAKEOFF:
             return reply_of(self._vehicle.takeoff(self._ctx.default_takeoff_alt_m()))
         px4 = self._ctx.personality is Personality.PX4
@@ -127,6 +127,14 @@ class Commander:
         if reply.result == ACCEPTED and mode is FlightMode.GUIDED:
             self._ctx.on_guided()
         return reply
+
+    def _mode_name(self, custom_mode: int) -> str:
+        """Return the autopilot's name of a mode, from ArduCopter's enum if we do not fly it."""
+        name = self._ctx.modes.name(custom_mode)
+        entry = mavlink2.enums["COPTER_MODE"].get(custom_mode)
+        if name.startswith("Mode(") and self._ctx.personality is Personality.ARDUCOPTER and entry:
+            return entry.name.removeprefix("COPTER_MODE_")
+        return name
 
     def _arm_disarm(self, p: tuple[float, ...], now_s: float) -> Reply:
         force = int(p[1]) == FORCE_MAGIC if math.isfinite(p[1]) else False

@@ -34,6 +34,7 @@ from trisar_fleet.mavlink.codec import (
 )
 from trisar_fleet.mavlink.commands import (
     ACCEPTED,
+    CMD_NAV_TAKEOFF,
     CommandContext,
     CommandedVehicle,
     Commander,
@@ -60,6 +61,7 @@ HEARTBEAT_WALL_PERIOD_S = 1.0
 MAX_DATAGRAMS_PER_DRAIN = 256
 RECV_BUFFER_BYTES = 1 << 21  # bursts (MAVProxy param fetches, fuzzing) wait here, not dropped
 _GCS_TYPES = frozenset({mavlink2.MAV_TYPE_GCS})
+_AMSL_FRAMES = frozenset({mavlink2.MAV_FRAME_GLOBAL, mavlink2.MAV_FRAME_GLOBAL_INT})
 _SEVERITY_BY_NAME = {
     "emergency": 0,
     "alert": 1,
@@ -314,9 +316,24 @@ class MavlinkEndpoint:
         self._ack(msg, msg.command, reply)
 
     def _on_command_int(self, msg: Message) -> None:
-        params = (msg.param1, msg.param2, msg.param3, msg.param4, float(msg.x), float(msg.y), msg.z)
+        z = msg.z
+        if msg.command == CMD_NAV_TAKEOFF:
+            z = self._takeoff_z_as_long(msg.frame, z)
+        params = (msg.param1, msg.param2, msg.param3, msg.param4, float(msg.x), float(msg.y), z)
         reply = self._commander.command(msg.command, params, self._vehicle.state().sim_time_s)
         self._ack(msg, msg.command, reply)
+
+    def _takeoff_z_as_long(self, frame: int, z: float) -> float:
+        """Return COMMAND_INT NAV_TAKEOFF's z as COMMAND_LONG param 7 means it here.
+
+        Relative frames give metres above home, global (AMSL) frames metres above sea level;
+        COMMAND_LONG's p7 is above home for ArduCopter and AMSL for PX4.
+        """
+        if not math.isfinite(z):
+            return z
+        home_amsl = self.config.origin.alt_m + self._vehicle.state().home_enu_m[2]
+        above_home = z - home_amsl if frame in _AMSL_FRAMES else z
+        return above_home + home_amsl if self._px4 else above_home
 
     def _on_set_mode(self, msg: Message) -> None:
         reply = self._commander.set_mode(
