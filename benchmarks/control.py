@@ -4,8 +4,10 @@ Both run the same algorithm (P = 10 fresh candidates, K = 5 iterations, neighbou
 penalties, linear repulsion, clamp to v_max) on the same state: agents and their targets drawn
 uniformly in the metropolis's airspace (80 x 80 m, z 5..40 m, around its four offices), so the
 larger fleets are crowded and the penalty and repulsion paths are exercised. The baseline is the
-loop a user would write: per agent, numpy over its candidates and all neighbours. Targets:
-5 agents <= 0.5 ms, 100 agents <= 5 ms (median).
+loop a user would write: per agent, numpy over its candidates and all neighbours. Wall time
+(perf_counter_ns) is the figure; this process's CPU time (process_time_ns) beside it shows how
+much of a wall median is the shared machine's load. Targets: 5 agents <= 0.5 ms, 100 agents
+<= 5 ms (median).
 
     python -m benchmarks.control [--sizes 5 100 1000] [--json]
 """
@@ -13,6 +15,7 @@ loop a user would write: per agent, numpy over its candidates and all neighbours
 from __future__ import annotations
 
 import os
+import time
 from typing import Any
 
 import numpy as np
@@ -86,16 +89,20 @@ def naive_step(
     return out
 
 
-def _time(fn: Any) -> tuple[list[int], float]:
+def _time(fn: Any) -> tuple[list[int], list[int], float]:
+    """Return wall ns, this process's CPU ns per call, and the mean commanded speed."""
     for _ in range(WARMUP):
         fn()
-    samples: list[int] = []
+    wall: list[int] = []
+    cpu: list[int] = []
     speeds: list[float] = []
-    while (len(samples) < MIN_REPS or sum(samples) < BUDGET_NS) and len(samples) < MAX_REPS:
+    while (len(wall) < MIN_REPS or sum(wall) < BUDGET_NS) and len(wall) < MAX_REPS:
+        c0 = time.process_time_ns()
         ns, v = time_ns(fn)
-        samples.append(ns)
+        cpu.append(time.process_time_ns() - c0)
+        wall.append(ns)
         speeds.append(float(np.linalg.norm(v, axis=1).mean()))
-    return samples, float(np.mean(speeds))
+    return wall, cpu, float(np.mean(speeds))
 
 
 def bench(sizes: list[int]) -> list[dict[str, Any]]:
@@ -106,16 +113,20 @@ def bench(sizes: list[int]) -> list[dict[str, Any]]:
         pos, tgt = _state(n, np.random.default_rng(n))
         has = np.ones(n, dtype=bool)
         rng = np.random.default_rng(0)
-        vec, vec_speed = _time(
+        vec, vec_cpu, vec_speed = _time(
             lambda pos=pos, tgt=tgt, has=has, rng=rng: control_step(pos, tgt, has, cfg, rng)
         )
-        base, base_speed = _time(lambda pos=pos, tgt=tgt, rng=rng: naive_step(pos, tgt, cfg, rng))
+        base, base_cpu, base_speed = _time(
+            lambda pos=pos, tgt=tgt, rng=rng: naive_step(pos, tgt, cfg, rng)
+        )
         v, b = stats_ms(vec), stats_ms(base)
         rows.append(
             {
                 "agents": n,
                 "vectorised": v,
                 "per_agent_loop": b,
+                "vectorised_cpu": stats_ms(vec_cpu),
+                "per_agent_loop_cpu": stats_ms(base_cpu),
                 "speedup": b["median_ms"] / v["median_ms"],
                 "mean_speed_m_s": {"vectorised": vec_speed, "per_agent_loop": base_speed},
                 "target_median_ms": TARGET_MS.get(n),
@@ -138,9 +149,11 @@ def _show(results: dict[str, Any]) -> None:
                 r["agents"],
                 r["vectorised"]["median_ms"],
                 r["vectorised"]["p95_ms"],
+                r["vectorised_cpu"]["median_ms"],
                 r["vectorised"]["n"],
                 r["per_agent_loop"]["median_ms"],
                 r["per_agent_loop"]["p95_ms"],
+                r["per_agent_loop_cpu"]["median_ms"],
                 r["per_agent_loop"]["n"],
                 r["speedup"],
                 r["mean_speed_m_s"]["vectorised"],
@@ -154,9 +167,11 @@ def _show(results: dict[str, Any]) -> None:
             "agents",
             "vec median",
             "vec p95",
+            "vec cpu",
             "n",
             "loop median",
             "loop p95",
+            "loop cpu",
             "n",
             "speedup",
             "vec |v|",

@@ -101,7 +101,7 @@ class PenaltyPairs:
         flags = []
         if self.neighbour_rows.size:
             diff = step_m[self.neighbour_rows] + self.neighbour_rel_m[:, None, :]
-            flags.append(np.einsum("epk,epk->ep", diff, diff).ravel() < d_safe_m**2)
+            flags.append(np.vecdot(diff, diff).ravel() < d_safe_m**2)
         if self.box_rows.size:
             off = np.abs(step_m[self.box_rows] - self.box_centre_rel_m[:, None, :])
             flags.append((off <= self.box_half_m[:, None, :]).all(axis=-1).ravel())
@@ -163,9 +163,9 @@ def pso_velocities(
     offset = (p - tgt)[:, None, :]
     base = target_heading(p, tgt, v_max)
     vel = clamp_speed(base[:, None, :] + rng.normal(0.0, pso.noise_std_m_s, (rows, size, 3)), v_max)
-    best_v, best_c = vel, candidate_cost(vel, offset, pairs, config)
+    best_v, best_c = vel.copy(), candidate_cost(vel, offset, pairs, config)
     arange = np.arange(rows)
-    g = np.argmin(best_c, axis=1)
+    g = best_c.argmin(axis=1)
     r = rng.random((pso.iterations, 2, rows, size, 1))
     # w v + a (pbest - v) + b (gbest - v) = (w - a - b) v + a pbest + b gbest, a = c1 r1, b = c2 r2
     a, b = pso.c1 * r[:, 0], pso.c2 * r[:, 1]
@@ -174,9 +174,8 @@ def pso_velocities(
         g_v = best_v[arange, g][:, None, :]
         vel = clamp_speed(keep[k] * vel + a[k] * best_v + b[k] * g_v, v_max)
         cost = candidate_cost(vel, offset, pairs, config)
-        better = (cost < best_c)[..., None]
-        best_v = np.where(better, vel, best_v)
-        best_c = np.minimum(cost, best_c)
-        g = np.argmin(best_c, axis=1)
+        np.copyto(best_v, vel, where=(cost < best_c)[..., None])
+        np.minimum(cost, best_c, out=best_c)
+        g = best_c.argmin(axis=1)
     out[owner] = best_v[arange, g]
     return out

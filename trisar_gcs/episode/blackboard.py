@@ -98,7 +98,7 @@ class Blackboard:
         if open_idx.size == 0 or not alive.any():
             return ()
         delta = self._pos[open_idx][:, None, :] - pos_enu_m[None, :, :]
-        d2_h = np.einsum("tnk,tnk->tn", delta[..., :2], delta[..., :2])
+        d2_h = np.vecdot(delta[..., :2], delta[..., :2])
         d2 = d2_h + delta[..., 2] ** 2
         hit = ((d2 <= reach_3d_m**2) | (d2_h <= reach_horizontal_m**2)) & alive[None, :]
         newly = []

@@ -116,8 +116,8 @@ class KinematicFleet:
         self._acc = (vel - self._vel) / self._dt
         self._vel = vel
         self._pos = self._pos + vel * self._dt
-        speed = np.sqrt(np.einsum("ij,ij->i", vel, vel))
-        accel = np.sqrt(np.einsum("ij,ij->i", self._acc, self._acc))
+        speed = np.sqrt(np.vecdot(vel, vel))
+        accel = np.sqrt(np.vecdot(self._acc, self._acc))
         drain = self._energy.drain_pct(speed, accel, self._dt)  # type: ignore[arg-type]
         self._battery = np.where(self._alive, np.maximum(0.0, self._battery - drain), self._battery)
         self._steps += 1
