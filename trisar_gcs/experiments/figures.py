@@ -2,7 +2,8 @@
 
 - `boxplots.png`: steps, path and energy per variant, boxes with every episode's point and the
   mean marked (a diamond), as the paper's Figure 3;
-- `violations.png`: violation-steps per variant (every episode) and the share of episodes with one;
+- `violations.png`: violation-steps per variant (every episode; all, and drone-drone alone) and
+  the share of episodes with one;
 - `trajectories.png`: top-down paths of a violation-free Full episode beside a No-Repulsion episode
   with a violation, the closest approach between two vehicles starred and labelled (Figure 4).
 Reads the per-episode frame and the episodes' trajectories.npz; writes via temp file + rename.
@@ -71,21 +72,25 @@ def boxplots(frame: pd.DataFrame, path: Path) -> Path:
 
 
 def violations(frame: pd.DataFrame, path: Path) -> Path:
-    """Violation-steps per variant (every episode) and the share of episodes with >= 1."""
-    fig = Figure(figsize=(11.0, 4.4), layout="constrained")
-    left, right = fig.subplots(1, 2)
+    """Violation-steps per variant (all; drone-drone alone) and the share of episodes with one."""
+    fig = Figure(figsize=(15.0, 4.4), layout="constrained")
+    left, middle, right = fig.subplots(1, 3)
     _strip(left, frame, "violation_steps", np.random.default_rng(1))
     left.set_title("Violation-steps per episode (drone-drone + drone-obstacle)")
-    left.grid(axis="y", alpha=0.3)
+    _strip(middle, frame, "violations_drone_drone", np.random.default_rng(2))
+    middle.set_title("Drone-drone violation-steps per episode")
+    for ax in (left, middle):
+        ax.grid(axis="y", alpha=0.3)
     shares = [100.0 * float(frame[frame["variant"] == c.key]["any_violation"].mean())
               if (frame["variant"] == c.key).any() else 0.0 for c in CELLS]
     bars = right.bar([c.display for c in CELLS], shares, color=[COLOURS[c.key] for c in CELLS])
     for bar, cell in zip(bars, CELLS, strict=True):
         sub = frame[frame["variant"] == cell.key]
-        right.annotate(f"{int(sub['any_violation'].sum())}/{len(sub)}",
+        dd = int((sub["violations_drone_drone"] > 0).sum())
+        right.annotate(f"{int(sub['any_violation'].sum())}/{len(sub)}\ndrone-drone {dd}/{len(sub)}",
                        (bar.get_x() + bar.get_width() / 2, bar.get_height()),
-                       ha="center", va="bottom")
-    right.set_ylim(0, 110)
+                       ha="center", va="bottom", fontsize=8)
+    right.set_ylim(0, 120)
     right.set_ylabel("episodes with ≥ 1 violation (%)")
     right.set_title("Episodes with at least one violation")
     return _save(fig, path)
