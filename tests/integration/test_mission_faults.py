@@ -27,7 +27,9 @@ pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
 KILL_AT_STEP = 40
 
 
-def test_killed_drone_is_noticed_and_its_targets_reallocated() -> None:
+@pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGSTOP], ids=["killed", "hung"])
+def test_lost_drone_is_noticed_and_its_targets_reallocated(how: signal.Signals) -> None:
+    """Killed: its liveliness token goes at once. Hung: it misses ticks (and heartbeats)."""
     scenario = load_scenario(default_scenario_path())
     victim = next(i for i, a in enumerate(scenario.agents) if a.role is Role.SEARCH)
     victim_id = scenario.agents[victim].agent_id
@@ -44,11 +46,12 @@ def test_killed_drone_is_noticed_and_its_targets_reallocated() -> None:
 
         def kill_mid_mission(step: int, reached: int, total: int) -> None:
             if step == KILL_AT_STEP:
-                os.killpg(proc.pid, signal.SIGKILL)
+                os.killpg(proc.pid, how)
                 killed_at.append(time.monotonic())
 
         result = run_episode(scenario, Variant.FULL, 2, fleet, backend="jsbsim",
                              progress=kill_mid_mission)
+        os.killpg(proc.pid, signal.SIGKILL)  # a hung one would hold up the orderly stop
         assert proc.wait(timeout=5) == -signal.SIGKILL
     rec = result.record
     assert killed_at, "the episode ended before the kill"
@@ -64,7 +67,9 @@ def test_killed_drone_is_noticed_and_its_targets_reallocated() -> None:
     assert victim_id not in reached_by
     (loss,) = fleet.losses
     assert loss.system_id == victim + 1
-    assert loss.wall_s - killed_at[0] < 3.0, f"noticed {loss.wall_s - killed_at[0]:.2f} s late"
+    # A hung drone is declared lost when the 3 s tick bound runs out; a killed one at once.
+    late = loss.wall_s - killed_at[0]
+    assert late < (3.5 if how is signal.SIGSTOP else 1.0), f"noticed {late:.2f} s late"
     assert fleet.record_info()["losses"][0]["reason"] == loss.reason
 
 
