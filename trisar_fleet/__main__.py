@@ -18,6 +18,7 @@ from trisar_fleet.contract.errors import TrisarError
 from trisar_fleet.contract.frames import GeodeticOrigin
 from trisar_fleet.contract.launcher import add_drone_arguments, parse_vec3
 from trisar_fleet.contract.personality import Personality
+from trisar_fleet.vehicle.types import Geofence
 
 if TYPE_CHECKING:
     from trisar_fleet.drone import DroneConfig
@@ -62,7 +63,18 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         loop_hz=args.loop_hz,
         clock_timeout_s=args.clock_timeout,
         parent_pid=args.parent_pid,
+        geofence=_geofence(args.geofence),
     )
+
+
+def _geofence(text: str | None) -> Geofence | None:
+    """Parse --geofence XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX; raise ValueError if malformed."""
+    if text is None:
+        return None
+    values = [float(v) for v in text.split(",")]
+    if len(values) != 6:
+        raise ValueError(f"--geofence = {text!r} is not six comma-separated numbers")
+    return Geofence(tuple(values[:3]), tuple(values[3:]))  # type: ignore[arg-type]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -35,7 +35,7 @@ from trisar_fleet.contract.telemetry import VehicleTelemetry
 from trisar_fleet.contract.zenoh_config import ZenohSettings
 from trisar_fleet.mavlink.endpoint import EndpointConfig, MavlinkEndpoint
 from trisar_fleet.mavlink.params import ParamTableSource
-from trisar_fleet.vehicle.types import VehicleState
+from trisar_fleet.vehicle.types import Geofence, VehicleState
 
 logger = logging.getLogger(__name__)
 
@@ -78,6 +78,7 @@ class DroneConfig:
     loop_hz: float = DEFAULT_LOOP_HZ
     clock_timeout_s: float = 0.0  # 0: wait for the clock forever (warning periodically)
     parent_pid: int | None = None  # stop when this process is no longer our parent
+    geofence: Geofence | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.speedup) and self.speedup > 0):
@@ -92,7 +93,9 @@ def default_vehicle_factory(config: DroneConfig) -> Any:
     """Build the JSBSim vehicle at the spawn point (imported here: it loads JSBSim)."""
     from trisar_fleet.vehicle.vehicle import Vehicle
 
-    return Vehicle(start_enu_m=config.spawn_enu_m, yaw_enu_rad=config.yaw_enu_rad)
+    return Vehicle(
+        start_enu_m=config.spawn_enu_m, yaw_enu_rad=config.yaw_enu_rad, geofence=config.geofence
+    )
 
 
 def telemetry_of(vehicle_id: int, state: VehicleState, tick: int = -1) -> VehicleTelemetry:

@@ -128,6 +128,13 @@ def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
         "without a tick; 0 waits forever (default %(default)s)",
     )
     parser.add_argument(
+        "--geofence",
+        default=None,
+        metavar="XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
+        help="inclusion box, local ENU metres (ZMAX is the ceiling); FENCE_* params act on it "
+        "(default none)",
+    )
+    parser.add_argument(
         "--parent-pid",
         type=int,
         default=None,
@@ -145,7 +152,7 @@ def drone_argv(args: argparse.Namespace) -> list[str]:
         if value is None or value in ([], action.default):
             continue
         for item in value if isinstance(value, list) else [value]:
-            argv += [action.option_strings[0], str(item)]
+            argv.append(f"{action.option_strings[0]}={item}")  # "=" keeps "-3,0,0" a value
     return argv
 
 
@@ -173,6 +180,7 @@ class FleetSpec:
     spawns: tuple[Vec3, ...] = ()
     yaws_rad: tuple[float, ...] = ()
     origin: tuple[float, float, float] | None = None
+    geofence: tuple[float, float, float, float, float, float] | None = None
     tlog_dir: Path | None = None
     first_instance: int = 0
     extra_args: tuple[str, ...] = ()
@@ -218,6 +226,8 @@ class FleetSpec:
             argv.append(f"--yaw={self.yaws_rad[k]!r}")
         if self.origin is not None:
             argv.append("--origin=" + ",".join(repr(v) for v in self.origin))
+        if self.geofence is not None:
+            argv.append("--geofence=" + ",".join(repr(v) for v in self.geofence))
         if self.tlog_dir is not None:
             argv += ["--tlog", str(self.tlog_dir / f"vehicle{system_id(i)}.tlog")]
         argv += ["--parent-pid", str(os.getpid())]
