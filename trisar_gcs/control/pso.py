@@ -43,15 +43,15 @@ class PenaltyPairs:
     Rows index the optimised agents (pos_enu_m[owner]). Everything is relative to the row's
     own position, so a candidate is tested by its step s = v dt alone: neighbour j is hit when
     |s + (p - p_j)| < d_safe, box b when |s - (c_b - p)| <= h_b + d_safe on every axis (centre
-    c_b, half extents h_b). `flat`
-    maps every pair's P candidates to their cell of the (R, P) count, so one bincount adds all.
+    c_b, half extents h_b). `flat` maps every pair's P candidates to their cell of the (R, P)
+    count, so one bincount adds all.
     """
 
     neighbour_rows: np.ndarray  # (E,)
     neighbour_rel_m: np.ndarray  # (E, 3) p_row - p_neighbour
     box_rows: np.ndarray  # (Eb,)
     box_centre_rel_m: np.ndarray  # (Eb, 3) box centre - p_row
-    box_half_m: np.ndarray  # (Eb, 3) half extents of the inflated box
+    box_half_m: np.ndarray  # (Eb, 3) half extents of the box plus d_safe
     flat: np.ndarray  # ((E + Eb) * P,) cell index into the raveled (R, P) count
     shape: tuple[int, int]
 
