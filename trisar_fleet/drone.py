@@ -284,7 +284,8 @@ class Drone:
         last_tick_wall = time.monotonic()
         next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
         while not stop.is_set() and not self._orphaned():
-            self._wait_fds(IDLE_SELECT_S)
+            pending = not (self.bus.ticks.empty() and self.bus.resets.empty())
+            self._wait_fds(0.0 if pending else IDLE_SELECT_S)
             self.endpoint.drain()
             if self._sim_control():
                 self._emit(self.vehicle.state(), -1)
