@@ -1,0 +1,111 @@
+"""The drone loop's sim-control hand-overs and lockstep rules, in-process with a fake bus."""
+
+from __future__ import annotations
+
+import queue
+import time
+from collections.abc import Iterator
+from dataclasses import replace
+
+import pytest
+
+from tests.unit.fleet.test_mavlink_commands import FakeVehicle
+from trisar_fleet.bus import Wakeup
+from trisar_fleet.contract.linkstats import LinkStats
+from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind, VehicleStart
+from trisar_fleet.contract.telemetry import VehicleTelemetry
+from trisar_fleet.drone import SETPOINT_WAIT_S, Drone, DroneConfig
+from trisar_fleet.vehicle.types import CommandOutcome, Vec3, VelocitySetpoint
+
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(30)]
+
+
+class LoopVehicle(FakeVehicle):
+    """FakeVehicle plus time, reset and wind."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.sim_time_s = 0.0
+        self.wind = (0.0, 0.0, 0.0)
+
+    def advance_to(self, t: float) -> None:
+        self.sim_time_s = t
+        self._state = replace(self._state, sim_time_s=t)
+
+    def reset(self, pos: Vec3, yaw: float = 0.0, battery_pct: float = 100.0) -> None:
+        self.calls.append(("reset", pos))
+        self.advance_to(0.0)
+
+    def set_wind(self, wind: Vec3) -> None:
+        self.wind = wind
+
+    def set_velocity(self, sp: VelocitySetpoint) -> CommandOutcome:
+        return self._do("velocity", sp)
+
+    def gcs_heartbeat(self) -> None:
+        pass
+
+
+class FakeBus:
+    """What Drone uses of DroneBus, with publishes recorded."""
+
+    def __init__(self) -> None:
+        self.ticks: queue.Queue = queue.Queue()
+        self.resets: queue.Queue = queue.Queue()
+        self.wakeup = Wakeup()
+        self.states: list = []
+        self.stats: list = []
+        self.wind: SimWind | None = None
+
+    def take_wind(self) -> SimWind | None:
+        wind, self.wind = self.wind, None
+        return wind
+
+    def publish_state(self, t: VehicleTelemetry) -> None:
+        self.states.append(t)
+
+    def publish_stats(self, s: LinkStats) -> None:
+        self.stats.append(s)
+
+    def close(self) -> None:
+        self.wakeup.close()
+
+
+@pytest.fixture
+def drone(free_udp_port: int) -> Iterator[Drone]:
+    d = Drone(DroneConfig(instance=0, mavlink_port_base=free_udp_port),
+              vehicle_factory=lambda c: LoopVehicle())
+    d.bus = FakeBus()
+    try:
+        yield d
+    finally:
+        d.close()
+
+
+def test_tick_advances_and_publishes_with_its_number(drone: Drone) -> None:
+    drone._step(ClockTick(0, 0.1))
+    drone._step(ClockTick(1, 0.2))
+    assert [(s.tick, s.sim_time_s) for s in drone.bus.states] == [(0, 0.1), (1, 0.2)]
+    drone._step(ClockTick(1, 0.2))  # a repeated tick does not advance, still answers
+    assert drone.vehicle.sim_time_s == 0.2 and drone.bus.states[-1].tick == 1
+
+
+def test_missing_setpoint_is_waited_for_boundedly_then_counted(drone: Drone) -> None:
+    t0 = time.monotonic()
+    drone._step(ClockTick(0, 0.1, {1: 77}))
+    waited = time.monotonic() - t0
+    assert SETPOINT_WAIT_S - 0.1 <= waited <= SETPOINT_WAIT_S + 1.0
+    assert drone.missed_setpoints == 1 and drone.bus.states[-1].tick == 0
+    assert drone.stats(0.1).counters["missed_setpoints"] == 1
+
+
+def test_reset_and_wind_are_applied_by_the_loop(drone: Drone) -> None:
+    drone.vehicle.advance_to(5.0)
+    drone.bus.wind = SimWind((3.0, 0.0, 0.0))
+    drone.bus.resets.put(SimReset("e1", (VehicleStart(2, (9.0, 9.0, 0.0)),
+                                         VehicleStart(1, (1.0, 2.0, 0.0)))))
+    assert drone._sim_control()
+    assert drone.vehicle.wind == (3.0, 0.0, 0.0)
+    assert ("reset", (1.0, 2.0, 0.0)) in drone.vehicle.calls
+    assert ("reset", (9.0, 9.0, 0.0)) not in drone.vehicle.calls
+    assert drone.vehicle.sim_time_s == 0.0
