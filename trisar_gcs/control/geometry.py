@@ -5,10 +5,14 @@ Pure: numpy only (scipy.spatial would pull in socket), no clock. Points are loca
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+# Up to this many agents all N (N - 1) / 2 pairs are measured at once (fewest numpy calls).
+DENSE_PAIRS_MAX = 32
 
 
 @dataclass(frozen=True, slots=True)
@@ -50,10 +54,17 @@ def nearest_box_points(points_enu_m: np.ndarray, boxes: BoxArrays) -> np.ndarray
 def close_pairs(positions_enu_m: np.ndarray, radius_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Return index arrays (i, j), i < j, of every pair strictly closer than radius_m.
 
-    Sort and sweep along x: only pairs whose x differ by less than radius_m are measured, so the
-    cost grows with the number of near pairs, not with N^2, for any spread-out fleet.
+    Pairs come in lexicographic order. Small fleets (N <= DENSE_PAIRS_MAX) measure all pairs
+    at once; larger ones sort and sweep along x, measuring only pairs whose x differ by less
+    than radius_m, so the cost grows with the number of near pairs, not with N^2. Both paths
+    compare the same squared distances, so they return the same pairs (tested).
     """
     n = positions_enu_m.shape[0]
+    if n <= DENSE_PAIRS_MAX:
+        i, j = _upper_pairs(n)
+        diff = positions_enu_m[i] - positions_enu_m[j]
+        keep = np.vecdot(diff, diff) < radius_m * radius_m
+        return i[keep], j[keep]
     order = np.argsort(positions_enu_m[:, 0], kind="stable")
     xs = positions_enu_m[order, 0]
     first = np.arange(1, n + 1)
@@ -67,8 +78,18 @@ def close_pairs(positions_enu_m: np.ndarray, radius_m: float) -> tuple[np.ndarra
     a, b = order[rows], order[rows + 1 + offsets]
     diff = positions_enu_m[a] - positions_enu_m[b]
     keep = np.vecdot(diff, diff) < radius_m * radius_m
-    a, b = a[keep], b[keep]
-    return np.minimum(a, b), np.maximum(a, b)
+    i, j = np.minimum(a[keep], b[keep]), np.maximum(a[keep], b[keep])
+    sort = np.lexsort((j, i))
+    return i[sort], j[sort]
+
+
+@functools.cache
+def _upper_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return (i, j) of every pair i < j of n items, lexicographic, read-only (cached per n)."""
+    i, j = np.triu_indices(n, k=1)
+    i.setflags(write=False)
+    j.setflags(write=False)
+    return i, j
 
 
 def norms(vectors: np.ndarray) -> np.ndarray:

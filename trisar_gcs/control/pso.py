@@ -69,25 +69,28 @@ class PenaltyPairs:
         """
         d_safe, reach = config.avoidance.d_safe_m, penalty_reach_m(config)
         size = config.pso.particles
-        row_of = np.full(pos_enu_m.shape[0], -1)
-        row_of[owner] = np.arange(owner.size)
+        empty = np.empty(0, dtype=np.intp)
+        rows, rel = empty, np.empty((0, 3))
         i, j = near if near is not None else close_pairs(pos_enu_m, reach)
-        rows = np.concatenate([row_of[i], row_of[j]])
-        me, other = np.concatenate([i, j]), np.concatenate([j, i])
-        keep = rows >= 0
-        rows, me, other = rows[keep], me[keep], other[keep]
-        box_rows = box_idx = np.empty(0, dtype=np.intp)
+        if i.size:
+            row_of = np.full(pos_enu_m.shape[0], -1)
+            row_of[owner] = np.arange(owner.size)
+            rows = np.concatenate([row_of[i], row_of[j]])
+            me, other = np.concatenate([i, j]), np.concatenate([j, i])
+            keep = rows >= 0
+            rows, rel = rows[keep], pos_enu_m[me[keep]] - pos_enu_m[other[keep]]
+        box_rows = box_idx = empty
         if config.boxes.count:
             box_rows, box_idx = np.nonzero(inside_boxes(pos_enu_m[owner], config.boxes, reach))
         lo, hi = config.boxes.min_enu_m[box_idx], config.boxes.max_enu_m[box_idx]
-        flat = (np.concatenate([rows, box_rows])[:, None] * size + np.arange(size)).ravel()
+        all_rows = np.concatenate([rows, box_rows]) if rows.size else box_rows
         return cls(
             rows,
-            pos_enu_m[me] - pos_enu_m[other],
+            rel,
             box_rows,
             (lo + hi) / 2 - pos_enu_m[owner[box_rows]],
             (hi - lo) / 2 + d_safe,
-            flat,
+            (all_rows[:, None] * size + np.arange(size)).ravel(),
             (owner.size, size),
         )
 

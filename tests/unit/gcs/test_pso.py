@@ -107,14 +107,20 @@ def test_same_seed_same_velocities_and_every_agent_gets_its_own_best() -> None:
     assert np.all(np.einsum("ij,ij->i", a, heading) > 0.9 * V_MAX)
 
 
-@pytest.mark.parametrize(("n", "spread"), [(0, 1.0), (1, 1.0), (2, 1.0), (60, 20.0), (300, 60.0)])
-def test_close_pairs_equal_brute_force(n: int, spread: float) -> None:
+@pytest.mark.parametrize(("n", "spread"), [(0, 1.0), (1, 1.0), (2, 1.0), (30, 8.0), (300, 60.0)])
+@pytest.mark.parametrize("dense_max", [0, 1000])
+def test_close_pairs_equal_brute_force_on_both_paths(
+    n: int, spread: float, dense_max: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from trisar_gcs.control import geometry
+
+    monkeypatch.setattr(geometry, "DENSE_PAIRS_MAX", dense_max)
     pos = np.random.default_rng(n).uniform(0, spread, (n, 3))
     d = np.linalg.norm(pos[:, None, :] - pos[None, :, :], axis=-1)
-    expected = {(i, j) for i in range(n) for j in range(i + 1, n) if d[i, j] < 2.5}
+    expected = [(i, j) for i in range(n) for j in range(i + 1, n) if d[i, j] < 2.5]
     i, j = close_pairs(pos, 2.5)
-    assert sorted(zip(i.tolist(), j.tolist(), strict=True)) == sorted(expected)
-    assert n < 60 or expected
+    assert list(zip(i.tolist(), j.tolist(), strict=True)) == expected  # lexicographic
+    assert n < 30 or expected
 
 
 def test_prefiltered_penalties_equal_brute_force_counts() -> None:
