@@ -54,7 +54,9 @@ def test_small_study_writes_report_and_figures_and_repeats_exactly(tmp_path: Pat
     assert _deterministic(_summary(b)) == _deterministic(rows)  # same command, same numbers
     report = (a / "report.md").read_text()
     for needle in ("## Four-variant table", "| | paper | 30 |", "Welch", "Mann-Whitney",
-                   "interaction", "Allocation time", "**RQ1", "**RQ2", "**RQ3"):
+                   "interaction", "Allocation time", "**RQ1", "**RQ2", "**RQ3",
+                   "| Violation-steps (drone-drone) | episodes with ≥ 1 violation |",
+                   "## Drone-obstacle violations (secondary, logged separately)"):
         assert needle in report
     for png in ("boxplots.png", "violations.png", "trajectories.png"):
         assert (a / png).read_bytes()[:4] == b"\x89PNG"

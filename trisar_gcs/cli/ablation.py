@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
                       command=shlex.join(["trisar", "ablation", "--episodes", str(args.episodes),
                                           "--backend", backend, "--seed", str(seed),
                                           "--scenario", str(scenario_path)]),
-                      wall_time_s=time.monotonic() - t0)
+                      wall_time_s=None if args.report_only else time.monotonic() - t0)
     for path in write_outputs(config.out_dir, scenario, meta):
         print(f"wrote {path}")
     if failed:

@@ -3,6 +3,10 @@
 Pure: takes summary.study_frame(rows), calls stats.py, returns StudyAnalysis; report.py renders it.
 Comparisons follow the paper: GA - greedy within each repulsion level (Welch), repulsion off vs on
 within each allocator (Mann-Whitney, Fisher), plus the interaction models it did not fit.
+
+The paper's violation-steps are drone-drone only (the spec: every agent pair closer than d_safe
+per step); drone-obstacle violation-steps are counted the same way but logged separately, so they
+get the same tests as a secondary count and never enter the primary figures.
 """
 
 from __future__ import annotations
@@ -17,10 +21,9 @@ from trisar_gcs.experiments.design import CELLS, Cell, cell_of
 
 CONTINUOUS: tuple[tuple[str, str], ...] = (
     ("steps", "Steps"), ("path_length_m", "Path (m)"), ("energy_pct", "Energy (%)"))
-COUNT_METRIC = "violation_steps"
-DRONE_DRONE = "violations_drone_drone"
-DRONE_OBSTACLE = "violations_drone_obstacle"
-COUNTS = (COUNT_METRIC, DRONE_DRONE, DRONE_OBSTACLE)
+DRONE_DRONE = "violations_drone_drone"  # the paper's violation-steps: the primary count
+DRONE_OBSTACLE = "violations_drone_obstacle"  # logged separately: the secondary count
+COUNTS = (DRONE_DRONE, DRONE_OBSTACLE)
 
 
 @dataclass(frozen=True, slots=True)
@@ -31,7 +34,8 @@ class VariantSummary:
     n: int
     completed: int
     metrics: dict[str, stats.Describe]  # CONTINUOUS keys and COUNTS
-    with_violation: int
+    with_violation: int  # episodes with >= 1 drone-drone violation-step (the paper's column)
+    with_obstacle_violation: int  # episodes with >= 1 drone-obstacle violation-step
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,12 +72,12 @@ class StudyAnalysis:
 
     variants: tuple[VariantSummary, ...]
     welch: tuple[WelchRow, ...]
-    repulsion: tuple[RepulsionRow, ...]  # COUNT_METRIC rows first (the paper's), then DRONE_DRONE
-    interactions: dict[str, stats.InteractionResult]  # continuous (OLS) and counts (GLM)
-    violation_additive: stats.InteractionResult  # OLS on violation-steps: difference of differences
+    repulsion: tuple[RepulsionRow, ...]  # DRONE_DRONE rows first (the paper's), then DRONE_OBSTACLE
+    interactions: dict[str, stats.InteractionResult]  # continuous (OLS) and COUNTS (GLM)
+    violation_additive: stats.InteractionResult  # OLS on drone-drone: difference of differences
     timing: AllocationTiming
 
-    def repulsion_rows(self, metric: str = COUNT_METRIC) -> tuple[RepulsionRow, ...]:
+    def repulsion_rows(self, metric: str = DRONE_DRONE) -> tuple[RepulsionRow, ...]:
         """The repulsion off-vs-on tests of one count, greedy first."""
         return tuple(r for r in self.repulsion if r.metric == metric)
 
@@ -92,7 +96,7 @@ def _variant_summary(frame: pd.DataFrame, cell: Cell) -> VariantSummary:
     metrics = {m: stats.describe(rows[m].to_numpy(float)) for m, _ in CONTINUOUS}
     metrics |= {m: stats.describe(rows[m].to_numpy(float)) for m in COUNTS}
     return VariantSummary(cell, len(rows), int(rows["completed"].sum()), metrics,
-                          int(rows["any_violation"].sum()))
+                          int((rows[DRONE_DRONE] > 0).sum()), int((rows[DRONE_OBSTACLE] > 0).sum()))
 
 
 def _values(frame: pd.DataFrame, allocator: str, repulsion: str, metric: str) -> np.ndarray:
@@ -108,7 +112,7 @@ def _welch_rows(frame: pd.DataFrame) -> tuple[WelchRow, ...]:
 
 def _repulsion_rows(frame: pd.DataFrame) -> tuple[RepulsionRow, ...]:
     out = []
-    for metric in (COUNT_METRIC, DRONE_DRONE):
+    for metric in COUNTS:
         for alloc in ("greedy", "ga"):
             off = _values(frame, alloc, "off", metric)
             on = _values(frame, alloc, "on", metric)
@@ -129,13 +133,12 @@ def _timing(frame: pd.DataFrame) -> AllocationTiming:
 def analyse(frame: pd.DataFrame) -> StudyAnalysis:
     """Compute the whole study's statistics from summary.study_frame(rows)."""
     interactions = {m: stats.ols_interaction(frame, m) for m, _ in CONTINUOUS}
-    interactions[COUNT_METRIC] = stats.count_interaction(frame, COUNT_METRIC)
-    interactions[DRONE_DRONE] = stats.count_interaction(frame, DRONE_DRONE)
+    interactions |= {m: stats.count_interaction(frame, m) for m in COUNTS}
     return StudyAnalysis(
         variants=tuple(_variant_summary(frame, c) for c in CELLS),
         welch=_welch_rows(frame),
         repulsion=_repulsion_rows(frame),
         interactions=interactions,
-        violation_additive=stats.ols_interaction(frame, COUNT_METRIC),
+        violation_additive=stats.ols_interaction(frame, DRONE_DRONE),
         timing=_timing(frame),
     )

@@ -2,10 +2,11 @@
 
 - `boxplots.png`: steps, path and energy per variant, boxes with every episode's point and the
   mean marked (a diamond), as the paper's Figure 3;
-- `violations.png`: violation-steps per variant (every episode; all, and drone-drone alone) and
-  the share of episodes with one;
+- `violations.png`: drone-drone violation-steps per variant (every episode) and the share of
+  episodes with one (the paper's metric), and apart, the secondary drone-obstacle count;
 - `trajectories.png`: top-down paths of a violation-free Full episode beside a No-Repulsion episode
-  with a violation, the closest approach between two vehicles starred and labelled (Figure 4).
+  with a drone-drone violation, the closest approach between two vehicles starred and labelled
+  (Figure 4; a drone-drone distance).
 Reads the per-episode frame and the episodes' trajectories.npz; writes via temp file + rename.
 Figures are bare `Figure` objects (no pyplot, no global backend switch): PNGs render with Agg.
 """
@@ -23,7 +24,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from trisar_gcs.experiments.analysis import CONTINUOUS
+from trisar_gcs.experiments.analysis import CONTINUOUS, DRONE_DRONE, DRONE_OBSTACLE
 from trisar_gcs.experiments.design import CELL_BY_KEY, CELLS
 
 DPI = 110
@@ -72,28 +73,36 @@ def boxplots(frame: pd.DataFrame, path: Path) -> Path:
 
 
 def violations(frame: pd.DataFrame, path: Path) -> Path:
-    """Violation-steps per variant (all; drone-drone alone) and the share of episodes with one."""
+    """Write violations_figure(frame) to path."""
+    return _save(violations_figure(frame), path)
+
+
+def violations_figure(frame: pd.DataFrame) -> Figure:
+    """Drone-drone violation-steps per variant and episodes with one; drone-obstacle apart.
+
+    The first two panels are the paper's metric; the third, the secondary drone-obstacle count,
+    has its own axis so it cannot hide the drone-drone one.
+    """
     fig = Figure(figsize=(15.0, 4.4), layout="constrained")
     left, middle, right = fig.subplots(1, 3)
-    _strip(left, frame, "violation_steps", np.random.default_rng(1))
-    left.set_title("Violation-steps per episode (drone-drone + drone-obstacle)")
-    _strip(middle, frame, "violations_drone_drone", np.random.default_rng(2))
-    middle.set_title("Drone-drone violation-steps per episode")
-    for ax in (left, middle):
+    _strip(left, frame, DRONE_DRONE, np.random.default_rng(1))
+    left.set_title("Violation-steps per episode (drone-drone, the paper's metric)")
+    _strip(right, frame, DRONE_OBSTACLE, np.random.default_rng(2))
+    right.set_title("Secondary: drone-obstacle violation-steps per episode")
+    for ax in (left, right):
         ax.grid(axis="y", alpha=0.3)
-    shares = [100.0 * float(frame[frame["variant"] == c.key]["any_violation"].mean())
-              if (frame["variant"] == c.key).any() else 0.0 for c in CELLS]
-    bars = right.bar([c.display for c in CELLS], shares, color=[COLOURS[c.key] for c in CELLS])
-    for bar, cell in zip(bars, CELLS, strict=True):
-        sub = frame[frame["variant"] == cell.key]
-        dd = int((sub["violations_drone_drone"] > 0).sum())
-        right.annotate(f"{int(sub['any_violation'].sum())}/{len(sub)}\ndrone-drone {dd}/{len(sub)}",
-                       (bar.get_x() + bar.get_width() / 2, bar.get_height()),
-                       ha="center", va="bottom", fontsize=8)
-    right.set_ylim(0, 120)
-    right.set_ylabel("episodes with ≥ 1 violation (%)")
-    right.set_title("Episodes with at least one violation")
-    return _save(fig, path)
+    subs = [frame[frame["variant"] == c.key] for c in CELLS]
+    with_one = [int((sub[DRONE_DRONE] > 0).sum()) for sub in subs]
+    shares = [100.0 * k / len(sub) if len(sub) else 0.0
+              for k, sub in zip(with_one, subs, strict=True)]
+    bars = middle.bar([c.display for c in CELLS], shares, color=[COLOURS[c.key] for c in CELLS])
+    for bar, k, sub in zip(bars, with_one, subs, strict=True):
+        middle.annotate(f"{k}/{len(sub)}", (bar.get_x() + bar.get_width() / 2, bar.get_height()),
+                        ha="center", va="bottom", fontsize=9)
+    middle.set_ylim(0, 115)
+    middle.set_ylabel("episodes with ≥ 1 drone-drone violation (%)")
+    middle.set_title("Episodes with at least one violation (drone-drone)")
+    return fig
 
 
 @dataclass(frozen=True, slots=True)
@@ -119,14 +128,15 @@ def closest_approach(pos_enu_m: np.ndarray, alive: np.ndarray | None = None) -> 
 
 
 def _pick(frame: pd.DataFrame, variant: str, violation: bool) -> pd.Series | None:
-    """The cleanest episode of a variant, or the one with most drone-drone violation-steps."""
+    """The episode of a variant with fewest (or most) drone-drone violation-steps.
+
+    Ties go to fewer drone-obstacle violation-steps, then the lower seed.
+    """
     sub = frame[frame["variant"] == variant]
     if sub.empty:
         return None
-    keys = (["violations_drone_drone", "violation_steps"] if violation
-            else ["violation_steps", "violations_drone_drone"])
-    ascending = [not violation, not violation, True]
-    keys.append("seed")
+    keys = [DRONE_DRONE, DRONE_OBSTACLE, "seed"]
+    ascending = [not violation, True, True]
     return sub.sort_values(keys, ascending=ascending).iloc[0]
 
 
@@ -172,8 +182,8 @@ def trajectories(frame: pd.DataFrame, episodes_dir: Path, names: dict[tuple[str,
         with np.load(episodes_dir / names[(row["variant"], int(row["seed"]))]
                      / TRAJECTORY_FILE) as data:
             title = (f"{CELL_BY_KEY[row['variant']].display}, seed {int(row['seed'])}\n"
-                     f"{int(row['violations_drone_drone'])} drone-drone + "
-                     f"{int(row['violations_drone_obstacle'])} drone-obstacle violation-steps")
+                     f"{int(row[DRONE_DRONE])} drone-drone violation-steps "
+                     f"(secondary: {int(row[DRONE_OBSTACLE])} drone-obstacle)")
             _draw_paths(ax, data, obstacles, title)
     fig.axes[0].legend(loc="upper left", fontsize=8)
     fig.suptitle("Top-down trajectories (circles: start, squares: end, star: closest approach)")

@@ -3,13 +3,20 @@
 RQ1: does GA allocation improve mission efficiency over greedy? RQ2: does reactive repulsion reduce
 collision-threshold violations? RQ3: does repulsion's safety effect depend on the allocator?
 (The paper's questions.) A CI that excludes zero, or p < alpha, is what "detectable" means here.
+Violations are the paper's drone-drone violation-steps; drone-obstacle ones get one secondary
+sentence under RQ2.
 """
 
 from __future__ import annotations
 
 import math
 
-from trisar_gcs.experiments.analysis import CONTINUOUS, COUNT_METRIC, DRONE_DRONE, StudyAnalysis
+from trisar_gcs.experiments.analysis import (
+    CONTINUOUS,
+    DRONE_DRONE,
+    DRONE_OBSTACLE,
+    StudyAnalysis,
+)
 from trisar_gcs.experiments.fmt import num, pval
 
 _LOWER = {"steps": "fewer steps", "path_length_m": "shorter paths", "energy_pct": "less energy"}
@@ -58,7 +65,7 @@ def _rq1(a: StudyAnalysis, alpha: float) -> str:
         verdict = f"conditionally: only with repulsion {level}"
     else:
         verdict = "partly, on some metrics at each repulsion level"
-    inter = [m for m, _ in CONTINUOUS if _significant(a.interactions[m].p, alpha)]
+    inter = [name for m, name in CONTINUOUS if _significant(a.interactions[m].p, alpha)]
     inter_text = (f"The allocator × repulsion interaction is detectable for {_join(inter)}."
                   if inter else "No allocator × repulsion interaction is detectable for the "
                   f"efficiency metrics (OLS p ≥ {alpha:.2f} for each).")
@@ -67,9 +74,10 @@ def _rq1(a: StudyAnalysis, alpha: float) -> str:
 
 
 def _rq2(a: StudyAnalysis, alpha: float) -> str:
-    if all(v.metrics[COUNT_METRIC].maximum == 0 for v in a.variants if v.n):
+    if all(v.metrics[DRONE_DRONE].maximum == 0 for v in a.variants if v.n):
         return ("**RQ2 (repulsion vs violations): cannot be answered from this run**: no "
-                "episode of any variant had a violation-step, with or without repulsion.")
+                "episode of any variant had a drone-drone violation-step, with or without "
+                f"repulsion. {_rq2_obstacle(a, alpha)}")
     parts, confirmed = [], 0
     for row in a.repulsion_rows():
         mw, f = row.mann_whitney, row.fisher
@@ -78,32 +86,32 @@ def _rq2(a: StudyAnalysis, alpha: float) -> str:
         word = "fewer" if effect else "no detectably fewer"
         lead = "under" if parts else "Under"
         parts.append(f"{lead} {row.allocator} allocation, repulsion ON gives {word} "
-                     f"violation-steps (Mann-Whitney U = {num(mw.u, 1)}, p = {pval(mw.p)}, "
-                     f"r = {num(mw.r)}; "
-                     f"Fisher p = {pval(f.p)} on episodes with a violation)")
+                     f"drone-drone violation-steps (Mann-Whitney U = {num(mw.u, 1)}, "
+                     f"p = {pval(mw.p)}, r = {num(mw.r)}; Fisher p = {pval(f.p)} on episodes "
+                     "with a violation)")
     verdict = {2: "yes, under both allocators", 1: "under one allocator only", 0: "not detectably"}
     return (f"**RQ2 (repulsion vs violations): {verdict[confirmed]}.** " + "; ".join(parts)
-            + f". {_rq2_drone_drone(a, alpha)}")
+            + f". {_rq2_obstacle(a, alpha)}")
 
 
-def _rq2_drone_drone(a: StudyAnalysis, alpha: float) -> str:
-    """The same question on drone-drone violation-steps alone (the paper had no others)."""
-    if all(v.metrics[DRONE_DRONE].maximum == 0 for v in a.variants if v.n):
-        return "No episode had a drone-drone violation: every violation-step was drone-obstacle."
+def _rq2_obstacle(a: StudyAnalysis, alpha: float) -> str:
+    """The same question on the secondary count, drone-obstacle violation-steps."""
+    if all(v.metrics[DRONE_OBSTACLE].maximum == 0 for v in a.variants if v.n):
+        return "(Secondary: no episode had a drone-obstacle violation-step.)"
     parts = []
-    for row in a.repulsion_rows(DRONE_DRONE):
+    for row in a.repulsion_rows(DRONE_OBSTACLE):
         mw = row.mann_whitney
         effect = _significant(mw.p, alpha) and mw.r > 0
         parts.append(f"under {row.allocator}, {'fewer' if effect else 'no detectable reduction'} "
                      f"(p = {pval(mw.p)}, r = {num(mw.r)})")
-    share = {v.cell.display: v.metrics[DRONE_DRONE].mean for v in a.variants}
-    means = ", ".join(f"{k} {num(m)}" for k, m in share.items())
-    return (f"On drone-drone violation-steps alone (means {means}), repulsion ON gives: "
-            + "; ".join(parts) + ".")
+    means = ", ".join(f"{v.cell.display} {num(v.metrics[DRONE_OBSTACLE].mean)}"
+                      for v in a.variants)
+    return (f"(Secondary, not the paper's metric: on drone-obstacle violation-steps, means "
+            f"{means}, repulsion ON gives: " + "; ".join(parts) + ".)")
 
 
 def _rq3(a: StudyAnalysis, alpha: float) -> str:
-    count = a.interactions[COUNT_METRIC]
+    count = a.interactions[DRONE_DRONE]
     rs = {row.allocator: row.mann_whitney.r for row in a.repulsion_rows()}
     r_text = f"rank-biserial r = {num(rs['greedy'])} under greedy vs {num(rs['ga'])} under GA"
     if math.isnan(count.p):
@@ -119,7 +127,7 @@ def _rq3(a: StudyAnalysis, alpha: float) -> str:
             detail += f" ({count.note})"
     add = a.violation_additive
     additive = (f"; on the additive scale (OLS) the difference of differences is "
-                f"{num(add.estimate)} violation-steps, p = {pval(add.p)}")
+                f"{num(add.estimate)} drone-drone violation-steps, p = {pval(add.p)}")
     return (f"**RQ3 (does repulsion's safety effect depend on the allocator?): {verdict}.** "
             f"{detail}{additive}; {r_text}.")
 

@@ -13,9 +13,9 @@ from trisar_gcs.experiments import paper_reference as paper
 from trisar_gcs.experiments import reading
 from trisar_gcs.experiments.analysis import (
     CONTINUOUS,
-    COUNT_METRIC,
     DRONE_DRONE,
     DRONE_OBSTACLE,
+    RepulsionRow,
     StudyAnalysis,
 )
 from trisar_gcs.experiments.fmt import ND, num, pval
@@ -23,9 +23,11 @@ from trisar_gcs.experiments.stats import Describe, InteractionResult
 
 ALPHA = 0.05
 _PAPER_FIELD = {"steps": "steps", "path_length_m": "path_m", "energy_pct": "energy_pct",
-                COUNT_METRIC: "violation_steps"}
-_METRIC_NAME = dict(CONTINUOUS) | {COUNT_METRIC: "Violation-steps",
-                                   DRONE_DRONE: "Drone-drone violation-steps"}
+                DRONE_DRONE: "violation_steps"}
+_PRIMARY = (*dict(CONTINUOUS), DRONE_DRONE)  # the paper's table columns, in its order
+_METRIC_NAME = dict(CONTINUOUS) | {DRONE_DRONE: "Violation-steps (drone-drone)",
+                                   DRONE_OBSTACLE: "Drone-obstacle violation-steps"}
+_TEST_NAMES = {"greedy": "Floor vs No-GA", "ga": "No-Repulsion vs Full"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -52,21 +54,29 @@ def _pct(k: int, n: int) -> str:
 
 
 def _variant_table(a: StudyAnalysis) -> list[str]:
-    lines = ["| Variant | source | n | completed | Steps | Path (m) | Energy (%) | Violation-steps "
-             "| drone-drone | drone-obstacle | episodes with ≥ 1 violation |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| Variant | source | n | completed | Steps | Path (m) | Energy (%) "
+             "| Violation-steps (drone-drone) | episodes with ≥ 1 violation |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for v in a.variants:
-        cells = [mean_sd(v.metrics[m]) for m in (*dict(CONTINUOUS), COUNT_METRIC, DRONE_DRONE,
-                                                  DRONE_OBSTACLE)]
+        cells = [mean_sd(v.metrics[m]) for m in _PRIMARY]
         lines.append(f"| {v.cell.display} | this run | {v.n} | {v.completed}/{v.n} | "
                      + " | ".join(cells) + f" | {_pct(v.with_violation, v.n)} |")
         ref = paper.PAPER_TABLE[v.cell.display]
         ref_cells = [f"{getattr(ref, _PAPER_FIELD[m]).mean:.2f} ± "
-                     f"{getattr(ref, _PAPER_FIELD[m]).sd:.2f}"
-                     for m in (*dict(CONTINUOUS), COUNT_METRIC)]
+                     f"{getattr(ref, _PAPER_FIELD[m]).sd:.2f}" for m in _PRIMARY]
         n_ref = paper.PAPER_N_PER_VARIANT
         lines.append(f"| | paper | {n_ref} | not reported | " + " | ".join(ref_cells)
-                     + f" | – | 0 | {_pct(ref.episodes_with_violation, n_ref)} |")
+                     + f" | {_pct(ref.episodes_with_violation, n_ref)} |")
+    return lines
+
+
+def _obstacle_table(a: StudyAnalysis) -> list[str]:
+    lines = ["| Variant | n | drone-obstacle violation-steps (mean ± sd) | range "
+             "| episodes with ≥ 1 drone-obstacle violation |", "|---|---|---|---|---|"]
+    for v in a.variants:
+        d = v.metrics[DRONE_OBSTACLE]
+        lines.append(f"| {v.cell.display} | {v.n} | {mean_sd(d)} | {num(d.minimum, 0)} – "
+                     f"{num(d.maximum, 0)} | {_pct(v.with_obstacle_violation, v.n)} |")
     return lines
 
 
@@ -83,23 +93,20 @@ def _welch_table(a: StudyAnalysis) -> list[str]:
     return lines
 
 
-def _repulsion_table(a: StudyAnalysis) -> list[str]:
-    lines = ["| Count | Allocator | off vs on | U | p | rank-biserial r | paper: U, p, r "
-             "| with ≥ 1 (off / on) | Fisher odds ratio | Fisher p |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    names = {"greedy": "Floor vs No-GA", "ga": "No-Repulsion vs Full"}
-    counts = {COUNT_METRIC: "all (as the paper)", DRONE_DRONE: "drone-drone only"}
-    for row in a.repulsion:
+def _repulsion_table(rows: Sequence[RepulsionRow], with_paper: bool) -> list[str]:
+    """Mann-Whitney and Fisher, repulsion off vs on, for one count (the paper's beside if asked)."""
+    paper_head = " paper: U, p, r |" if with_paper else ""
+    lines = [f"| Allocator | off vs on | U | p | rank-biserial r |{paper_head} with ≥ 1 (off / on) "
+             "| Fisher odds ratio | Fisher p |", "|---" * (8 + with_paper) + "|"]
+    for row in rows:
         mw, f, ref = row.mann_whitney, row.fisher, paper.PAPER_MANN_WHITNEY[row.allocator]
         (w_off, wo_off), (w_on, wo_on) = f.table
-        ref_text = f"{ref.u:.0f}, {ref.p:.3g}, {ref.r:.2f}" if row.metric == COUNT_METRIC else "–"
+        ref_text = f" {ref.u:.0f}, {ref.p:.3g}, {ref.r:.2f} |" if with_paper else ""
         lines.append(
-            f"| {counts[row.metric]} | {row.allocator} | {names[row.allocator]} | "
-            f"{num(mw.u, 1)} | {pval(mw.p)} | {num(mw.r)} | {ref_text} | "
-            f"{w_off}/{w_off + wo_off} / {w_on}/{w_on + wo_on} | {num(f.odds_ratio)} | "
-            f"{pval(f.p)} |")
-    notes = [f"- {counts[row.metric]}, {row.allocator}: {row.mann_whitney.note}"
-             for row in a.repulsion if row.mann_whitney.note]
+            f"| {row.allocator} | {_TEST_NAMES[row.allocator]} | {num(mw.u, 1)} | {pval(mw.p)} | "
+            f"{num(mw.r)} |{ref_text} {w_off}/{w_off + wo_off} / {w_on}/{w_on + wo_on} | "
+            f"{num(f.odds_ratio)} | {pval(f.p)} |")
+    notes = [f"- {row.allocator}: {row.mann_whitney.note}" for row in rows if row.mann_whitney.note]
     return lines + (["", *notes] if notes else [])
 
 
@@ -114,9 +121,8 @@ def _interaction_table(a: StudyAnalysis) -> list[str]:
              "|---|---|---|---|---|---|---|"]
     for metric, _ in CONTINUOUS:
         lines.append(_interaction_line(metric, a.interactions[metric], "metric units"))
-    lines.append(_interaction_line(COUNT_METRIC, a.interactions[COUNT_METRIC], "log rate ratio"))
-    lines.append(_interaction_line(COUNT_METRIC, a.violation_additive, "violation-steps"))
     lines.append(_interaction_line(DRONE_DRONE, a.interactions[DRONE_DRONE], "log rate ratio"))
+    lines.append(_interaction_line(DRONE_DRONE, a.violation_additive, "violation-steps"))
     return lines
 
 
@@ -149,23 +155,47 @@ def _header(meta: ReportMeta) -> list[str]:
     return [*lines, "- every episode's seed and figures: `summary.csv`; records: `episodes/`", ""]
 
 
+_PRIMARY_NOTE = (
+    "Violation-steps are the paper's metric (trisar-spec.md, \"Metrics of one episode\"): for "
+    "every control step, every pair of drones closer than d_safe counts one violation-step, and "
+    "an episode with at least one counts in the last column. Drone-obstacle violations are not "
+    "in this table; they have their own section below.")
+_OBSTACLE_NOTE = (
+    "The spec counts drone-obstacle violations the same way (a drone inside an obstacle's box "
+    "inflated by d_safe, once per step) but logs them separately from the paper's "
+    "violation-steps, so they are a secondary count here with the same tests. They are kept "
+    "apart because they measure something else and would swamp the drone-drone count: in the "
+    "paper's metropolis mission both relay stations sit about 1 m above an office roof edge, "
+    "inside the inflated box, so each relay counts a drone-obstacle violation-step at every "
+    "step it holds its station (up to two per step), with or without repulsion.")
+
+
+def _obstacle_section(a: StudyAnalysis) -> list[str]:
+    inter = a.interactions[DRONE_OBSTACLE]
+    return ["## Drone-obstacle violations (secondary, logged separately)", "", _OBSTACLE_NOTE, "",
+            *_obstacle_table(a), "", "Repulsion off vs on within each allocator:", "",
+            *_repulsion_table(a.repulsion_rows(DRONE_OBSTACLE), with_paper=False), "",
+            "Allocator × repulsion interaction (count GLM, as for drone-drone):", "",
+            "| Metric | model | scale | interaction [95 % CI] | p | p (HC3) | note |",
+            "|---|---|---|---|---|---|---|",
+            _interaction_line(DRONE_OBSTACLE, inter, "log rate ratio")]
+
+
 def render_report(a: StudyAnalysis, meta: ReportMeta) -> str:
     """Return report.md's text."""
     out = _header(meta)
-    out += ["## Four-variant table (mean ± sd)", "", *_variant_table(a), "",
-            "Violation-steps are drone-drone plus drone-obstacle, as the paper combines them (it "
-            "recorded no drone-obstacle violation, so its figures are all drone-drone).", "",
+    out += ["## Four-variant table (mean ± sd)", "", *_variant_table(a), "", _PRIMARY_NOTE, "",
             "## GA vs greedy within each repulsion level (Welch's t)", "", *_welch_table(a), "",
-            "## Repulsion off vs on within each allocator (violation-steps)", "",
+            "## Repulsion off vs on within each allocator (drone-drone violation-steps)", "",
             "U and r are of the repulsion-OFF sample (r > 0: more violations without repulsion).",
-            "",
-            *_repulsion_table(a), "",
+            "", *_repulsion_table(a.repulsion_rows(DRONE_DRONE), with_paper=True), "",
             "## Allocator × repulsion interaction (not fitted in the paper)", "",
             "Two-way models `metric ~ C(allocator) * C(repulsion)` (reference levels greedy and "
             "off): the interaction is the GA effect with repulsion on minus the GA effect with "
             "repulsion off, on the model's scale. Continuous metrics: OLS (classical p, and HC3 "
-            "robust p for the unequal variances). Violation-steps: a count GLM (log link) and, "
-            "for the additive scale, OLS.", "", *_interaction_table(a), "",
+            "robust p for the unequal variances). Drone-drone violation-steps: a count GLM (log "
+            "link) and, for the additive scale, OLS.", "", *_interaction_table(a), "",
+            *_obstacle_section(a), "",
             "## Allocation time over every episode", "", *_timing_section(a), "",
             "## Reading of the research questions", "", *reading.research_questions(a, ALPHA)]
     if meta.figures:

@@ -125,11 +125,9 @@ def read_summary(path: Path) -> list[SummaryRow]:
 
 
 def study_frame(rows: Iterable[SummaryRow]) -> pd.DataFrame:
-    """Rows as a DataFrame with the design's factors; violation_steps = drone-drone + obstacle."""
+    """Rows as a DataFrame with the design's factors (allocator, repulsion) added."""
     frame = pd.DataFrame([dict(zip(SUMMARY_COLUMNS, astuple(r), strict=True)) for r in rows],
                          columns=list(SUMMARY_COLUMNS))
     frame["allocator"] = [CELL_BY_KEY[v].allocator for v in frame["variant"]]
     frame["repulsion"] = [CELL_BY_KEY[v].repulsion for v in frame["variant"]]
-    frame["violation_steps"] = frame["violations_drone_drone"] + frame["violations_drone_obstacle"]
-    frame["any_violation"] = frame["violation_steps"] > 0
     return frame

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from trisar_gcs.experiments import figures
+from trisar_gcs.experiments.analysis import DRONE_DRONE, DRONE_OBSTACLE
 from trisar_gcs.experiments.design import CELLS
 from trisar_gcs.experiments.summary import SummaryRow, study_frame
 
@@ -19,8 +20,11 @@ def _frame():  # type: ignore[no-untyped-def]
     for v, cell in enumerate(CELLS):
         for k in range(5):
             off = cell.repulsion == "off"
+            # Drone-drone only without repulsion; large drone-obstacle counts everywhere, more
+            # in episodes without drone-drone ones, so a combined count would pick differently.
+            dd = (k % 3) if off else 0
             rows.append(SummaryRow(cell.key, 100 * v + k, True, 150 + 3 * k + v, 330.0 + k,
-                                   70.0 + k, (k % 3) if off else 0, 0, 3.0, 15))
+                                   70.0 + k, dd, 200 - 40 * dd + 7 * k, 3.0, 15))
     return study_frame(rows)
 
 
@@ -33,6 +37,21 @@ def test_boxplots_and_violations_are_pngs(tmp_path: Path) -> None:
     assert _is_png(figures.boxplots(frame, tmp_path / "b.png"))
     assert _is_png(figures.violations(frame, tmp_path / "v.png"))
     assert not list(tmp_path.glob(".*"))  # no temp file left
+
+
+def test_violation_panels_show_drone_drone_and_obstacles_apart() -> None:
+    frame = _frame()
+    left, middle, right = figures.violations_figure(frame).axes
+    assert "drone-drone" in left.get_title() and right.get_title().startswith("Secondary")
+    # Every episode's point: drone-drone values on the left, drone-obstacle ones on the right.
+    left_y = np.sort(np.concatenate([c.get_offsets()[:, 1] for c in left.collections[::2]]))
+    right_y = np.sort(np.concatenate([c.get_offsets()[:, 1] for c in right.collections[::2]]))
+    assert np.array_equal(left_y, np.sort(frame[DRONE_DRONE].to_numpy(float)))
+    assert np.array_equal(right_y, np.sort(frame[DRONE_OBSTACLE].to_numpy(float)))
+    # Episodes with a drone-drone violation: k = 1, 2, 4 of 5 without repulsion, none with it.
+    heights = [bar.get_height() for bar in middle.patches]
+    assert heights == pytest.approx([0.0, 0.0, 60.0, 60.0])
+    assert [t.get_text() for t in middle.texts] == ["0/5", "0/5", "3/5", "3/5"]
 
 
 def test_closest_approach_by_hand() -> None:
@@ -69,11 +88,13 @@ def test_trajectories_figure_picks_clean_full_and_violating_no_repulsion(tmp_pat
     for _, row in frame.iterrows():
         name = f"{row['variant']}-{row['seed']}"
         names[(row["variant"], int(row["seed"]))] = name
-        _write_trajectory(tmp_path / "episodes" / name, close_pass=row["violation_steps"] > 0)
+        _write_trajectory(tmp_path / "episodes" / name, close_pass=row[DRONE_DRONE] > 0)
     out = figures.trajectories(frame, tmp_path / "episodes", names,
                                [((10.0, 10.0, 0.0), (14.0, 14.0, 15.0))], tmp_path / "t.png")
     assert out is not None and _is_png(out)
-    assert figures._pick(frame, "no-repulsion", True)["violation_steps"] == 2
-    assert figures._pick(frame, "full", False)["violation_steps"] == 0
+    worst = figures._pick(frame, "no-repulsion", True)
+    assert (worst[DRONE_DRONE], worst[DRONE_OBSTACLE], worst["seed"]) == (2, 134, 202)
+    clean = figures._pick(frame, "full", False)  # all drone-drone free: fewest obstacle steps
+    assert (clean[DRONE_DRONE], clean[DRONE_OBSTACLE], clean["seed"]) == (0, 200, 0)
     assert figures.trajectories(frame[frame["variant"] != "full"], tmp_path / "episodes", names,
                                 [], tmp_path / "none.png") is None
