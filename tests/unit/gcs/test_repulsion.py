@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from trisar_gcs.control.config import ControlConfig
 from trisar_gcs.control.geometry import BoxArrays, clamp_speed
@@ -62,3 +64,21 @@ def test_control_step_adds_repulsion_then_clamps_and_the_switch_drops_it() -> No
     np.testing.assert_allclose(v_off[1], 0.0)
     expected = clamp_speed(v_off[0] + [-_formula(0.5), 0.0, 0.0], 15.0)
     np.testing.assert_allclose(v_on[0], expected)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(min_value=2, max_value=12),
+    st.floats(min_value=1.0, max_value=30.0),
+    st.integers(min_value=0, max_value=2**32 - 1),
+)
+def test_pair_pushes_cancel_and_commands_never_exceed_v_max(
+    n: int, spread: float, seed: int
+) -> None:
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0.0, spread, (n, 3))
+    push = repulsion_velocities(pos, NO_BOXES, AV)
+    np.testing.assert_allclose(push.sum(axis=0), 0.0, atol=1e-9)  # equal and opposite
+    cfg = ControlConfig(15.0, 0.1, boxes=BoxArrays.from_corners([((5, 5, 0), (9, 9, 6))]))
+    vel = control_step(pos, rng.uniform(-50, 50, (n, 3)), rng.random(n) < 0.7, cfg, rng)
+    assert np.all(np.linalg.norm(vel, axis=1) <= 15.0 + 1e-9)
