@@ -1,4 +1,28 @@
 """Trajectory control: the per-agent PSO velocity optimiser and the repulsion term, vectorised.
 
-Pure: takes positions, targets, obstacles, parameters and an rng; returns velocities.
+Pure: takes positions, targets, obstacles, parameters and an rng; returns velocities. Imports no
+socket, zenoh, jsbsim, pymavlink or clock (see tests/unit/gcs/test_layering.py).
 """
+
+from __future__ import annotations
+
+from trisar_gcs.control.config import ControlConfig
+from trisar_gcs.control.geometry import BoxArrays, clamp_speed, close_pairs, inside_boxes
+from trisar_gcs.control.params import AvoidanceParams, PsoParams
+from trisar_gcs.control.pso import pso_velocities, target_heading
+from trisar_gcs.control.repulsion import repulsion_velocities
+from trisar_gcs.control.step import control_step
+
+__all__ = [
+    "AvoidanceParams",
+    "BoxArrays",
+    "ControlConfig",
+    "PsoParams",
+    "clamp_speed",
+    "close_pairs",
+    "control_step",
+    "inside_boxes",
+    "pso_velocities",
+    "repulsion_velocities",
+    "target_heading",
+]
