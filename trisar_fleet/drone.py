@@ -4,8 +4,10 @@ Per pass: drain UDP without blocking, take sim-control hand-overs from the bus, 
 send what is due (heartbeat included, so a hung loop falls silent), publish state. `realtime`
 advances sim time with the wall clock times --speedup; `lockstep` advances only on the Zenoh
 clock (contract/simcontrol.py): on ClockTick k it waits (bounded) until it holds the setpoint the
-tick names, advances to t_next_s and publishes its state stamped tick k. When ticks stop coming
-it keeps heartbeating, warns every few seconds, and gives up after --clock-timeout if one is set.
+tick names or a newer one (header seqs compared modulo 256, counting only setpoints received since
+the previous step or reset), advances to t_next_s and publishes its state stamped tick k; a
+repeated tick it has already advanced to is answered at once, without waiting. When ticks stop
+coming it keeps heartbeating, warns every few seconds, and gives up after --clock-timeout if set.
 SIGINT and SIGTERM end the loop through the same path; readiness is one JSON line on stdout.
 """
 
@@ -33,6 +35,7 @@ from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset
 from trisar_fleet.contract.telemetry import VehicleTelemetry
 from trisar_fleet.contract.zenoh_config import ZenohSettings
+from trisar_fleet.mavlink.codec import seq_at_or_after
 from trisar_fleet.mavlink.endpoint import EndpointConfig, MavlinkEndpoint
 from trisar_fleet.mavlink.params import ParamTableSource
 from trisar_fleet.vehicle.types import Geofence, VehicleState
@@ -46,6 +49,7 @@ STATS_PERIOD_S = 1.0  # wall
 SETPOINT_WAIT_S = 2.0
 CLOCK_WARN_PERIOD_S = 5.0
 IDLE_SELECT_S = 0.2
+TIME_EPS_S = 1e-9
 
 
 class ClockMode(enum.Enum):
@@ -154,6 +158,7 @@ class Drone:
         self._next_state_s = 0.0
         self._next_stats_wall_s = 0.0
         self._last_tick: int | None = None
+        self._setpoints_at_step = 0  # endpoint.setpoints_received when the last step ended
         self._next_parent_check_s = 0.0
         self.missed_setpoints = 0
 
@@ -186,6 +191,7 @@ class Drone:
                     self.vehicle.reset(start.pos_enu_m, start.yaw_rad, start.battery_pct)
                     self.endpoint.restart_streams(self.vehicle.sim_time_s)
                     self._next_state_s = 0.0
+                    self._setpoints_at_step = self.endpoint.setpoints_received
                     reset = True
                     logger.info(
                         "sysid %d: reset for episode %s at %s",
@@ -314,16 +320,31 @@ class Drone:
 
     def _step(self, tick: ClockTick) -> None:
         want = tick.setpoint_seqs.get(self.sysid)
-        if want is not None:
-            self._await_setpoint(tick.tick, want)
-        if tick.t_next_s > self.vehicle.sim_time_s:
+        # A tick already advanced to is a re-publication (the GCS repeats a tick for silent
+        # vehicles): answer it again at once; its setpoint was waited for the first time.
+        repeated = tick.t_next_s <= self.vehicle.sim_time_s + TIME_EPS_S
+        if not repeated:
+            if want is not None:
+                self._await_setpoint(tick.tick, want)
             self.vehicle.advance_to(tick.t_next_s)
+            self._setpoints_at_step = self.endpoint.setpoints_received  # next step's count
         self._last_tick = tick.tick
         self._emit(self.vehicle.state(), tick.tick)
 
+    def holds_setpoint(self, seq: int) -> bool:
+        """Return True when the vehicle holds setpoint `seq` (header seq) or a newer one.
+
+        Only setpoints received since the previous step (or reset) count: those are the ones the
+        GCS sent for this step, a handful of messages apart, so the modulo-256 order is sound;
+        an older one could lie any number of wraps back.
+        """
+        held = self.endpoint.last_setpoint_seq
+        fresh = self.endpoint.setpoints_received > self._setpoints_at_step
+        return fresh and held is not None and seq_at_or_after(held, seq)
+
     def _await_setpoint(self, tick: int, seq: int) -> None:
         deadline = time.monotonic() + SETPOINT_WAIT_S
-        while self.endpoint.last_setpoint_seq != seq:
+        while not self.holds_setpoint(seq):
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 self.missed_setpoints += 1

@@ -26,6 +26,20 @@ Message = mavlink2.MAVLink_message
 _MAGICS = frozenset({mavlink2.PROTOCOL_MARKER_V1, mavlink2.PROTOCOL_MARKER_V2})
 
 
+SEQ_MODULUS = 256
+"""MAVLink header sequence numbers count modulo 256 per sender."""
+
+
+def seq_at_or_after(seq: int, ref: int) -> bool:
+    """Return True when header seq `seq` is `ref` or sent after it (modulo 256).
+
+    A sender's seq grows by one per message and wraps at 256, so "later" means less than half
+    the circle ahead: (seq - ref) mod 256 < 128. Only meaningful for two numbers of one sender
+    fewer than 128 messages apart.
+    """
+    return (seq - ref) % SEQ_MODULUS < SEQ_MODULUS // 2
+
+
 @dataclass(slots=True)
 class LinkCounters:
     """What arrived on the link and what was dropped, since the process started.
