@@ -31,6 +31,8 @@ FDM_ORIGIN = GeodeticOrigin(lat_deg=0.0, lon_deg=0.0, alt_m=0.0)
 # Height of the CG above the terrain when the feet rest on it (0.12 m legs, spring sag).
 REST_HEIGHT_M = 0.116
 DEG = math.pi / 180.0
+# An IC position no start uses (lat, lon deg, terrain ft), written before every start's own.
+_IC_SENTINEL = (-0.0123456789, 0.0234567891, 1234.5)
 
 
 _READ = (
@@ -99,10 +101,11 @@ class QuadFdm:
         """
         lat, lon, alt = enu_to_geodetic(start_enu_m, FDM_ORIGIN)
         fdm = self._fdm
-        fdm["ic/lat-geod-deg"] = lat
-        fdm["ic/long-gc-deg"] = lon
-        fdm["ic/terrain-elevation-ft"] = alt / FT_M
-        fdm["ic/h-agl-ft"] = REST_HEIGHT_M / FT_M
+        # JSBSim's IC setters convert from the IC they overwrite, so the last bits of the start
+        # depended on the previous reset (same latitude again: another rounding): a reset fleet
+        # drifted apart from a fresh one. Overwriting a fixed IC first makes every start the same.
+        self._write_position_ic(*_IC_SENTINEL)
+        self._write_position_ic(lat, lon, alt / FT_M)
         for name in ("ic/u-fps", "ic/v-fps", "ic/w-fps", "ic/p-rad_sec", "ic/q-rad_sec",
                      "ic/r-rad_sec", "ic/phi-deg", "ic/theta-deg"):
             fdm[name] = 0.0
@@ -114,6 +117,13 @@ class QuadFdm:
         if not fdm.run_ic():
             raise FdmError(f"JSBSim model {MODEL_NAME}: initial conditions rejected")
         self.set_wind(self._wind_enu_m_s)  # the re-init zeroed the atmosphere's wind
+
+    def _write_position_ic(self, lat_deg: float, lon_deg: float, terrain_ft: float) -> None:
+        fdm = self._fdm
+        fdm["ic/lat-geod-deg"] = lat_deg
+        fdm["ic/long-gc-deg"] = lon_deg
+        fdm["ic/terrain-elevation-ft"] = terrain_ft
+        fdm["ic/h-agl-ft"] = REST_HEIGHT_M / FT_M
 
     def step(self, n: int) -> None:
         """Advance the physics by n steps of dt_s."""
