@@ -18,6 +18,8 @@ if TYPE_CHECKING:
 FIGSIZE_IN = (13.0, 6.0)
 DPI = 110
 MARGIN_M = 8.0
+LEGEND_ROWS = 8  # more agents than this: two legend columns
+LABELLED_BOXES = 6  # more obstacles than this: no name labels (they would clutter)
 
 
 def plot_episode(result: EpisodeResult, path: Path) -> Path:
@@ -40,17 +42,19 @@ def plot_episode(result: EpisodeResult, path: Path) -> Path:
         aspect="equal",
         xlabel="x east (m)",
         ylabel="y north (m)",
-        title="top-down: o start, s end (hollow = lost), ^ relay station, "
-        "* target (gold = reached)",
+    )
+    top.set_title(
+        "top-down: o start, s end (hollow = lost), ^ relay station, * target (gold = reached)",
+        fontsize=9,
     )
     top.grid(alpha=0.3)
-    top.legend(loc="upper right", fontsize=8)
+    alt.legend(loc="best", fontsize=8, ncol=1 if len(result.scenario.agents) <= LEGEND_ROWS else 2)
     alt.set(xlabel="time since start (s)", ylabel="altitude z (m)", title="altitude")
     alt.grid(alpha=0.3)
     rec = result.record
     v = rec.violations
     fig.suptitle(
-        f"{rec.scenario.name}  variant {rec.variant}  seed {rec.seed}  backend {rec.backend}: "
+        f"{rec.scenario.name}  variant {rec.variant}  seed {rec.seed}  backend {rec.backend}\n"
         f"{'completed' if rec.completed else 'NOT completed'} in {rec.steps} steps, "
         f"path {rec.path_length_m:.1f} m, energy {rec.energy_pct:.1f} %, "
         f"violations {v['drone_drone']} drone-drone / {v['drone_obstacle']} drone-obstacle"
@@ -64,9 +68,12 @@ def plot_episode(result: EpisodeResult, path: Path) -> Path:
 def _draw_obstacles(top: Axes, result: EpisodeResult) -> None:
     from matplotlib.patches import Rectangle
 
+    label = len(result.scenario.obstacles) <= LABELLED_BOXES
     for box in result.scenario.obstacles:
         (x0, y0, _), (x1, y1, z1) = box.min_enu_m, box.max_enu_m
         top.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.75", zorder=0))
+        if not label:
+            continue
         top.text(
             (x0 + x1) / 2,
             y0 + 0.8,
@@ -81,7 +88,7 @@ def _draw_obstacles(top: Axes, result: EpisodeResult) -> None:
 def _draw_paths(top: Axes, alt: Axes, result: EpisodeResult) -> None:
     from matplotlib import colormaps
 
-    colours = colormaps["tab10"]
+    colours = colormaps["tab10" if len(result.scenario.agents) <= 10 else "tab20"]
     tr = result.trajectories
     pos, t_s, alive = tr["pos_enu_m"], tr["t_s"], tr["alive"]
     for i, agent in enumerate(result.scenario.agents):
