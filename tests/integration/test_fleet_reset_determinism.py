@@ -1,0 +1,53 @@
+"""A fleet reset between episodes flies like a fresh fleet: same inputs, identical trajectories.
+
+The study runner resets one long-lived fleet per worker (sim/reset) where `trisar run` starts a
+fresh one; ARCHITECTURE says a seed fixes the episode, so both must fly it bit for bit. Regression
+of the reset start differing from a fresh start in the last bits (JSBSim IC rounding), which the
+episode then amplified (161 steps fresh, 162 and 144 after resets, on the same seed).
+"""
+
+from __future__ import annotations
+
+import uuid
+
+import numpy as np
+import pytest
+
+from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_gcs.stack.stack import FleetStack, StackConfig
+
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
+
+# Two starts of the metropolis ring whose latitude a repeated IC reset rounded differently.
+GROUND_ENU_M = ((-3.2360679774997894, 2.351141009169893, 0.0),
+                (-3.2360679774997902, -2.351141009169892, 0.0))
+START_ENU_M = np.array([(x, y, 10.0 + 0.5 * i) for i, (x, y, _) in enumerate(GROUND_ENU_M)])
+MISSION_STEPS = 30
+VEL_ENU_M_S = np.array([(1.5, -0.7, 0.3), (-0.4, 1.1, -0.2)])
+
+
+def _episode(stack: FleetStack) -> list[np.ndarray]:
+    """Take off to the start, fly fixed velocities; return each step's positions, velocities."""
+    fleet = stack.episode_fleet(("UAV_1", "UAV_2"), land_at_finish=False)
+    snaps = [fleet.snapshot(), fleet.bring_to_start(START_ENU_M)]
+    for _ in range(MISSION_STEPS):
+        fleet.send_setpoints(VEL_ENU_M_S)
+        snaps.append(fleet.step())
+    assert fleet.start_report is not None and fleet.start_report.steps > 10
+    assert snaps[-1].alive.all()
+    return [np.concatenate([s.pos_enu_m, s.vel_enu_m_s, [[s.sim_time_s]] * 2], axis=1)
+            for s in snaps]
+
+
+def test_episode_after_a_reset_is_bit_identical_to_a_fresh_fleets() -> None:
+    config = StackConfig(fleet=f"rst{uuid.uuid4().hex[:10]}", spawns_enu_m=GROUND_ENU_M,
+                         origin=GeodeticOrigin(-35.363261, 149.165230, 584.0))
+    with FleetStack(config) as stack:
+        fresh = _episode(stack)  # as `trisar run` flies: no reset before the first episode
+        for episode in ("second", "third"):
+            stack.reset(episode)
+            again = _episode(stack)
+            assert len(again) == len(fresh)
+            for k, (a, b) in enumerate(zip(fresh, again, strict=True)):
+                assert np.array_equal(a, b), f"{episode} episode differs at step {k}: {a - b}"
+    assert np.linalg.norm(fresh[-1][:, :3] - START_ENU_M) > 3.0  # it really flew
