@@ -201,6 +201,7 @@ class Vehicle:
         self._sample = self._fdm.sample(0.0)
         self.autopilot.boot(self._sample)
         self._last_sp_event_s = -math.inf
+        self._fcs_version = -1  # the FDM re-init put the XML gains back: apply the params again
 
     def set_wind(self, wind_enu_m_s: Vec3) -> None:
         """Set the steady wind (air velocity, local ENU m/s) the vehicle flies in."""

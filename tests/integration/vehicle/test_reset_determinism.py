@@ -44,3 +44,13 @@ def test_reset_to_the_same_start_after_a_flight_flies_like_a_fresh_vehicle(
         reused.reset((20.0, -7.0, 0.0))  # somewhere else in between changes nothing either
         reused.reset(start)
         assert _flight(reused) == expected
+
+
+def test_inner_loop_gains_set_as_parameters_survive_a_reset() -> None:
+    gains = {"ATT_P": 9.0, "RATE_RP_P": 0.2}
+    with Vehicle(params=gains) as fresh:
+        expected = _flight(fresh)
+    with Vehicle(params=gains) as reused:
+        _flight(reused)
+        reused.reset((0.0, 0.0, 0.0))  # JSBSim's re-init restores the model's own gains
+        assert _flight(reused) == expected
