@@ -245,7 +245,7 @@ class MavlinkEndpoint:
     def restart_streams(self, sim_time_s: float) -> None:
         """Forget time-based state after a sim reset moved the clock back."""
         self.schedule.restart(sim_time_s)
-        self._builder.settled = False
+        self._builder.restart()
         self.offboard.reset()
         self._latest = None
 

@@ -106,6 +106,9 @@ def landed_state(state: VehicleState) -> int:
         return mavlink2.MAV_LANDED_STATE_LANDING
     return mavlink2.MAV_LANDED_STATE_IN_AIR
 
+NO_TARGET_NED: tuple[Vec3, float] = ((0.0, 0.0, 0.0), float("nan"))
+"""POSITION_TARGET_LOCAL_NED before any setpoint was flown: zero velocity, no yaw."""
+
 
 class MessageBuilder:
     """Builds each streamed message of one vehicle; `build(msg_id, state)` dispatches."""
@@ -113,7 +116,7 @@ class MessageBuilder:
     def __init__(self, mav: mavlink2.MAVLink, identity: Identity) -> None:
         self._mav = mav
         self._id = identity
-        self.target_ned: tuple[Vec3, float] = ((0.0, 0.0, 0.0), float("nan"))
+        self.target_ned: tuple[Vec3, float] = NO_TARGET_NED
         self.settled = False  # GPS fix and attitude estimate converged (latched; reset clears)
         self._builders = {
             ids.HEARTBEAT: self.heartbeat,
@@ -134,6 +137,11 @@ class MessageBuilder:
     def can_build(self, msg_id: int) -> bool:
         """Return whether REQUEST_MESSAGE for this id can be answered."""
         return msg_id in self._builders
+
+    def restart(self) -> None:
+        """Forget what the last episode latched (sensor settling, the flown target)."""
+        self.settled = False
+        self.target_ned = NO_TARGET_NED
 
     def build(self, msg_id: int, state: VehicleState) -> Message:
         """Return message `msg_id` describing `state`; raise KeyError for one it cannot build."""
