@@ -27,8 +27,11 @@ def test_tlog_is_read_by_mavlogdump(fleet, tmp_path: Path) -> None:
     path = tmp_path / "vehicle1.tlog"
     log = mavutil.mavlink_connection(str(path), dialect="ardupilotmega")
     types: dict[str, int] = {}
-    while (msg := log.recv_match()) is not None:
-        types[msg.get_type()] = types.get(msg.get_type(), 0) + 1
+    try:
+        while (msg := log.recv_match()) is not None:
+            types[msg.get_type()] = types.get(msg.get_type(), 0) + 1
+    finally:
+        log.close()
     assert types.get("HEARTBEAT", 0) >= 1 and types.get("COMMAND_ACK") == 1
     assert types.get("COMMAND_LONG") == 1  # received frames are recorded too
     exe = shutil.which("mavlogdump.py")
