@@ -13,12 +13,12 @@ import logging
 import queue
 import socket
 import threading
-from types import TracebackType
 from typing import Any
 
 import zenoh
 
 from trisar_fleet.contract import keys
+from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.errors import ContractError, TrisarError
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind
@@ -75,7 +75,7 @@ class Wakeup:
         self._tx.close()
 
 
-class DroneBus:
+class DroneBus(Closing):
     """One drone's Zenoh presence; a context manager, close() undeclares and closes the session."""
 
     def __init__(self, settings: ZenohSettings, fleet: str, vehicle_id: int) -> None:
@@ -149,13 +149,3 @@ class DroneBus:
         self._session.close()
         self.wakeup.close()
 
-    def __enter__(self) -> DroneBus:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()

@@ -15,11 +15,11 @@ import socket
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from types import TracebackType
 from typing import ClassVar, Protocol
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.frames import GeodeticOrigin
 from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
@@ -121,7 +121,7 @@ def px4_offboard_params() -> LocalParams:
     )
 
 
-class MavlinkEndpoint:
+class MavlinkEndpoint(Closing):
     """One vehicle's MAVLink link; a context manager, close() releases the socket and tlog."""
 
     def __init__(
@@ -441,16 +441,6 @@ class MavlinkEndpoint:
         if self._tlog is not None:
             self._tlog.close()
 
-    def __enter__(self) -> MavlinkEndpoint:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
 
 def _param_name(raw: bytes | str) -> str:

@@ -10,13 +10,14 @@ from __future__ import annotations
 import struct
 import time
 from pathlib import Path
-from types import TracebackType
 from typing import BinaryIO
+
+from trisar_fleet.contract.closing import Closing
 
 _STAMP = struct.Struct(">Q")
 
 
-class TlogWriter:
+class TlogWriter(Closing):
     """Append frames to a .tlog file; a context manager, close() flushes."""
 
     def __init__(self, path: str | Path) -> None:
@@ -34,13 +35,3 @@ class TlogWriter:
         if not self._file.closed:
             self._file.close()
 
-    def __enter__(self) -> TlogWriter:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()

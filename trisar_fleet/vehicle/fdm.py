@@ -14,6 +14,7 @@ import math
 import jsbsim
 
 import fdm_models
+from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.frames import (
     GeodeticOrigin,
     enu_to_geodetic,
@@ -62,7 +63,7 @@ _WIND = ("atmosphere/wind-north-fps", "atmosphere/wind-east-fps", "atmosphere/wi
 _GAINS = ("fcs/gain/att-kp", "fcs/gain/rate-rp-kp", "fcs/gain/rate-y-kp")
 
 
-class QuadFdm:
+class QuadFdm(Closing):
     """One JSBSim quadcopter; a context manager, `close()` releases the FDM."""
 
     def __init__(self, physics_hz: float = DEFAULT_PHYSICS_HZ, model: str = MODEL_NAME) -> None:
@@ -178,8 +179,3 @@ class QuadFdm:
         self._set = []
         self._fdm = None  # type: ignore[assignment]
 
-    def __enter__(self) -> QuadFdm:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()

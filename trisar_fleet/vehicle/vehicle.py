@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 
+from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.energy import EnergyModel
 from trisar_fleet.contract.personality import FlightMode
 from trisar_fleet.vehicle import commands
@@ -41,7 +42,7 @@ _EPS_S = 1e-9
 _SETPOINT_EVENT_GAP_S = 1.0
 
 
-class Vehicle:
+class Vehicle(Closing):
     """One simulated quadcopter; a context manager, `close()` releases the FDM."""
 
     def __init__(
@@ -213,11 +214,6 @@ class Vehicle:
         """Release the FDM."""
         self._fdm.close()
 
-    def __enter__(self) -> Vehicle:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 def _norm(v: Vec3) -> float:

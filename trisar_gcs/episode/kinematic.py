@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping, Sequence
-from types import TracebackType
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.energy import EnergyModel
 from trisar_gcs.episode.fleet import FleetSnapshot
 
@@ -26,7 +26,7 @@ logger = logging.getLogger(__name__)
 FULL_BATTERY_PCT = 100.0
 
 
-class KinematicFleet:
+class KinematicFleet(Closing):
     """N point masses under velocity control; implements `episode.fleet.Fleet`."""
 
     def __init__(
@@ -143,13 +143,3 @@ class KinematicFleet:
     def close(self) -> None:
         """Nothing to release; present so every fleet is closed the same way."""
 
-    def __enter__(self) -> KinematicFleet:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()

@@ -3,10 +3,10 @@
 A worker starts its `FleetStack` (drone processes, Zenoh router session, MAVLink links) at its
 first episode and keeps it; before every episode it resets the fleet through sim/reset (vehicles
 back on the ground below their ring position, sim time zero, batteries full); the episode's
-bring-to-start phase takes them up. Measured: the k-th episode on a fleet is reproducible run to
-run, but a reset fleet does not fly a seed bit-for-bit like a fresh one (the result depends on
-the fleet's history), hence the runner's fixed job order per worker. A fleet that failed an
-episode, or lost a vehicle in one, is discarded; the next episode starts a fresh fleet.
+bring-to-start phase takes them up. A reset fleet flies a seed bit for bit like a fresh one
+(tests/integration/test_fleet_reset_determinism.py); the runner still gives each worker a fixed
+job order, so nothing about a study depends on scheduling. A fleet that failed an episode, or
+lost a vehicle in one, is discarded; the next episode starts a fresh fleet.
 """
 
 from __future__ import annotations

@@ -214,9 +214,8 @@ class _Worker:
 class _Pool:
     """J workers, each with a fixed share of the jobs, and the replacement of any that dies.
 
-    Worker j runs todo[j::J] in order (no work stealing): a reused JSBSim fleet's episodes depend
-    on the fleet's history of resets, so a fixed order is what makes the same command give the
-    same numbers whatever the machine's timing.
+    Worker j runs todo[j::J] in order (no work stealing), so which fleet flies which episode, and
+    after which others, never depends on the machine's timing.
     """
 
     def __init__(self, config: StudyConfig, todo: list[EpisodeJob], bar: ProgressBar,

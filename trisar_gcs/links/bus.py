@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import zenoh
 
 from trisar_fleet.contract import keys
+from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.errors import ContractError
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind
 from trisar_fleet.contract.telemetry import VehicleTelemetry
@@ -35,7 +36,7 @@ def zenoh_config(settings: ZenohSettings) -> zenoh.Config:
     return config
 
 
-class Bus:
+class Bus(Closing):
     """One Zenoh session; context manager. `publish`/`subscribe` are thin, typed helpers."""
 
     def __init__(self, settings: ZenohSettings) -> None:
@@ -60,11 +61,6 @@ class Bus:
         if not self.session.is_closed():
             self.session.close()
 
-    def __enter__(self) -> Bus:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 @dataclass(slots=True)

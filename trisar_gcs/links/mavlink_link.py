@@ -26,6 +26,7 @@ from typing import Any, BinaryIO
 
 from pymavlink.dialects.v20 import common as mavlink2
 
+from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.errors import ContractError
 from trisar_fleet.contract.frames import Vec3, enu_to_ned
 from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
@@ -238,7 +239,7 @@ class _Writer:
         self._link._transmit(bytes(buf))
 
 
-class MavlinkLink:
+class MavlinkLink(Closing):
     """A ground station's link to one vehicle (system id learnt from its first heartbeat).
 
     Not thread-safe: one owner calls poll/begin/send. Context manager; `close()` ends it.
@@ -497,8 +498,3 @@ class MavlinkLink:
             self._tlog.close()
             self._tlog = None
 
-    def __enter__(self) -> MavlinkLink:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
