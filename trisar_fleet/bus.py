@@ -87,7 +87,10 @@ class DroneBus(Closing):
         self._wind: SimWind | None = None
         self.bad_payloads = 0
         self._session = open_session(settings)
-        self._state_pub = self._session.declare_publisher(keys.vehicle_state(fleet, vehicle_id))
+        # express: a state goes out at once instead of waiting to be batched (lockstep latency)
+        self._state_pub = self._session.declare_publisher(
+            keys.vehicle_state(fleet, vehicle_id), express=True
+        )
         self._stats_pub = self._session.declare_publisher(keys.vehicle_stats(fleet, vehicle_id))
         self._token = self._session.liveliness().declare_token(
             keys.vehicle_alive(fleet, vehicle_id)
