@@ -201,20 +201,20 @@ class Drone:
                     )
 
     def _emit(self, state: VehicleState, tick: int) -> None:
-        """Publish the Zenoh state, then send due MAVLink, vehicle events as STATUSTEXT, stats.
+        """Send due MAVLink, vehicle events as STATUSTEXT, then the Zenoh state / stats.
 
-        The state goes first: in lockstep it is what the GCS waits for, so the MAVLink work
-        overlaps with the GCS's next step instead of delaying it (the wires are independent).
+        MAVLink goes first: in lockstep the GCS reads the links once it has the states, so
+        everything the vehicle says over MAVLink for a step must be out before its state.
         """
-        if self.bus is not None and (
-            tick >= 0 or state.sim_time_s + 1e-9 >= self._next_state_s
-        ):
-            self.bus.publish_state(telemetry_of(self.sysid, state, tick))
-            self._next_state_s = state.sim_time_s + STATE_PERIOD_S
         now = time.monotonic()
         self.endpoint.service(state, now)
         for event in self._drain_events():
             self.endpoint.statustext(int(event.severity), event.text)
+        if self.bus is None:
+            return
+        if tick >= 0 or state.sim_time_s + 1e-9 >= self._next_state_s:
+            self.bus.publish_state(telemetry_of(self.sysid, state, tick))
+            self._next_state_s = state.sim_time_s + STATE_PERIOD_S
         self._publish_stats(state.sim_time_s, now)
 
     def _publish_stats(self, sim_time_s: float, now: float) -> None:
