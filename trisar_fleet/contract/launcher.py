@@ -40,14 +40,8 @@ class LaunchError(TrisarError):
     """A drone process did not come up (exited, or no readiness line in time)."""
 
 
-def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
-    """Register the options of one drone process (shared by `python -m trisar_fleet`)."""
-    parser.add_argument(
-        "--instance",
-        type=int,
-        default=0,
-        help="0-based instance i; system id i + 1 (default %(default)s)",
-    )
+def add_fleet_arguments(parser: argparse.ArgumentParser) -> None:
+    """Register the options every drone of a fleet shares (also `trisar fleet up`'s)."""
     parser.add_argument(
         "--personality",
         choices=[p.value for p in Personality],
@@ -74,7 +68,7 @@ def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--mavlink-host",
         default="127.0.0.1",
-        help="host the MAVLink stream goes to (default %(default)s)",
+        help="host the MAVLink stream(s) go to (default %(default)s)",
     )
     parser.add_argument(
         "--mavlink-port-base",
@@ -82,6 +76,24 @@ def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="GCS port of instance 0; +10 i ArduCopter, +i PX4 (default 14550 / 14540)",
     )
+    parser.add_argument(
+        "--origin",
+        default=None,
+        metavar="LAT,LON,ALT",
+        help="geodetic origin of local (0,0,0), degrees and metres AMSL "
+        "(default ArduPilot SITL's CMAC field)",
+    )
+
+
+def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
+    """Register the options of one drone process (shared by `python -m trisar_fleet`)."""
+    parser.add_argument(
+        "--instance",
+        type=int,
+        default=0,
+        help="0-based instance i; system id i + 1 (default %(default)s)",
+    )
+    add_fleet_arguments(parser)
     parser.add_argument(
         "--zenoh-connect",
         action="append",
@@ -100,13 +112,6 @@ def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=0.0,
         help="start heading, ENU radians from east (default %(default)s)",
-    )
-    parser.add_argument(
-        "--origin",
-        default=None,
-        metavar="LAT,LON,ALT",
-        help="geodetic origin of local (0,0,0), degrees and metres AMSL "
-        "(default ArduPilot SITL's CMAC field)",
     )
     parser.add_argument(
         "--tlog",

@@ -13,6 +13,7 @@ import signal
 import socket
 import threading
 
+from trisar_fleet.contract.launcher import add_fleet_arguments
 from trisar_fleet.contract.zenoh_config import DEFAULT_ZENOH_ENDPOINT
 
 
@@ -33,36 +34,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         epilog="example: trisar fleet up --count 3 --speedup 2",
     )
     up.add_argument("--count", type=int, default=1, help="number of drones (default %(default)s)")
-    up.add_argument(
-        "--personality",
-        choices=["arducopter", "px4"],
-        default="arducopter",
-        help="autopilot the drones imitate (default %(default)s)",
-    )
-    up.add_argument("--fleet", default="default", help="Zenoh fleet name (default %(default)s)")
-    up.add_argument(
-        "--clock",
-        choices=["realtime", "lockstep"],
-        default="realtime",
-        help="time source (default %(default)s)",
-    )
-    up.add_argument(
-        "--speedup",
-        type=float,
-        default=1.0,
-        help="realtime: sim seconds per wall second (default %(default)s)",
-    )
-    up.add_argument(
-        "--mavlink-host",
-        default="127.0.0.1",
-        help="host the MAVLink streams go to (default %(default)s)",
-    )
-    up.add_argument(
-        "--mavlink-port-base",
-        type=int,
-        default=None,
-        help="GCS port of drone 0 (default 14550 ArduCopter, 14540 PX4)",
-    )
+    add_fleet_arguments(up)
     up.add_argument(
         "--zenoh-connect",
         action="append",
@@ -76,12 +48,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="tcp/HOST:PORT",
         help=f"where the router this command opens listens (default {DEFAULT_ZENOH_ENDPOINT} "
         "if free, else a free port)",
-    )
-    up.add_argument(
-        "--origin",
-        default=None,
-        metavar="LAT,LON,ALT",
-        help="geodetic origin of local (0,0,0) (default the drone's)",
     )
     up.add_argument(
         "--ready-timeout",
