@@ -49,6 +49,11 @@ STATS_PERIOD_S = 1.0  # wall
 SETPOINT_WAIT_S = 2.0
 CLOCK_WARN_PERIOD_S = 5.0
 IDLE_SELECT_S = 0.2
+# Lockstep, right after a step: the GCS's next setpoint and tick follow within its control time.
+# Waiting for the tick alone that long means the setpoint datagram, already in the socket when
+# the tick comes, wakes nobody: one wake per step instead of two (a wake costs a cold CPU here).
+# A MAVLink command sent meanwhile is answered at the latest when this runs out.
+TICK_ONLY_WAIT_S = 0.005
 TIME_EPS_S = 1e-9
 
 
@@ -83,14 +88,24 @@ class DroneConfig:
     clock_timeout_s: float = 0.0  # 0: wait for the clock forever (warning periodically)
     parent_pid: int | None = None  # stop when this process is no longer our parent
     geofence: Geofence | None = None
+    cpu: int | None = None  # pin to this CPU (pin_process) before any thread starts
 
     def __post_init__(self) -> None:
+        if self.cpu is not None and self.cpu not in os.sched_getaffinity(0):
+            allowed = ", ".join(map(str, sorted(os.sched_getaffinity(0))))
+            raise ValueError(f"cpu = {self.cpu} is not one this process may run on ({allowed})")
         if not (math.isfinite(self.speedup) and self.speedup > 0):
             raise ValueError(f"speedup = {self.speedup} must be > 0")
         if not (math.isfinite(self.loop_hz) and 1.0 <= self.loop_hz <= 1000.0):
             raise ValueError(f"loop_hz = {self.loop_hz} must be in [1, 1000]")
         if self.clock is ClockMode.LOCKSTEP and not self.zenoh_connect:
             raise ValueError("lockstep needs --zenoh-connect: the clock comes over Zenoh")
+
+
+def pin_process(cpu: int | None) -> None:
+    """Pin the calling thread to one CPU; threads started afterwards (Zenoh's) inherit it."""
+    if cpu is not None:
+        os.sched_setaffinity(0, {cpu})
 
 
 def default_vehicle_factory(config: DroneConfig) -> Any:
@@ -164,8 +179,9 @@ class Drone:
 
     # ---- shared pieces -----------------------------------------------------------------------
 
-    def _wait_fds(self, timeout_s: float) -> None:
-        fds: list[Any] = [self.endpoint]
+    def _wait_fds(self, timeout_s: float, mavlink: bool = True) -> None:
+        """Wait for a datagram (unless not `mavlink`) or a bus hand-over, at most timeout_s."""
+        fds: list[Any] = [self.endpoint] if mavlink else []
         if self.bus is not None:
             fds.append(self.bus.wakeup)
         select.select(fds, [], [], max(0.0, timeout_s))
@@ -293,9 +309,16 @@ class Drone:
     def _run_lockstep(self, stop: threading.Event) -> None:
         last_tick_wall = time.monotonic()
         next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
+        tick_only_until = 0.0
         while not stop.is_set() and not self._orphaned():
             pending = not (self.bus.ticks.empty() and self.bus.resets.empty())
-            self._wait_fds(0.0 if pending else IDLE_SELECT_S)
+            tick_only_s = tick_only_until - time.monotonic()
+            if pending:
+                self._wait_fds(0.0)
+            elif tick_only_s > 0.0:
+                self._wait_fds(tick_only_s, mavlink=False)
+            else:
+                self._wait_fds(IDLE_SELECT_S)
             self.endpoint.drain()
             if self._sim_control():
                 self._emit(self.vehicle.state(), -1)
@@ -312,6 +335,7 @@ class Drone:
             self._step(tick)
             last_tick_wall = time.monotonic()
             next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
+            tick_only_until = last_tick_wall + TICK_ONLY_WAIT_S
 
     def _clock_quiet(self, quiet_s: float) -> None:
         where = "no tick yet" if self._last_tick is None else f"last tick {self._last_tick}"
