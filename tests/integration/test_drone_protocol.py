@@ -191,3 +191,25 @@ def test_px4_offboard_gate_and_offboard_loss(fleet) -> None:
         gcs.wait_msg("STATUSTEXT", lambda m: "offboard lost" in m.text, 5.0, since=k)
     finally:
         gcs.close()
+
+
+def test_telemetry_of_a_pass_leaves_in_whole_frame_datagrams(fleet) -> None:
+    import socket
+
+    from trisar_fleet.mavlink.endpoint import BATCH_MAX_BYTES
+
+    drone = fleet(count=1, speedup=SPEEDUP).drones[0]
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind((drone.gcs_host, drone.gcs_port))
+        sock.settimeout(5.0)
+        frames_per_datagram = []
+        deadline = time.monotonic() + 3.0
+        while time.monotonic() < deadline:
+            data = sock.recv(65535)
+            parser = mavlink2.MAVLink(None)  # one datagram on its own, as a UDP client reads it
+            msgs = parser.parse_buffer(data) or []
+            assert msgs and parser.buf_len() == 0, "a datagram ended inside a frame"
+            assert all(m.get_type() != "BAD_DATA" for m in msgs)
+            assert len(data) <= BATCH_MAX_BYTES or len(msgs) == 1
+            frames_per_datagram.append(len(msgs))
+    assert max(frames_per_datagram) > 1  # a pass's messages share a datagram

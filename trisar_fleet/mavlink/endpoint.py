@@ -60,6 +60,7 @@ STATUSTEXT_MAX_CHARS = 50
 HEARTBEAT_WALL_PERIOD_S = 1.0
 MAX_DATAGRAMS_PER_DRAIN = 256
 RECV_BUFFER_BYTES = 1 << 21  # bursts (MAVProxy param fetches, fuzzing) wait here, not dropped
+BATCH_MAX_BYTES = 1200  # a telemetry batch stays within one Ethernet frame on a real link
 _GCS_TYPES = frozenset({mavlink2.MAV_TYPE_GCS})
 _AMSL_FRAMES = frozenset({mavlink2.MAV_FRAME_GLOBAL, mavlink2.MAV_FRAME_GLOBAL_INT})
 _SEVERITY_BY_NAME = {
@@ -175,6 +176,7 @@ class MavlinkEndpoint(Closing):
         self._beat_status = (self._state.mode, self._state.armed)
         self.last_setpoint_seq: int | None = None
         self.setpoints_received = 0
+        self._batch: list[bytes] | None = None  # frames held while service() runs
 
     # ---- socket edge -------------------------------------------------------------------------
 
@@ -188,12 +190,26 @@ class MavlinkEndpoint(Closing):
         return self._sock.fileno()
 
     def _emit(self, frame: bytes) -> None:
-        try:
-            self._sock.sendto(frame, self._target)
-        except OSError as exc:  # nobody listening yet (ICMP refused) or buffer full
-            logger.debug("sysid %d: send failed: %s", self._sysid, exc)
         if self._tlog is not None:
             self._tlog.write(frame)
+        batch = self._batch
+        if batch is None:
+            self._send_datagram(frame)
+            return
+        if batch and sum(map(len, batch)) + len(frame) > BATCH_MAX_BYTES:
+            self._flush_batch()
+        batch.append(frame)
+
+    def _flush_batch(self) -> None:
+        if self._batch:
+            self._send_datagram(b"".join(self._batch))
+            self._batch.clear()
+
+    def _send_datagram(self, data: bytes) -> None:
+        try:
+            self._sock.sendto(data, self._target)
+        except OSError as exc:  # nobody listening yet (ICMP refused) or buffer full
+            logger.debug("sysid %d: send failed: %s", self._sysid, exc)
 
     def drain(self, max_datagrams: int = MAX_DATAGRAMS_PER_DRAIN) -> int:
         """Read and handle the datagrams waiting (at most max_datagrams); return how many.
@@ -218,7 +234,19 @@ class MavlinkEndpoint(Closing):
     # ---- periodic ----------------------------------------------------------------------------
 
     def service(self, state: VehicleState, wall_s: float) -> None:
-        """Run personality rules, emit vehicle events, send the telemetry due at state's time."""
+        """Run personality rules, emit vehicle events, send the telemetry due at state's time.
+
+        What one call sends leaves in as few datagrams as fit (several frames per datagram, as
+        ArduPilot sends them): one sendto per pass instead of one per message.
+        """
+        self._batch = []
+        try:
+            self._service(state, wall_s)
+        finally:
+            self._flush_batch()
+            self._batch = None
+
+    def _service(self, state: VehicleState, wall_s: float) -> None:
         self._state = state
         if self._px4:
             self._offboard_loss(state)
