@@ -64,6 +64,7 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         clock_timeout_s=args.clock_timeout,
         parent_pid=args.parent_pid,
         geofence=_geofence(args.geofence),
+        cpu=args.cpu,
     )
 
 
@@ -91,11 +92,12 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, TrisarError) as exc:
         log.error("bad options: %s", exc)
         return EXIT_USAGE
-    from trisar_fleet.drone import Drone, write_line
+    from trisar_fleet.drone import Drone, pin_process, write_line
 
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
+    pin_process(config.cpu)  # before the Zenoh session starts its threads
     try:
         drone = Drone(config)
     except TrisarError as exc:

@@ -12,11 +12,13 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from tests.conftest import find_free_port_block
+from tests.integration.conftest import FleetFactory
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(90)]
 
@@ -128,3 +130,24 @@ def test_trisar_drone_heartbeats_and_stops_on_sigint() -> None:
             assert proc.wait(timeout=15) == 0
         finally:
             _close(proc)
+
+
+def _thread_cpus(pid: int) -> set[str]:
+    tasks = Path(f"/proc/{pid}/task").iterdir()
+    return {(t / "status").read_text().split("Cpus_allowed_list:")[1].split()[0] for t in tasks}
+
+
+def test_drone_pinned_with_cpu_runs_every_thread_there(fleet: FleetFactory) -> None:
+    cpu = max(os.sched_getaffinity(0))
+    launcher = fleet(count=1, clock="lockstep", cpus=(cpu,))
+    pid = launcher.drones[0].pid
+    assert _thread_cpus(pid) == {str(cpu)}  # Zenoh's threads too, started after pinning
+    assert len(os.listdir(f"/proc/{pid}/task")) > 1
+
+
+def test_drone_refuses_a_cpu_it_may_not_use() -> None:
+    bad = max(os.sched_getaffinity(0)) + 1000
+    proc = subprocess.run([sys.executable, "-m", "trisar_fleet", "--cpu", str(bad)],
+                          capture_output=True, text=True, timeout=60, check=False)
+    assert proc.returncode == 2
+    assert f"cpu = {bad} is not one this process may run on" in proc.stderr

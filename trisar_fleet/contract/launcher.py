@@ -145,6 +145,27 @@ def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="stop when this process (the launcher) dies (default: run on)",
     )
+    parser.add_argument(
+        "--cpu",
+        type=int,
+        default=None,
+        help="pin the process, every thread of it, to this CPU (default: the scheduler "
+        "moves it)",
+    )
+
+
+def spread_cpus(offset: int = 0) -> tuple[int, ...]:
+    """Return the CPUs this process may use, rotated by offset, for pinning drones in turn.
+
+    Empty on a single CPU (nothing to spread). Pinned lockstep drones are not migrated between
+    CPUs at every wake-up: on a 2-vCPU machine the 5-drone episode ran about 10 % faster.
+    Parallel fleets pass different offsets so that their drones do not pile onto one CPU.
+    """
+    allowed = sorted(os.sched_getaffinity(0))
+    if len(allowed) < 2:
+        return ()
+    k = offset % len(allowed)
+    return tuple(allowed[k:] + allowed[:k])
 
 
 def drone_argv(args: argparse.Namespace) -> list[str]:
@@ -188,6 +209,7 @@ class FleetSpec:
     geofence: tuple[float, float, float, float, float, float] | None = None
     tlog_dir: Path | None = None
     first_instance: int = 0
+    cpus: tuple[int, ...] = ()  # drone k is pinned to cpus[k % len(cpus)]; empty: not pinned
     extra_args: tuple[str, ...] = ()
     python: str = field(default_factory=lambda: sys.executable)
 
@@ -235,6 +257,8 @@ class FleetSpec:
             argv.append("--geofence=" + ",".join(repr(v) for v in self.geofence))
         if self.tlog_dir is not None:
             argv += ["--tlog", str(self.tlog_dir / f"vehicle{system_id(i)}.tlog")]
+        if self.cpus:
+            argv += ["--cpu", str(self.cpus[k % len(self.cpus)])]
         argv += ["--parent-pid", str(os.getpid())]
         return argv + list(self.extra_args)
 

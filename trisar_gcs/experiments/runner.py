@@ -164,7 +164,7 @@ class _Worker:
         cmd = [sys.executable, "-m", "trisar_gcs.experiments.worker", "--backend", config.backend,
                "--scenario", str(config.scenario_path), "--out", str(config.out_dir),
                "--fleet", self.fleet, "--port-base", str(free_port_block(config.n_agents, taken)),
-               "--parent-pid", str(os.getpid()),
+               "--parent-pid", str(os.getpid()), "--cpu-offset", str(index),
                "--log-level", logging.getLevelName(logging.getLogger().level)]
         self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      stderr=self._log, bufsize=0)

@@ -81,13 +81,13 @@ class KinematicFleets:
 
 
 def make_fleets(backend: str, scenario: Scenario, fleet_name: str, port_base: int,
-                log_dir: Path) -> EpisodeFleets:
+                log_dir: Path, *, cpu_offset: int = 0) -> EpisodeFleets:
     """Build the backend's fleet provider for one worker."""
     if backend == "kinematic":
         return KinematicFleets(scenario)
     from trisar_gcs.experiments.jsbsim_fleets import JsbsimFleets
 
-    return JsbsimFleets(scenario, fleet_name, port_base, log_dir)
+    return JsbsimFleets(scenario, fleet_name, port_base, log_dir, cpu_offset=cpu_offset)
 
 
 def die_with_parent(parent_pid: int) -> None:
@@ -145,7 +145,8 @@ def _answer(message: dict[str, Any]) -> None:
 def serve(args: argparse.Namespace) -> int:
     """Answer jobs from stdin until EOF."""
     scenario = load_scenario(args.scenario)
-    fleets = make_fleets(args.backend, scenario, args.fleet, args.port_base, args.out / "logs")
+    fleets = make_fleets(args.backend, scenario, args.fleet, args.port_base, args.out / "logs",
+                         cpu_offset=args.cpu_offset)
     try:
         _answer({"ready": True})
         for line in sys.stdin:
@@ -169,6 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fleet", required=True)
     parser.add_argument("--port-base", type=int, required=True)
     parser.add_argument("--parent-pid", type=int, required=True)
+    parser.add_argument("--cpu-offset", type=int, default=0,
+                        help="pin this worker's drones from this CPU on (workers differ)")
     parser.add_argument("--log-level", default="WARNING")
     args = parser.parse_args(argv)
     die_with_parent(args.parent_pid)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
-from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
+from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec, spread_cpus
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import gcs_port, port_stride
 from trisar_fleet.contract.simcontrol import SimReset, SimWind, VehicleStart
@@ -49,6 +49,8 @@ class StackConfig:
             instead of launching drones; spawns_enu_m may then be empty (no resets).
         zenoh_listen: serve the router on this endpoint instead of a free port.
         wind_enu_m_s: steady wind of a launched fleet, set before its first episode.
+        pin_drones: lockstep: pin launched drone i to the (i + cpu_offset)-th CPU allowed, in
+            turn (launcher.spread_cpus); parallel fleets take different offsets.
     """
 
     fleet: str
@@ -65,6 +67,8 @@ class StackConfig:
     mavlink_urls: tuple[str, ...] = ()
     zenoh_listen: str | None = None
     wind_enu_m_s: Vec3 = (0.0, 0.0, 0.0)
+    pin_drones: bool = True
+    cpu_offset: int = 0
 
 
 def free_tcp_endpoint() -> str:
@@ -169,6 +173,7 @@ class FleetStack:
             clock="lockstep" if cfg.lockstep else "realtime", speedup=cfg.speedup,
             mavlink_port_base=base, zenoh_connect=(self.endpoint,), spawns=cfg.spawns_enu_m,
             origin=(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m),
+            cpus=spread_cpus(cfg.cpu_offset) if cfg.lockstep and cfg.pin_drones else (),
             extra_args=cfg.drone_args,
         )
         self.launcher = FleetLauncher(spec)

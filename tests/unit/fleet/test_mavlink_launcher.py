@@ -14,6 +14,7 @@ from trisar_fleet.contract.launcher import (
     drone_argv,
     expected_gcs_ports,
     parse_vec3,
+    spread_cpus,
 )
 from trisar_fleet.contract.personality import Personality
 
@@ -57,3 +58,18 @@ def test_bad_specs_and_vectors() -> None:
         FleetSpec(count=2, spawns=((0.0, 0.0, 0.0),))
     with pytest.raises(ValueError, match="--spawn"):
         parse_vec3("1,2", "--spawn")
+
+
+def test_drones_are_pinned_in_turn_over_the_cpus_given() -> None:
+    spec = FleetSpec(count=5, cpus=(1, 0))
+    assert [_parse(spec.command(k)[3:]).cpu for k in range(5)] == [1, 0, 1, 0, 1]
+    assert _parse(FleetSpec(count=1).command(0)[3:]).cpu is None
+
+
+def test_spread_cpus_rotates_the_allowed_set(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(os, "sched_getaffinity", lambda _pid: {0, 2, 3})
+    assert spread_cpus() == (0, 2, 3)
+    assert spread_cpus(1) == (2, 3, 0)
+    assert spread_cpus(4) == (2, 3, 0)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda _pid: {5})
+    assert spread_cpus() == ()  # one CPU: nothing to spread
