@@ -12,6 +12,9 @@ with fleet size, and realtime setpoint latency and control-period jitter.
    setpoint to the vehicle echoing it in POSITION_TARGET_LOCAL_NED (requested at 50 Hz, so the
    figure includes up to one 20 ms vehicle loop period; it bounds the one-way latency above).
 
+The host's speed, bare JSBSim on the same model, is measured before and after the lockstep
+episodes: on a shared machine it drifts by tens of percent within minutes.
+
     python -m benchmarks.episode [--repeats 3] [--sizes 5 10 25 50] [--max-steps 300]
                                  [--latency-s 10] [--json]
 """
@@ -28,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks._common import emit, parser, print_table
+from benchmarks.vehicle import bare_jsbsim_speedup
 from trisar_gcs.episode.kinematic import KinematicFleet
 from trisar_gcs.episode.loop import run_episode
 from trisar_gcs.episode.variants import Variant
@@ -168,7 +172,11 @@ def _show(results: dict[str, Any]) -> None:
           _median(kin, "episode_wall_s"), _median(kin, "rtf"), math.nan]],
     )
     each = ", ".join(f"{e['rtf']:.1f}" for e in eps)
-    print(f"target: jsbsim lockstep >= 20x real time; per episode {each}\n")
+    print(f"target: jsbsim lockstep >= 20x real time; per episode {each}")
+    ref = results["host_reference"]
+    print(f"host speed now: bare JSBSim {ref['before']:.0f}x real time before the episodes, "
+          f"{ref['after']:.0f}x after (a quiet host gives about 900x; a shared host drifts, "
+          f"and the episode figures with it)\n")
     print_table(
         "Lockstep scaling (one episode each, cut at --max-steps)",
         ["drones", "start-up s", "steps", "episode sim s", "episode wall s", "real-time factor"],
@@ -200,8 +208,11 @@ def main() -> None:
                    help="wall seconds of setpoint-latency probing (10)")
     args = p.parse_args()
     base = load_scenario(default_scenario_path())
+    before = bare_jsbsim_speedup()
+    lockstep = lockstep_episodes(base, args.repeats)
     results: dict[str, Any] = {
-        "lockstep": lockstep_episodes(base, args.repeats),
+        "host_reference": {"before": before, "after": bare_jsbsim_speedup()},
+        "lockstep": lockstep,
         "kinematic": kinematic_episodes(base, args.repeats),
         "scaling": [lockstep_episodes(scaled_scenario(base, n, args.max_steps), 1)
                     for n in args.sizes],

@@ -14,6 +14,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from benchmarks._common import emit, parser, print_table, stats_ms, time_ns
 from trisar_fleet.contract.personality import FlightMode
 from trisar_fleet.vehicle.control import GRAVITY_M_S2
@@ -49,6 +51,11 @@ def _bare(sim_s: float, reps: int) -> list[int]:
         n = round(sim_s / fdm.dt_s)
         fdm.step(n)  # warm-up
         return [time_ns(lambda: fdm.step(n))[0] for _ in range(reps)]
+
+
+def bare_jsbsim_speedup(sim_s: float = 10.0, reps: int = 5) -> float:
+    """Return bare JSBSim's median sim seconds per wall second: how fast this host is now."""
+    return sim_s * 1e9 / float(np.median(_bare(sim_s, reps)))
 
 
 def _vehicle(sim_s: float, reps: int, sp: VelocitySetpoint) -> list[int]:
