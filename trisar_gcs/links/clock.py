@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -50,8 +50,13 @@ class Clock(Protocol):
         """Time of the fleet after the last step (s since the episode's reset)."""
         ...
 
-    def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int]) -> StepStates:
-        """Advance one control step and return the vehicles' states after it."""
+    def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int],
+             meanwhile: Callable[[], None] | None = None) -> StepStates:
+        """Advance one control step and return the vehicles' states after it.
+
+        `meanwhile` is work that need not wait for the states: lockstep runs it once the tick is
+        out, while the vehicles compute; realtime runs it first.
+        """
         ...
 
     def restart(self) -> None:
@@ -85,8 +90,10 @@ class LockstepClock:
         """Sim time reached by the last step."""
         return round(self._steps * self.dt_s, 9)
 
-    def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int]) -> StepStates:
-        """Publish the tick and wait for the states of it; raise ClockStalled past the bound.
+    def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int],
+             meanwhile: Callable[[], None] | None = None) -> StepStates:
+        """Publish the tick, run `meanwhile`, wait for the states of the tick; raise ClockStalled
+        past the bound.
 
         After ClockStalled the tick counts as done: the states that did arrive are in the view.
         """
@@ -94,6 +101,8 @@ class LockstepClock:
         wanted = tuple(ids)
         t_next = round((self._steps + 1) * self.dt_s, 9)
         self._control.tick(ClockTick(tick, t_next, dict(setpoint_seqs)))
+        if meanwhile is not None:
+            meanwhile()
         deadline = time.monotonic() + self._stall_timeout_s
         while True:
             wait_s = min(RETICK_S, deadline - time.monotonic())
@@ -142,9 +151,12 @@ class RealtimeClock:
         """Nominal time of the last step (steps x dt, like the lockstep clock)."""
         return round(self._steps * self.dt_s, 9)
 
-    def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int]) -> StepStates:
-        """Sleep to the next period boundary, then return the latest states."""
+    def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int],
+             meanwhile: Callable[[], None] | None = None) -> StepStates:
+        """Run `meanwhile`, sleep to the next period boundary, then return the latest states."""
         del setpoint_seqs  # vehicles take setpoints as they come
+        if meanwhile is not None:
+            meanwhile()
         now = time.monotonic()
         if self._next_s > now:
             time.sleep(self._next_s - now)

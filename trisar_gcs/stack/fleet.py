@@ -148,8 +148,12 @@ class MavlinkFleet:
             for i, link in enumerate(self._links):
                 if self._alive[i]:
                     link.send_heartbeat()
+        # In the mission the links are read for liveness only, so that can overlap the vehicles'
+        # step; in the take-off phase decisions read them and must see this step's messages.
+        overlap = self._episode_t0 is not None
         try:
-            result = self._clock.step(self._seqs, self.alive_system_ids)
+            result = self._clock.step(self._seqs, self.alive_system_ids,
+                                      self._check_links if overlap else None)
         except ClockStalled as exc:
             for sysid in exc.missing_ids:
                 self._lose(sysid, f"no state for lockstep tick {exc.tick}")
@@ -158,7 +162,8 @@ class MavlinkFleet:
         for sysid in result.lost_ids:
             self._lose(sysid, "liveliness token gone")
         self._take(result.states)
-        self._check_links()
+        if not overlap:
+            self._check_links()
 
     def _take(self, states: Mapping[int, VehicleTelemetry]) -> None:
         for i, sysid in enumerate(self._sysids):

@@ -77,3 +77,12 @@ def test_restart_resets_time_not_the_tick_number() -> None:
     clock.restart()
     clock.step({}, [1])
     assert [(t.tick, t.t_next_s) for t in control.ticks] == [(0, 0.1), (1, 0.1)]
+
+
+def test_meanwhile_runs_once_between_the_tick_and_the_wait() -> None:
+    control = FakeControl()
+    view = FakeView([({1}, set())])
+    order: list[str] = []
+    clock = LockstepClock(view, control, 0.1)  # type: ignore[arg-type]
+    clock.step({1: 2}, [1], lambda: order.append(f"ticks {len(control.ticks)} waits {view.calls}"))
+    assert order == ["ticks 1 waits 0"]
