@@ -97,7 +97,11 @@ def main(argv: list[str] | None = None) -> int:
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
-    pin_process(config.cpu)  # before the Zenoh session starts its threads
+    try:
+        pin_process(config.cpu)  # before the Zenoh session starts its threads
+    except OSError as exc:
+        log.error("cannot pin drone %d to cpu %s: %s", args.instance + 1, config.cpu, exc)
+        return EXIT_FAILED
     try:
         drone = Drone(config)
     except TrisarError as exc:
