@@ -3,18 +3,21 @@
 from __future__ import annotations
 
 import queue
+import socket
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import replace
 
 import pytest
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from tests.unit.fleet.test_mavlink_commands import FakeVehicle
 from trisar_fleet.bus import Wakeup
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind, VehicleStart
 from trisar_fleet.contract.telemetry import VehicleTelemetry
-from trisar_fleet.drone import SETPOINT_WAIT_S, Drone, DroneConfig
+from trisar_fleet.drone import SETPOINT_WAIT_S, TICK_ONLY_WAIT_S, Drone, DroneConfig
 from trisar_fleet.vehicle.types import CommandOutcome, Vec3, VelocitySetpoint
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(30)]
@@ -109,3 +112,41 @@ def test_reset_and_wind_are_applied_by_the_loop(drone: Drone) -> None:
     assert ("reset", (1.0, 2.0, 0.0)) in drone.vehicle.calls
     assert ("reset", (9.0, 9.0, 0.0)) not in drone.vehicle.calls
     assert drone.vehicle.sim_time_s == 0.0
+
+
+def test_command_right_after_a_lockstep_step_is_answered_without_another_tick(
+    drone: Drone,
+) -> None:
+    """After a step the drone waits for the next tick alone (TICK_ONLY_WAIT_S); a command sent
+    then must still be answered promptly, with no tick to wake the drone."""
+    stop = threading.Event()
+    loop = threading.Thread(target=drone._run_lockstep, args=(stop,), daemon=True)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as gcs:
+        gcs.bind(drone.endpoint.config.gcs_address)
+        gcs.settimeout(2.0)
+        loop.start()
+        try:
+            drone.bus.ticks.put(ClockTick(0, 0.1, {}))
+            drone.bus.wakeup.poke()
+            deadline = time.monotonic() + 5.0
+            while not drone.bus.states and time.monotonic() < deadline:
+                time.sleep(0.001)
+            assert drone.bus.states and drone.bus.states[-1].tick == 0
+            mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
+            msg = mav.command_long_encode(1, 1, 31000, 0, 0, 0, 0, 0, 0, 0, 0)
+            sent = time.monotonic()
+            gcs.sendto(bytes(msg.pack(mav)), ("127.0.0.1", drone.endpoint.local_port))
+            parser = mavlink2.MAVLink(None)
+            ack = None
+            while ack is None:
+                for m in parser.parse_buffer(gcs.recv(4096)) or []:
+                    if m.get_type() == "COMMAND_ACK" and m.command == 31000:
+                        ack = m
+            waited = time.monotonic() - sent
+        finally:
+            stop.set()
+            drone.bus.wakeup.poke()
+            loop.join(timeout=5.0)
+    assert ack.result == mavlink2.MAV_RESULT_UNSUPPORTED
+    assert waited < TICK_ONLY_WAIT_S + 0.2
+    assert drone.vehicle.sim_time_s == pytest.approx(0.1)  # no tick came: time stood still
