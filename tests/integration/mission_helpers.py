@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import json
 import os
 import subprocess
 import sys
-from pathlib import Path
-from typing import Any
 
 TRISAR = [sys.executable, "-m", "trisar_gcs.cli.main"]
 
@@ -45,8 +42,3 @@ def run_trisar(args: list[str], timeout_s: float = 120.0) -> subprocess.Complete
             proc.wait()
     assert drone_pids(f"run{proc.pid}") == [], "trisar run left drone processes behind"
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
-
-
-def read_record(out_dir: Path) -> dict[str, Any]:
-    """Return DIR/episode.json."""
-    return json.loads((out_dir / "episode.json").read_text())

@@ -12,8 +12,9 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import find_free_port_block
-from tests.integration.mission_helpers import TRISAR, read_record, run_trisar
+from tests.integration.mission_helpers import TRISAR, run_trisar
 from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
+from trisar_gcs.episode.record import read_record
 from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 from pymavlink import mavutil
 
-from tests.integration.mission_helpers import read_record, run_trisar
+from tests.integration.mission_helpers import run_trisar
+from trisar_gcs.episode.record import read_record
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
 

@@ -13,7 +13,8 @@ from pathlib import Path
 import pytest
 from pymavlink import mavutil
 
-from tests.integration.mission_helpers import TRISAR, drone_pids, read_record, run_trisar
+from tests.integration.mission_helpers import TRISAR, drone_pids, run_trisar
+from trisar_gcs.episode.record import read_record
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
 

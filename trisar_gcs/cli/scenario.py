@@ -38,9 +38,9 @@ def run(args: argparse.Namespace) -> int:
     """Generate, dump, validate by loading it back, then write atomically."""
     import numpy as np
 
+    from trisar_gcs.atomic_files import atomic_write_text
     from trisar_gcs.errors import ScenarioError
     from trisar_gcs.experiments.scenario_gen import GenerateSpec, Layout, generate_scenario
-    from trisar_gcs.experiments.summary import atomic_write_text
     from trisar_gcs.mission.scenario import default_scenario_path, dump_scenario, load_scenario
 
     base = load_scenario(args.base or default_scenario_path())

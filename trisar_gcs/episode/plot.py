@@ -10,6 +10,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from trisar_gcs.atomic_files import atomic_write
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
@@ -59,10 +61,7 @@ def plot_episode(result: EpisodeResult, path: Path) -> Path:
         f"path {rec.path_length_m:.1f} m, energy {rec.energy_pct:.1f} %, "
         f"violations {v['drone_drone']} drone-drone / {v['drone_obstacle']} drone-obstacle"
     )
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp)
-    tmp.replace(path)
-    return path
+    return atomic_write(path, lambda f: fig.savefig(f, format="png"))
 
 
 def _draw_obstacles(top: Axes, result: EpisodeResult) -> None:

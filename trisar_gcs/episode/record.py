@@ -9,13 +9,13 @@ drops exactly those, so two runs of one seed compare equal. Pure: json/os/numpy 
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from trisar_gcs.atomic_files import atomic_write, atomic_write_text
 
 RECORD_SCHEMA = 1
 RECORD_NAME = "episode.json"
@@ -151,32 +151,18 @@ def strip_wall_time(data: Any) -> Any:
     return data
 
 
-def _atomic_write(path: Path, write: Any) -> None:
-    """Write via a temp file in the same directory and os.replace, so no half file survives."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_record(record: EpisodeRecord, out_dir: Path) -> Path:
     """Write DIR/episode.json atomically and return its path."""
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / RECORD_NAME
     text = json.dumps(record.to_dict(), indent=2, sort_keys=False) + "\n"
-    _atomic_write(path, lambda f: f.write(text.encode()))
-    return path
+    return atomic_write_text(path, text)
 
 
-def read_record(path: Path) -> dict[str, Any]:
-    """Read an episode.json back as a dict (e.g. to resume an experiment)."""
-    return json.loads(path.read_text())
+def read_record(out_dir: Path) -> dict[str, Any]:
+    """Read DIR/episode.json, as write_record wrote it, back as a dict (studies, resumes)."""
+    data: dict[str, Any] = json.loads((out_dir / RECORD_NAME).read_text(encoding="utf-8"))
+    return data
 
 
 def write_trajectories(out_dir: Path, arrays: dict[str, np.ndarray]) -> Path:
@@ -185,5 +171,4 @@ def write_trajectories(out_dir: Path, arrays: dict[str, np.ndarray]) -> Path:
         raise ValueError(f"trajectory arrays {sorted(arrays)} != {sorted(TRAJECTORY_KEYS)}")
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / TRAJECTORIES_NAME
-    _atomic_write(path, lambda f: np.savez_compressed(f, **arrays))
-    return path
+    return atomic_write(path, lambda f: np.savez_compressed(f, **arrays))

@@ -13,8 +13,6 @@ Figures are bare `Figure` objects (no pyplot, no global backend switch): PNGs re
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +22,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from trisar_gcs.atomic_files import atomic_write
 from trisar_gcs.experiments.analysis import CONTINUOUS, DRONE_DRONE, DRONE_OBSTACLE
 from trisar_gcs.experiments.design import CELL_BY_KEY, CELLS
 
@@ -35,15 +34,7 @@ TRAJECTORY_FILE = "trajectories.npz"
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=DPI)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return atomic_write(path, lambda f: fig.savefig(f, dpi=DPI, format="png"))
 
 
 def _strip(ax: Any, frame: pd.DataFrame, metric: str, rng: np.random.Generator) -> None:

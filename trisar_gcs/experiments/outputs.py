@@ -9,12 +9,13 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+from trisar_gcs.atomic_files import atomic_write_text
 from trisar_gcs.experiments import figures
 from trisar_gcs.experiments.analysis import analyse
 from trisar_gcs.experiments.report import ReportMeta, render_report
 from trisar_gcs.experiments.runner import SUMMARY, collect_rows, episode_dir
 from trisar_gcs.experiments.seeds import study_jobs
-from trisar_gcs.experiments.summary import atomic_write_text, study_frame, write_summary
+from trisar_gcs.experiments.summary import study_frame, write_summary
 from trisar_gcs.experiments.worker import EPISODES_DIR
 from trisar_gcs.mission.scenario import Scenario
 

@@ -25,17 +25,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, TextIO
 
+from trisar_gcs.atomic_files import atomic_write_text
+from trisar_gcs.episode.record import RECORD_NAME, read_record
 from trisar_gcs.experiments.errors import StudyError, StudyMismatch
 from trisar_gcs.experiments.progress import ProgressBar
 from trisar_gcs.experiments.seeds import EpisodeJob, study_jobs
-from trisar_gcs.experiments.summary import (
-    RECORD_FILE,
-    SummaryRow,
-    atomic_write_text,
-    read_record,
-    row_from_record,
-    write_summary,
-)
+from trisar_gcs.experiments.summary import SummaryRow, row_from_record, write_summary
 from trisar_gcs.experiments.worker import EPISODES_DIR, TMP_PREFIX
 
 logger = logging.getLogger(__name__)
@@ -80,7 +75,7 @@ def episode_dir(out_dir: Path, job: EpisodeJob) -> Path:
 
 def is_done(out_dir: Path, job: EpisodeJob) -> bool:
     """An episode is done when its renamed directory holds its record."""
-    return (episode_dir(out_dir, job) / RECORD_FILE).is_file()
+    return (episode_dir(out_dir, job) / RECORD_NAME).is_file()
 
 
 def set_aside_unusable(out_dir: Path, jobs: list[EpisodeJob]) -> list[str]:

@@ -1,16 +1,13 @@
 """summary.csv: one row per episode, built from the episodes' JSON records, written atomically.
 
 Owns the row type and the CSV format; reads record dicts (the episode.json fields of issue 2), so
-it needs no episode code. Writes go to a temporary file in the same directory and os.replace it.
+it needs no episode code. It writes through atomic_files: a reader never sees half a file.
 """
 
 from __future__ import annotations
 
 import csv
 import io
-import json
-import os
-import tempfile
 from collections.abc import Iterable
 from dataclasses import astuple, dataclass, fields
 from pathlib import Path
@@ -18,9 +15,8 @@ from typing import Any
 
 import pandas as pd
 
+from trisar_gcs.atomic_files import atomic_write_text
 from trisar_gcs.experiments.design import CELL_BY_KEY, CELLS
-
-RECORD_FILE = "episode.json"
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,28 +62,6 @@ def row_from_record(record: dict[str, Any]) -> SummaryRow:
         alloc_time_ms=float(allocation["time_ms"]),
         generations=int(allocation["generations"]),
     )
-
-
-def read_record(episode_dir: Path) -> dict[str, Any]:
-    """Load one episode directory's record."""
-    with (episode_dir / RECORD_FILE).open(encoding="utf-8") as f:
-        data: dict[str, Any] = json.load(f)
-    return data
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write text to path so a reader (or a crash) only ever sees the old or the new whole file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _sort_key(row: SummaryRow) -> tuple[int, int]:
