@@ -54,9 +54,13 @@ def _cpu_model() -> str:
 def stats_ms(samples_ns: Sequence[int]) -> dict[str, float]:
     """Return n, median, p95, mean and min of nanosecond samples, in milliseconds."""
     ms = np.asarray(samples_ns, dtype=float) / NS_PER_MS
-    return {"n": int(ms.size), "median_ms": float(np.median(ms)),
-            "p95_ms": float(np.percentile(ms, 95)), "mean_ms": float(ms.mean()),
-            "min_ms": float(ms.min())}
+    return {
+        "n": int(ms.size),
+        "median_ms": float(np.median(ms)),
+        "p95_ms": float(np.percentile(ms, 95)),
+        "mean_ms": float(ms.mean()),
+        "min_ms": float(ms.min()),
+    }
 
 
 def time_ns(fn: Callable[[], object]) -> tuple[int, object]:
@@ -95,8 +99,10 @@ def _cell(value: Any) -> str:
 def print_environment(env: dict[str, Any]) -> None:
     """Print the environment as one line under a table."""
     pkgs = ", ".join(f"{k} {v}" for k, v in env["packages"].items() if v)
-    print(f"\n{env['processor']} ({env['cpus']} cpus), {env['system']}, Python {env['python']}; "
-          f"{pkgs}")
+    print(
+        f"\n{env['processor']} ({env['cpus']} cpus), {env['system']}, Python {env['python']}; "
+        f"{pkgs}"
+    )
 
 
 def emit(as_json: bool, results: dict[str, Any], show: Callable[[dict[str, Any]], None]) -> None:

@@ -63,24 +63,33 @@ def measure(episodes: int) -> dict[str, Any]:
             t1 = time.perf_counter_ns()
             fleets.close()
             fresh[-1] += time.perf_counter_ns() - t1
-    return {"episodes": episodes, "kinematic": stats_ms(kinematic),
-            "jsbsim_first_with_startup": stats_ms(first), "jsbsim_reset": stats_ms(reset),
-            "jsbsim_fresh_fleet": stats_ms(fresh)}
+    return {
+        "episodes": episodes,
+        "kinematic": stats_ms(kinematic),
+        "jsbsim_first_with_startup": stats_ms(first),
+        "jsbsim_reset": stats_ms(reset),
+        "jsbsim_fresh_fleet": stats_ms(fresh),
+    }
 
 
 def show(r: dict[str, Any]) -> None:
     """Print the table."""
     rows = []
-    for key, label in (("kinematic", "kinematic, in-process"),
-                       ("jsbsim_reset", "JSBSim, fleet reset per episode (ours)"),
-                       ("jsbsim_fresh_fleet", "JSBSim, fleet started per episode (baseline)"),
-                       ("jsbsim_first_with_startup", "JSBSim, first episode incl. start-up")):
+    for key, label in (
+        ("kinematic", "kinematic, in-process"),
+        ("jsbsim_reset", "JSBSim, fleet reset per episode (ours)"),
+        ("jsbsim_fresh_fleet", "JSBSim, fleet started per episode (baseline)"),
+        ("jsbsim_first_with_startup", "JSBSim, first episode incl. start-up"),
+    ):
         s = r[key]
         study = "-" if key.endswith("startup") else s["median_ms"] * STUDY_EPISODES / 1e3 / 60
         rows.append((label, s["n"], s["median_ms"] / 1e3, s["p95_ms"] / 1e3, study))
     speedup = r["jsbsim_fresh_fleet"]["median_ms"] / r["jsbsim_reset"]["median_ms"]
-    print_table("Wall time per episode (metropolis, Full, one worker)",
-                ("way", "n", "median s", "p95 s", "4x30 study, 1 worker (min)"), rows)
+    print_table(
+        "Wall time per episode (metropolis, Full, one worker)",
+        ("way", "n", "median s", "p95 s", "4x30 study, 1 worker (min)"),
+        rows,
+    )
     print(f"\nreset vs fresh fleet: {speedup:.2f}x faster per episode")
 
 

@@ -72,8 +72,9 @@ class DeapGa:
         costs = cost_matrix(problem).tolist()
         penalty = problem.cost.unassigned_penalty
         n = problem.n_tasks
-        population = [self.creator.TrisarIndividual(random.sample(range(n), n))
-                      for _ in range(p.population)]
+        population = [
+            self.creator.TrisarIndividual(random.sample(range(n), n)) for _ in range(p.population)
+        ]
         for ind in population:
             ind.fitness.values = (_decode_python(costs, ind, penalty),)
         best = min(ind.fitness.values[0] for ind in population)
@@ -109,8 +110,9 @@ def bench_time(s: Scenario, n_seeds: int) -> dict[str, Any]:
         problem, rng = _metropolis_problem(s, 10_000 + seed)
         ga.allocate(problem, rng)
         deap_ga.allocate(problem, seed)
-    rows: dict[str, dict[str, list]] = {k: {"ns": [], "cost": [], "gens": []}
-                                        for k in ("ga", "deap", "greedy")}
+    rows: dict[str, dict[str, list]] = {
+        k: {"ns": [], "cost": [], "gens": []} for k in ("ga", "deap", "greedy")
+    }
     for seed in range(n_seeds):
         problem, rng = _metropolis_problem(s, seed)
         runs = {
@@ -123,8 +125,14 @@ def bench_time(s: Scenario, n_seeds: int) -> dict[str, Any]:
             rows[name]["ns"].append(ns)
             rows[name]["cost"].append(cost)
             rows[name]["gens"].append(gens)
-    out = {name: {**stats_ms(r["ns"]), "mean_cost": float(np.mean(r["cost"])),
-                  "mean_generations": float(np.mean(r["gens"]))} for name, r in rows.items()}
+    out = {
+        name: {
+            **stats_ms(r["ns"]),
+            "mean_cost": float(np.mean(r["cost"])),
+            "mean_generations": float(np.mean(r["gens"])),
+        }
+        for name, r in rows.items()
+    }
     out["speedup_median_vs_deap"] = out["deap"]["median_ms"] / out["ga"]["median_ms"]
     return out
 
@@ -135,6 +143,7 @@ def _cost_gens(allocation: Any) -> tuple[float, int]:
 
 def random_instance(rng: np.random.Generator) -> AllocationProblem:
     """Return a random 3 x 8 instance: positions, batteries, urgencies and types all drawn."""
+
     def positions(n: int) -> np.ndarray:
         xy = rng.uniform(-AREA_HALF_M, AREA_HALF_M, size=(n, 2))
         return np.column_stack([xy, rng.uniform(0.0, ALT_MAX_M, size=n)])
@@ -164,16 +173,22 @@ def bench_quality(params: GaParams, n_instances: int) -> dict[str, Any]:
         problem = random_instance(rng)
         costs = cost_matrix(problem)
         _, best = optimum(costs, problem.cost.unassigned_penalty, orders)
-        found = {"ga": ga.allocate(problem, rng).cost,
-                 "deap": deap_ga.allocate(problem, k)[0],
-                 "greedy": greedy.allocate(problem, rng).cost}
+        found = {
+            "ga": ga.allocate(problem, rng).cost,
+            "deap": deap_ga.allocate(problem, k)[0],
+            "greedy": greedy.allocate(problem, rng).cost,
+        }
         for name, cost in found.items():
             hits[name] += cost <= best * (1 + EQUAL_REL_TOL)
             gaps[name].append(cost / best - 1.0)
-    return {name: {"optimal_share": hits[name] / n_instances,
-                   "mean_gap_pct": 100 * float(np.mean(gaps[name])),
-                   "max_gap_pct": 100 * float(np.max(gaps[name]))} for name in hits} | {
-        "instances": n_instances, "orders_per_instance": int(orders.shape[0])}
+    return {
+        name: {
+            "optimal_share": hits[name] / n_instances,
+            "mean_gap_pct": 100 * float(np.mean(gaps[name])),
+            "max_gap_pct": 100 * float(np.max(gaps[name])),
+        }
+        for name in hits
+    } | {"instances": n_instances, "orders_per_instance": int(orders.shape[0])}
 
 
 def _show(r: dict[str, Any]) -> None:
@@ -182,8 +197,17 @@ def _show(r: dict[str, Any]) -> None:
         f"GA allocation time, metropolis, {t['ga']['n']} seeds "
         f"(GA {t['speedup_median_vs_deap']:.1f}x faster than DEAP at the median)",
         ["allocator", "median ms", "p95 ms", "mean ms", "mean cost", "mean gens"],
-        [[name, t[name]["median_ms"], t[name]["p95_ms"], t[name]["mean_ms"],
-          t[name]["mean_cost"], t[name]["mean_generations"]] for name in ("ga", "deap", "greedy")],
+        [
+            [
+                name,
+                t[name]["median_ms"],
+                t[name]["p95_ms"],
+                t[name]["mean_ms"],
+                t[name]["mean_cost"],
+                t[name]["mean_generations"],
+            ]
+            for name in ("ga", "deap", "greedy")
+        ],
     )
     q = r["quality"]
     print()
@@ -191,8 +215,15 @@ def _show(r: dict[str, Any]) -> None:
         f"Solution quality, {q['instances']} random {N_AGENTS}x{N_TASKS} instances "
         f"(optimum over all {q['orders_per_instance']} orders)",
         ["allocator", "optimal share", "mean gap %", "max gap %"],
-        [[name, f"{100 * q[name]['optimal_share']:.1f} %", q[name]["mean_gap_pct"],
-          q[name]["max_gap_pct"]] for name in ("ga", "deap", "greedy")],
+        [
+            [
+                name,
+                f"{100 * q[name]['optimal_share']:.1f} %",
+                q[name]["mean_gap_pct"],
+                q[name]["max_gap_pct"],
+            ]
+            for name in ("ga", "deap", "greedy")
+        ],
     )
 
 

@@ -45,6 +45,7 @@ def cpu_s(pid: int) -> float:
 
 # ---- baselines (run as child processes of this module) ------------------------------------
 
+
 def _baseline(kind: str, duration_s: float) -> None:
     """Step bare JSBSim or the Vehicle in realtime at LOOP_HZ for duration_s; print sim time."""
     if kind == "fdm":
@@ -69,20 +70,38 @@ def _baseline(kind: str, duration_s: float) -> None:
 
 def measure_baseline(kind: str, window_s: float) -> dict[str, Any]:
     """Run one baseline process; return its CPU % of one core and real-time factor."""
-    proc = subprocess.Popen([sys.executable, "-m", "benchmarks.drone_cpu", "--baseline", kind,
-                             "--window-s", str(window_s + 2.0)], stdout=subprocess.PIPE,
-                            text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "benchmarks.drone_cpu",
+            "--baseline",
+            kind,
+            "--window-s",
+            str(window_s + 2.0),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     time.sleep(2.0)  # import and model load are not part of the steady state
     c0, w0 = cpu_s(proc.pid), time.monotonic()
     time.sleep(window_s)
     c1, w1 = cpu_s(proc.pid), time.monotonic()
     out, _ = proc.communicate(timeout=30)
     pct = 100.0 * (c1 - c0) / (w1 - w0)
-    return {"case": f"baseline: {kind}", "procs": 1, "cpu_pct_median": pct, "cpu_pct_p95": pct,
-            "cpu_pct_total": pct, "rtf_median": float(out.strip()), "rtf_min": float(out.strip())}
+    return {
+        "case": f"baseline: {kind}",
+        "procs": 1,
+        "cpu_pct_median": pct,
+        "cpu_pct_p95": pct,
+        "cpu_pct_total": pct,
+        "rtf_median": float(out.strip()),
+        "rtf_min": float(out.strip()),
+    }
 
 
 # ---- drones ---------------------------------------------------------------------------------
+
 
 class Gcs:
     """A minimal GCS for N drones: one bound UDP socket each, heartbeats, draining, commands."""
@@ -115,8 +134,9 @@ class Gcs:
                 self.peers[i] = addr
                 for m in self.parsers[i].parse_buffer(data) or []:
                     if m.get_type() == "SYS_STATUS":
-                        self.ready[i] = bool(m.onboard_control_sensors_health
-                                             & mavlink2.MAV_SYS_STATUS_PREARM_CHECK)
+                        self.ready[i] = bool(
+                            m.onboard_control_sensors_health & mavlink2.MAV_SYS_STATUS_PREARM_CHECK
+                        )
 
     def run(self) -> None:
         next_beat = 0.0
@@ -142,12 +162,21 @@ def measure_fleet(count: int, window_s: float) -> dict[str, Any]:
     router = open_session(ZenohSettings(mode=ZenohMode.ROUTER, listen=(endpoint,)))
     fleet = f"bench{uuid.uuid4().hex[:8]}"
     states: dict[int, VehicleTelemetry] = {}
-    sub = router.declare_subscriber(keys.vehicle_states(fleet), lambda s: states.__setitem__(
-        (t := VehicleTelemetry.decode(s.payload.to_bytes())).vehicle_id, t))
+    sub = router.declare_subscriber(
+        keys.vehicle_states(fleet),
+        lambda s: states.__setitem__(
+            (t := VehicleTelemetry.decode(s.payload.to_bytes())).vehicle_id, t
+        ),
+    )
     base = free_udp_block(count, 10)
     gcs = Gcs([base + 10 * i for i in range(count)])
-    spec = FleetSpec(count=count, fleet=fleet, mavlink_port_base=base, zenoh_connect=(endpoint,),
-                     spawns=tuple((6.0 * i, 0.0, 0.0) for i in range(count)))
+    spec = FleetSpec(
+        count=count,
+        fleet=fleet,
+        mavlink_port_base=base,
+        zenoh_connect=(endpoint,),
+        spawns=tuple((6.0 * i, 0.0, 0.0) for i in range(count)),
+    )
     thread = threading.Thread(target=gcs.run, daemon=True)
     try:
         with FleetLauncher(spec, ready_timeout_s=120.0, stderr=subprocess.DEVNULL) as launcher:
@@ -175,20 +204,37 @@ def measure_fleet(count: int, window_s: float) -> dict[str, Any]:
         router.close()
     pct = 100.0 * (np.asarray(c1) - np.asarray(c0)) / (w1 - w0)
     rtf = np.asarray([(s1[k].sim_time_s - s0[k].sim_time_s) / (w1 - w0) for k in s0 if k in s1])
-    return {"case": f"drones hovering ({hovering}/{count})", "procs": count,
-            "cpu_pct_median": float(np.median(pct)), "cpu_pct_p95": float(np.percentile(pct, 95)),
-            "cpu_pct_total": float(pct.sum()), "rtf_median": float(np.median(rtf)),
-            "rtf_min": float(rtf.min())}
+    return {
+        "case": f"drones hovering ({hovering}/{count})",
+        "procs": count,
+        "cpu_pct_median": float(np.median(pct)),
+        "cpu_pct_p95": float(np.percentile(pct, 95)),
+        "cpu_pct_total": float(pct.sum()),
+        "rtf_median": float(np.median(rtf)),
+        "rtf_min": float(rtf.min()),
+    }
 
 
 def show(results: dict[str, Any]) -> None:
     """Print the table."""
-    rows = [[r["case"], r["procs"], r["cpu_pct_median"], r["cpu_pct_p95"], r["cpu_pct_total"],
-             r["rtf_median"], r["rtf_min"]] for r in results["rows"]]
-    print_table(f"CPU per drone process, realtime, window {results['window_s']:g} s "
-                f"(target <= {TARGET_PCT:g} % of one core per drone)",
-                ["case", "procs", "CPU %/proc median", "p95", "CPU % total", "RTF median",
-                 "RTF min"], rows)
+    rows = [
+        [
+            r["case"],
+            r["procs"],
+            r["cpu_pct_median"],
+            r["cpu_pct_p95"],
+            r["cpu_pct_total"],
+            r["rtf_median"],
+            r["rtf_min"],
+        ]
+        for r in results["rows"]
+    ]
+    print_table(
+        f"CPU per drone process, realtime, window {results['window_s']:g} s "
+        f"(target <= {TARGET_PCT:g} % of one core per drone)",
+        ["case", "procs", "CPU %/proc median", "p95", "CPU % total", "RTF median", "RTF min"],
+        rows,
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

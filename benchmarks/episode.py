@@ -51,7 +51,9 @@ def _config(scenario: Scenario, lockstep: bool = True) -> StackConfig:
     return StackConfig(
         fleet=f"bench{uuid.uuid4().hex[:8]}",
         spawns_enu_m=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in scenario.agents),
-        origin=scenario.origin, lockstep=lockstep, dt_s=scenario.thresholds.dt_s,
+        origin=scenario.origin,
+        lockstep=lockstep,
+        dt_s=scenario.thresholds.dt_s,
     )
 
 
@@ -68,15 +70,18 @@ def lockstep_episodes(scenario: Scenario, repeats: int) -> dict[str, Any]:
             fleet = stack.episode_fleet(_ids(scenario), land_at_finish=False)
             result = run_episode(scenario, Variant.FULL, SEED + r, fleet, backend="jsbsim")
             timing = fleet.record_info()["timing"]
-            rows.append({
-                "steps": result.record.steps, "completed": result.record.completed,
-                "episode_sim_s": timing["episode_sim_s"],
-                "episode_wall_s": timing["episode_wall_s"],
-                "rtf": timing["real_time_factor"],
-                "takeoff_sim_s": result.record.start_phase.sim_time_s,
-                "takeoff_wall_s": timing["start_phase_wall_s"],
-                "step_ms_median": result.record.timing.step_ms_median,
-            })
+            rows.append(
+                {
+                    "steps": result.record.steps,
+                    "completed": result.record.completed,
+                    "episode_sim_s": timing["episode_sim_s"],
+                    "episode_wall_s": timing["episode_wall_s"],
+                    "rtf": timing["real_time_factor"],
+                    "takeoff_sim_s": result.record.start_phase.sim_time_s,
+                    "takeoff_wall_s": timing["start_phase_wall_s"],
+                    "step_ms_median": result.record.timing.step_ms_median,
+                }
+            )
         startup = stack.startup_wall_s
     return {"drones": len(scenario.agents), "startup_wall_s": startup, "episodes": rows}
 
@@ -90,15 +95,26 @@ def kinematic_episodes(scenario: Scenario, repeats: int) -> list[dict[str, Any]]
         result = run_episode(scenario, Variant.FULL, SEED + r, fleet, backend="kinematic")
         wall = time.perf_counter() - t0
         sim = result.record.steps * scenario.thresholds.dt_s
-        rows.append({"steps": result.record.steps, "episode_sim_s": sim,
-                     "episode_wall_s": wall, "rtf": sim / wall})
+        rows.append(
+            {
+                "steps": result.record.steps,
+                "episode_sim_s": sim,
+                "episode_wall_s": wall,
+                "rtf": sim / wall,
+            }
+        )
     return rows
 
 
 def scaled_scenario(base: Scenario, n: int, max_steps: int) -> Scenario:
     """The metropolis for 5 agents, else a generated ring scenario; cut at max_steps."""
-    scenario = base if n == len(base.agents) else generate_scenario(
-        base, GenerateSpec(agents=n, targets=max(8, 8 * n // 5)), np.random.default_rng(n))
+    scenario = (
+        base
+        if n == len(base.agents)
+        else generate_scenario(
+            base, GenerateSpec(agents=n, targets=max(8, 8 * n // 5)), np.random.default_rng(n)
+        )
+    )
     return replace(scenario, thresholds=replace(scenario.thresholds, max_steps=max_steps))
 
 
@@ -117,7 +133,8 @@ def realtime_figures(scenario: Scenario, max_steps: int, latency_s: float) -> di
     dev_ms = np.abs(periods - dt) * 1e3
     lat_ms = np.asarray(latencies) * 1e3
     return {
-        "periods": int(periods.size), "period_ms_median": float(np.median(periods) * 1e3),
+        "periods": int(periods.size),
+        "period_ms_median": float(np.median(periods) * 1e3),
         "jitter_ms_p50": float(np.median(dev_ms)),
         "jitter_ms_p99": float(np.percentile(dev_ms, 99)),
         "jitter_ms_max": float(dev_ms.max()),
@@ -146,8 +163,12 @@ def _echo_latencies(stack: FleetStack, dt_s: float, duration_s: float) -> list[f
             for link in links:
                 link.poll()
                 echo, sysid = link.target_echo, link.system_id
-                if (sysid in sent and echo is not None and abs(echo[0] - north) < ECHO_TOL_M_S
-                        and echo[3] >= sent[sysid]):
+                if (
+                    sysid in sent
+                    and echo is not None
+                    and abs(echo[0] - north) < ECHO_TOL_M_S
+                    and echo[3] >= sent[sysid]
+                ):
                     latencies.append(echo[3] - sent.pop(sysid))
         if (left := next_s - time.monotonic()) > 0.0:
             time.sleep(left)
@@ -163,36 +184,91 @@ def _show(results: dict[str, Any]) -> None:
     eps = lock["episodes"]
     print_table(
         f"Default mission (metropolis, full), {len(eps)} episodes, medians",
-        ["backend", "drones", "start-up s", "take-off sim s", "take-off wall s", "episode sim s",
-         "episode wall s", "real-time factor", "step ms"],
-        [["jsbsim lockstep", lock["drones"], lock["startup_wall_s"], _median(eps, "takeoff_sim_s"),
-          _median(eps, "takeoff_wall_s"), _median(eps, "episode_sim_s"),
-          _median(eps, "episode_wall_s"), _median(eps, "rtf"), _median(eps, "step_ms_median")],
-         ["kinematic", lock["drones"], 0.0, 0.0, 0.0, _median(kin, "episode_sim_s"),
-          _median(kin, "episode_wall_s"), _median(kin, "rtf"), math.nan]],
+        [
+            "backend",
+            "drones",
+            "start-up s",
+            "take-off sim s",
+            "take-off wall s",
+            "episode sim s",
+            "episode wall s",
+            "real-time factor",
+            "step ms",
+        ],
+        [
+            [
+                "jsbsim lockstep",
+                lock["drones"],
+                lock["startup_wall_s"],
+                _median(eps, "takeoff_sim_s"),
+                _median(eps, "takeoff_wall_s"),
+                _median(eps, "episode_sim_s"),
+                _median(eps, "episode_wall_s"),
+                _median(eps, "rtf"),
+                _median(eps, "step_ms_median"),
+            ],
+            [
+                "kinematic",
+                lock["drones"],
+                0.0,
+                0.0,
+                0.0,
+                _median(kin, "episode_sim_s"),
+                _median(kin, "episode_wall_s"),
+                _median(kin, "rtf"),
+                math.nan,
+            ],
+        ],
     )
     each = ", ".join(f"{e['rtf']:.1f}" for e in eps)
     print(f"target: jsbsim lockstep >= 20x real time; per episode {each}")
     ref = results["host_reference"]
-    print(f"host speed now: bare JSBSim {ref['before']:.0f}x real time before the episodes, "
-          f"{ref['after']:.0f}x after (a quiet host gives about 900x; a shared host drifts, "
-          f"and the episode figures with it)\n")
+    print(
+        f"host speed now: bare JSBSim {ref['before']:.0f}x real time before the episodes, "
+        f"{ref['after']:.0f}x after (a quiet host gives about 900x; a shared host drifts, "
+        f"and the episode figures with it)\n"
+    )
     print_table(
         "Lockstep scaling (one episode each, cut at --max-steps)",
         ["drones", "start-up s", "steps", "episode sim s", "episode wall s", "real-time factor"],
-        [[s["drones"], s["startup_wall_s"], s["episodes"][0]["steps"],
-          s["episodes"][0]["episode_sim_s"], s["episodes"][0]["episode_wall_s"],
-          s["episodes"][0]["rtf"]] for s in results["scaling"]],
+        [
+            [
+                s["drones"],
+                s["startup_wall_s"],
+                s["episodes"][0]["steps"],
+                s["episodes"][0]["episode_sim_s"],
+                s["episodes"][0]["episode_wall_s"],
+                s["episodes"][0]["rtf"],
+            ]
+            for s in results["scaling"]
+        ],
     )
     rt = results["realtime"]
     print()
     print_table(
         "Realtime mode, 5 drones, GCS at 10 Hz wall",
-        ["periods", "period ms", "jitter p50 ms", "jitter p99 ms", "jitter max ms",
-         "latency n", "latency p50 ms", "latency p99 ms"],
-        [[rt["periods"], rt["period_ms_median"], rt["jitter_ms_p50"], rt["jitter_ms_p99"],
-          rt["jitter_ms_max"], rt["latency_samples"], rt["latency_ms_p50"],
-          rt["latency_ms_p99"]]],
+        [
+            "periods",
+            "period ms",
+            "jitter p50 ms",
+            "jitter p99 ms",
+            "jitter max ms",
+            "latency n",
+            "latency p50 ms",
+            "latency p99 ms",
+        ],
+        [
+            [
+                rt["periods"],
+                rt["period_ms_median"],
+                rt["jitter_ms_p50"],
+                rt["jitter_ms_p99"],
+                rt["jitter_ms_max"],
+                rt["latency_samples"],
+                rt["latency_ms_p50"],
+                rt["latency_ms_p99"],
+            ]
+        ],
     )
 
 
@@ -200,12 +276,25 @@ def main() -> None:
     """Run every section and print (or --json) the results."""
     p = parser(__doc__.splitlines()[0])
     p.add_argument("--repeats", type=int, default=3, help="default-mission episodes (3)")
-    p.add_argument("--sizes", type=int, nargs="+", default=[5, 10, 25, 50],
-                   help="fleet sizes for the scaling table (5 10 25 50)")
-    p.add_argument("--max-steps", type=int, default=300,
-                   help="cut-off of scaling and realtime episodes, steps (300)")
-    p.add_argument("--latency-s", type=float, default=10.0,
-                   help="wall seconds of setpoint-latency probing (10)")
+    p.add_argument(
+        "--sizes",
+        type=int,
+        nargs="+",
+        default=[5, 10, 25, 50],
+        help="fleet sizes for the scaling table (5 10 25 50)",
+    )
+    p.add_argument(
+        "--max-steps",
+        type=int,
+        default=300,
+        help="cut-off of scaling and realtime episodes, steps (300)",
+    )
+    p.add_argument(
+        "--latency-s",
+        type=float,
+        default=10.0,
+        help="wall seconds of setpoint-latency probing (10)",
+    )
     args = p.parse_args()
     base = load_scenario(default_scenario_path())
     before = bare_jsbsim_speedup()
@@ -214,8 +303,9 @@ def main() -> None:
         "host_reference": {"before": before, "after": bare_jsbsim_speedup()},
         "lockstep": lockstep,
         "kinematic": kinematic_episodes(base, args.repeats),
-        "scaling": [lockstep_episodes(scaled_scenario(base, n, args.max_steps), 1)
-                    for n in args.sizes],
+        "scaling": [
+            lockstep_episodes(scaled_scenario(base, n, args.max_steps), 1) for n in args.sizes
+        ],
         "realtime": realtime_figures(base, min(args.max_steps, 150), args.latency_s),
     }
     emit(args.json, results, _show)

@@ -72,17 +72,20 @@ def measure(sim_s: float, reps: int) -> dict[str, Any]:
     cases = {
         "bare JSBSim (no controller)": _bare(sim_s, reps),
         "vehicle hover (GUIDED 0 m/s)": _vehicle(sim_s, reps, VelocitySetpoint((0.0, 0.0, 0.0))),
-        "vehicle cruise (GUIDED 10 m/s)": _vehicle(sim_s, reps,
-                                                   VelocitySetpoint((0.0, 10.0, 0.0))),
+        "vehicle cruise (GUIDED 10 m/s)": _vehicle(sim_s, reps, VelocitySetpoint((0.0, 10.0, 0.0))),
     }
     rows = []
     for name, samples in cases.items():
         st = stats_ms(samples)
-        rows.append({
-            "case": name, **st, "sim_s": sim_s,
-            "speedup_median": sim_s * 1e3 / st["median_ms"],
-            "speedup_p95": sim_s * 1e3 / st["p95_ms"],
-        })
+        rows.append(
+            {
+                "case": name,
+                **st,
+                "sim_s": sim_s,
+                "speedup_median": sim_s * 1e3 / st["median_ms"],
+                "speedup_p95": sim_s * 1e3 / st["p95_ms"],
+            }
+        )
     return {"benchmark": "vehicle", "target_speedup": 200.0, "rows": rows}
 
 
@@ -128,16 +131,29 @@ def step_response(path: Path) -> dict[str, float]:
     plt.close(fig)
     after = [s for s in log if s.sim_time_s >= t_step]
     t90 = next(s.sim_time_s - t_step for s in after if s.vel_enu_m_s[1] >= 9.0)
-    return {"t90_s": t90, "v_max_m_s": max(s.vel_enu_m_s[1] for s in after),
-            "alt_dev_m": max(abs(s.pos_enu_m[2] - 10.0) for s in after)}
+    return {
+        "t90_s": t90,
+        "v_max_m_s": max(s.vel_enu_m_s[1] for s in after),
+        "alt_dev_m": max(abs(s.pos_enu_m[2] - 10.0) for s in after),
+    }
 
 
 def _show(results: dict[str, Any]) -> None:
     print_table(
         f"One vehicle, sim seconds per wall second (target >= {results['target_speedup']:.0f}x)",
         ["case", "n", "sim s/rep", "median ms", "p95 ms", "x realtime (median)", "x (p95)"],
-        [[r["case"], r["n"], r["sim_s"], r["median_ms"], r["p95_ms"], r["speedup_median"],
-          r["speedup_p95"]] for r in results["rows"]],
+        [
+            [
+                r["case"],
+                r["n"],
+                r["sim_s"],
+                r["median_ms"],
+                r["p95_ms"],
+                r["speedup_median"],
+                r["speedup_p95"],
+            ]
+            for r in results["rows"]
+        ],
     )
     if "step" in results:
         print(f"\nstep response written to {results['plot']}: {results['step']}")
@@ -147,8 +163,12 @@ def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print its table (or JSON)."""
     p = parser(__doc__.splitlines()[0])
     p.add_argument("--reps", type=int, default=7, help="timed repetitions (default %(default)s)")
-    p.add_argument("--sim-s", type=float, default=20.0,
-                   help="simulated seconds per repetition (default %(default)s)")
+    p.add_argument(
+        "--sim-s",
+        type=float,
+        default=20.0,
+        help="simulated seconds per repetition (default %(default)s)",
+    )
     p.add_argument("--plot", type=Path, default=None, help="write the step-response PNG here")
     args = p.parse_args(argv)
     results = measure(args.sim_s, args.reps)

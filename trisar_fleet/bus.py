@@ -151,4 +151,3 @@ class DroneBus(Closing):
         self._stats_pub.undeclare()
         self._session.close()
         self.wakeup.close()
-

@@ -40,11 +40,18 @@ def fleet(fleet_name: str, zenoh_router: str) -> Iterator[FleetFactory]:
     """Factory: start N drones (kwargs go to FleetSpec); every one is stopped at teardown."""
     launchers: list[FleetLauncher] = []
 
-    def start(count: int = 1, personality: Personality = Personality.ARDUCOPTER,
-              **kwargs: Any) -> FleetLauncher:
+    def start(
+        count: int = 1, personality: Personality = Personality.ARDUCOPTER, **kwargs: Any
+    ) -> FleetLauncher:
         base = find_free_port_block(count, port_stride(personality), socket.SOCK_DGRAM)
-        spec = FleetSpec(count=count, personality=personality, fleet=fleet_name,
-                         mavlink_port_base=base, zenoh_connect=(zenoh_router,), **kwargs)
+        spec = FleetSpec(
+            count=count,
+            personality=personality,
+            fleet=fleet_name,
+            mavlink_port_base=base,
+            zenoh_connect=(zenoh_router,),
+            **kwargs,
+        )
         launcher = FleetLauncher(spec, ready_timeout_s=30.0)
         launchers.append(launcher)
         launcher.start()

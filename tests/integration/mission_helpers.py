@@ -24,16 +24,23 @@ def drone_pids(fleet_prefix: str) -> list[int]:
             continue
         if zombie or b"trisar_fleet" not in argv:
             continue
-        if any(a == b"--fleet" and i + 1 < len(argv) and argv[i + 1].startswith(
-                fleet_prefix.encode()) for i, a in enumerate(argv)):
+        if any(
+            a == b"--fleet" and i + 1 < len(argv) and argv[i + 1].startswith(fleet_prefix.encode())
+            for i, a in enumerate(argv)
+        ):
             found.append(int(entry))
     return found
 
 
 def run_trisar(args: list[str], timeout_s: float = 120.0) -> subprocess.CompletedProcess[str]:
     """Run `trisar ARGS` to its end; assert afterwards that it left no drone behind."""
-    proc = subprocess.Popen([*TRISAR, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+    proc = subprocess.Popen(
+        [*TRISAR, *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     try:
         out, err = proc.communicate(timeout=timeout_s)
     finally:

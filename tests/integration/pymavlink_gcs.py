@@ -52,8 +52,13 @@ class PymavlinkGcs:
                 raise TimeoutError(f"pymavlink GCS: {what} not within {timeout_s} s")
             self.pump()
 
-    def wait_msg(self, mtype: str, pred: Callable[[Message], bool], timeout_s: float,
-                 since: int | None = None) -> Message:
+    def wait_msg(
+        self,
+        mtype: str,
+        pred: Callable[[Message], bool],
+        timeout_s: float,
+        since: int | None = None,
+    ) -> Message:
         """Wait for a message of a type that satisfies pred, new since index `since` (or now)."""
         start = len(self.seen) if since is None else since
         found: list[Message] = []
@@ -78,8 +83,9 @@ class PymavlinkGcs:
     def command(self, command: int, *params: float, timeout_s: float = 5.0) -> Message:
         """Send COMMAND_LONG and return its COMMAND_ACK."""
         p = [*params, *([0.0] * (7 - len(params)))]
-        self.mav.command_long_send(self.conn.target_system, self.conn.target_component,
-                                   command, 0, *p)
+        self.mav.command_long_send(
+            self.conn.target_system, self.conn.target_component, command, 0, *p
+        )
         return self.wait_msg("COMMAND_ACK", lambda m: m.command == command, timeout_s)
 
     def mode(self) -> str:

@@ -14,8 +14,20 @@ pytestmark = [pytest.mark.integration, pytest.mark.timeout(300)]
 
 
 def _study(out: Path) -> list[dict[str, str]]:
-    cmd = [sys.executable, "-m", "trisar_gcs.cli.main", "ablation", "--episodes", "1",
-           "--jobs", "1", "--seed", "99", "--out", str(out)]  # default backend: jsbsim
+    cmd = [
+        sys.executable,
+        "-m",
+        "trisar_gcs.cli.main",
+        "ablation",
+        "--episodes",
+        "1",
+        "--jobs",
+        "1",
+        "--seed",
+        "99",
+        "--out",
+        str(out),
+    ]  # default backend: jsbsim
     done = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=240)
     assert done.returncode == 0, done.stderr[-2000:]
     with (out / "summary.csv").open(newline="") as f:
@@ -31,4 +43,5 @@ def test_jsbsim_study_runs_on_reused_fleets_and_repeats_exactly(tmp_path: Path) 
     second = _study(tmp_path / "b")
     drop = "alloc_time_ms"  # wall time, the only figure allowed to differ
     assert [{k: v for k, v in r.items() if k != drop} for r in second] == [
-        {k: v for k, v in r.items() if k != drop} for r in first]
+        {k: v for k, v in r.items() if k != drop} for r in first
+    ]

@@ -22,9 +22,23 @@ SEED = 4242
 
 
 def _ablation(out: Path, episodes: int, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "trisar_gcs.cli.main", "ablation", "--episodes", str(episodes),
-            "--jobs", "2", "--backend", "kinematic", "--seed", str(SEED), "--out", str(out),
-            *extra]
+    return [
+        sys.executable,
+        "-m",
+        "trisar_gcs.cli.main",
+        "ablation",
+        "--episodes",
+        str(episodes),
+        "--jobs",
+        "2",
+        "--backend",
+        "kinematic",
+        "--seed",
+        str(SEED),
+        "--out",
+        str(out),
+        *extra,
+    ]
 
 
 def _run(cmd: list[str]) -> subprocess.CompletedProcess[str]:
@@ -48,15 +62,28 @@ def test_small_study_writes_report_and_figures_and_repeats_exactly(tmp_path: Pat
         assert "ETA" in done.stderr  # the progress bar
     rows = _summary(a)
     assert len(rows) == 8 and {r["variant"] for r in rows} == {
-        "full", "no-ga", "no-repulsion", "floor"}
+        "full",
+        "no-ga",
+        "no-repulsion",
+        "floor",
+    }
     planned = {(j.variant, str(j.seed)) for j in study_jobs(SEED, 2)}
     assert {(r["variant"], r["seed"]) for r in rows} == planned
     assert _deterministic(_summary(b)) == _deterministic(rows)  # same command, same numbers
     report = (a / "report.md").read_text()
-    for needle in ("## Four-variant table", "| | paper | 30 |", "Welch", "Mann-Whitney",
-                   "interaction", "Allocation time", "**RQ1", "**RQ2", "**RQ3",
-                   "| Violation-steps (drone-drone) | episodes with ≥ 1 violation |",
-                   "## Drone-obstacle violations (secondary, logged separately)"):
+    for needle in (
+        "## Four-variant table",
+        "| | paper | 30 |",
+        "Welch",
+        "Mann-Whitney",
+        "interaction",
+        "Allocation time",
+        "**RQ1",
+        "**RQ2",
+        "**RQ3",
+        "| Violation-steps (drone-drone) | episodes with ≥ 1 violation |",
+        "## Drone-obstacle violations (secondary, logged separately)",
+    ):
         assert needle in report
     for png in ("boxplots.png", "violations.png", "trajectories.png"):
         assert (a / png).read_bytes()[:4] == b"\x89PNG"
@@ -79,8 +106,12 @@ def _wait_gone(pids: list[int], timeout_s: float) -> list[int]:
     deadline = time.monotonic() + timeout_s
     left = pids
     while left and time.monotonic() < deadline:
-        left = [p for p in left if Path(f"/proc/{p}").exists()
-                and Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"]
+        left = [
+            p
+            for p in left
+            if Path(f"/proc/{p}").exists()
+            and Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+        ]
         time.sleep(0.05)  # polling interval of a bounded wait, not synchronisation
     return left
 
@@ -89,14 +120,21 @@ def _finished(out: Path) -> dict[str, bytes]:
     eps = out / "episodes"
     if not eps.is_dir():
         return {}
-    return {d.name: (d / "episode.json").read_bytes() for d in eps.iterdir()
-            if not d.name.startswith(".") and (d / "episode.json").is_file()}
+    return {
+        d.name: (d / "episode.json").read_bytes()
+        for d in eps.iterdir()
+        if not d.name.startswith(".") and (d / "episode.json").is_file()
+    }
 
 
 def test_sigkill_mid_run_loses_nothing_and_resume_completes(tmp_path: Path) -> None:
     out, episodes = tmp_path / "study", 12
-    proc = subprocess.Popen(_ablation(out, episodes), stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
+    proc = subprocess.Popen(
+        _ablation(out, episodes),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + 60
         workers: list[int] = []
@@ -132,9 +170,25 @@ def test_sigkill_mid_run_loses_nothing_and_resume_completes(tmp_path: Path) -> N
 
 def test_generated_scenario_runs_through_the_study(tmp_path: Path) -> None:
     mission = tmp_path / "asym.toml"
-    gen = _run([sys.executable, "-m", "trisar_gcs.cli.main", "scenario", "generate",
-                "--agents", "7", "--targets", "10", "--layout", "asymmetric", "--seed", "3",
-                "--out", str(mission)])
+    gen = _run(
+        [
+            sys.executable,
+            "-m",
+            "trisar_gcs.cli.main",
+            "scenario",
+            "generate",
+            "--agents",
+            "7",
+            "--targets",
+            "10",
+            "--layout",
+            "asymmetric",
+            "--seed",
+            "3",
+            "--out",
+            str(mission),
+        ]
+    )
     assert gen.returncode == 0
     out = tmp_path / "study"
     done = _run(_ablation(out, 1, "--scenario", str(mission)))

@@ -64,22 +64,40 @@ def _gone(pid: int) -> bool:
         return True
 
 
-def test_fleet_up_prints_endpoints_and_stops_everything(fleet_name: str,
-                                                         zenoh_endpoint: str) -> None:
+def test_fleet_up_prints_endpoints_and_stops_everything(
+    fleet_name: str, zenoh_endpoint: str
+) -> None:
     base = find_free_port_block(2, 10)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "trisar_gcs.cli.main", "fleet", "up", "--count", "2",
-         "--fleet", fleet_name, "--mavlink-port-base", str(base), "--json",
-         "--zenoh-listen", zenoh_endpoint],
-        stdout=subprocess.PIPE, text=True, start_new_session=True,
+        [
+            sys.executable,
+            "-m",
+            "trisar_gcs.cli.main",
+            "fleet",
+            "up",
+            "--count",
+            "2",
+            "--fleet",
+            fleet_name,
+            "--mavlink-port-base",
+            str(base),
+            "--json",
+            "--zenoh-listen",
+            zenoh_endpoint,
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
     try:
         lines = _lines_until(proc, "up:", 60.0)
         assert f"zenoh router listening on {zenoh_endpoint}" in lines[0]
         infos = [json.loads(x) for x in lines if x.startswith("{")]
         assert [i["sysid"] for i in infos] == [1, 2]
-        assert [i["mavlink"] for i in infos] == [f"udpin:127.0.0.1:{base}",
-                                                 f"udpin:127.0.0.1:{base + 10}"]
+        assert [i["mavlink"] for i in infos] == [
+            f"udpin:127.0.0.1:{base}",
+            f"udpin:127.0.0.1:{base + 10}",
+        ]
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=20) == 0
         assert all(_gone(i["pid"]) for i in infos)
@@ -90,10 +108,25 @@ def test_fleet_up_prints_endpoints_and_stops_everything(fleet_name: str,
 def test_drones_stop_when_fleet_up_is_killed(fleet_name: str, zenoh_endpoint: str) -> None:
     base = find_free_port_block(1, 10)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "trisar_gcs.cli.main", "fleet", "up", "--count", "1",
-         "--fleet", fleet_name, "--mavlink-port-base", str(base), "--json",
-         "--zenoh-listen", zenoh_endpoint],
-        stdout=subprocess.PIPE, text=True, start_new_session=True,
+        [
+            sys.executable,
+            "-m",
+            "trisar_gcs.cli.main",
+            "fleet",
+            "up",
+            "--count",
+            "1",
+            "--fleet",
+            fleet_name,
+            "--mavlink-port-base",
+            str(base),
+            "--json",
+            "--zenoh-listen",
+            zenoh_endpoint,
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
     try:
         lines = _lines_until(proc, "up:", 60.0)
@@ -114,9 +147,21 @@ def test_trisar_drone_heartbeats_and_stops_on_sigint() -> None:
         gcs.bind(("127.0.0.1", base))
         gcs.settimeout(20.0)
         proc = subprocess.Popen(
-            [sys.executable, "-m", "trisar_gcs.cli.main", "drone", "--instance", "0",
-             "--mavlink-port-base", str(base), "--personality", "px4"],
-            stdout=subprocess.PIPE, text=True, start_new_session=True,
+            [
+                sys.executable,
+                "-m",
+                "trisar_gcs.cli.main",
+                "drone",
+                "--instance",
+                "0",
+                "--mavlink-port-base",
+                str(base),
+                "--personality",
+                "px4",
+            ],
+            stdout=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
         )
         try:
             parser = mavlink2.MAVLink(None)
@@ -147,7 +192,12 @@ def test_drone_pinned_with_cpu_runs_every_thread_there(fleet: FleetFactory) -> N
 
 def test_drone_refuses_a_cpu_it_may_not_use() -> None:
     bad = max(os.sched_getaffinity(0)) + 1000
-    proc = subprocess.run([sys.executable, "-m", "trisar_fleet", "--cpu", str(bad)],
-                          capture_output=True, text=True, timeout=60, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "trisar_fleet", "--cpu", str(bad)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert proc.returncode == 2
     assert f"cpu = {bad} is not one this process may run on" in proc.stderr

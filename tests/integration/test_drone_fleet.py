@@ -74,8 +74,11 @@ def test_fleet_of_five_distinct_ids_ports_and_states(fleet, bus, fleet_name: str
             with contextlib.suppress(queue.Empty):
                 seen.add(states.get(timeout=0.5).vehicle_id)
         assert seen == {1, 2, 3, 4, 5}
-        tokens = {str(r.ok.key_expr) for r in bus.liveliness().get(keys.vehicles_alive(fleet_name),
-                                                                   timeout=5.0) if r.ok}
+        tokens = {
+            str(r.ok.key_expr)
+            for r in bus.liveliness().get(keys.vehicles_alive(fleet_name), timeout=5.0)
+            if r.ok
+        }
         assert tokens == {keys.vehicle_alive(fleet_name, i) for i in range(1, 6)}
     finally:
         sub.undeclare()
@@ -121,8 +124,9 @@ def test_lockstep_ticks_setpoint_seqs_and_reset(fleet, bus, fleet_name: str) -> 
         seq = gcs.mav.seq
         clock.put(ClockTick(n, (n + 1) * 0.1, {1: seq}).encode())
         time.sleep(0.2)  # the setpoint is late on purpose
-        gcs.mav.set_position_target_local_ned_send(0, 1, 1, 1, 3527, 0, 0, 0, 1.0, 0, 0,
-                                                   0, 0, 0, 0, 0)
+        gcs.mav.set_position_target_local_ned_send(
+            0, 1, 1, 1, 3527, 0, 0, 0, 1.0, 0, 0, 0, 0, 0, 0, 0
+        )
         _states_at(states, n, {1, 2}, 5.0)
         # Reset vehicle 1 to (5, 5, 0) at sim time 0.
         reset.put(SimReset("ep", (VehicleStart(1, (5.0, 5.0, 0.0)),)).encode())

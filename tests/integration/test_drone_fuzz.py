@@ -34,15 +34,25 @@ def _frames(sysid: int) -> dict[str, list[bytes]]:
     dangerous = [
         pack(mav.command_long_encode(sysid, 1, 400, 0, 0, 21196, 0, 0, 0, 0, 0)),
         pack(mav.command_long_encode(sysid, 1, 21, 0, 0, 0, 0, 0, 0, 0, 0)),
-        pack(mav.set_position_target_local_ned_encode(0, sysid, 1, 1, 3527, 0, 0, 0, 9.0, 9.0,
-                                                      -3.0, 0, 0, 0, 0, 0)),
+        pack(
+            mav.set_position_target_local_ned_encode(
+                0, sysid, 1, 1, 3527, 0, 0, 0, 9.0, 9.0, -3.0, 0, 0, 0, 0, 0
+            )
+        ),
         pack(mav.set_mode_encode(sysid, 1, 9)),
         pack(mav.param_set_encode(sysid, 1, b"FENCE_ENABLE", 0.0, 6)),
     ]
-    other = [pack(mav.command_long_encode(sysid + 6, 1, 400, 0, 0, 21196, 0, 0, 0, 0, 0)),
-             pack(mav.set_mode_encode(sysid + 6, 1, 9))]
-    nan = [pack(mav.set_position_target_local_ned_encode(0, sysid, 1, 1, 3527, 0, 0, 0, math.nan,
-                                                         0.0, 0.0, 0, 0, 0, 0, 0))]
+    other = [
+        pack(mav.command_long_encode(sysid + 6, 1, 400, 0, 0, 21196, 0, 0, 0, 0, 0)),
+        pack(mav.set_mode_encode(sysid + 6, 1, 9)),
+    ]
+    nan = [
+        pack(
+            mav.set_position_target_local_ned_encode(
+                0, sysid, 1, 1, 3527, 0, 0, 0, math.nan, 0.0, 0.0, 0, 0, 0, 0, 0
+            )
+        )
+    ]
     bad_param = [pack(mav.param_set_encode(sysid, 1, b"ANGLE_MAX", 1e6, 9))]
     return {"dangerous": dangerous, "other": other, "nan": nan, "bad_param": bad_param}
 
@@ -50,8 +60,20 @@ def _frames(sysid: int) -> dict[str, list[bytes]]:
 def _unknown_id_frame(rng: np.random.Generator) -> bytes:
     payload = rng.bytes(int(rng.integers(1, 40)))
     msgid = 0xFFF00 + int(rng.integers(0, 200))
-    header = bytes([0xFD, len(payload), 0, 0, int(rng.integers(0, 256)), 255, 190,
-                    msgid & 0xFF, (msgid >> 8) & 0xFF, msgid >> 16])
+    header = bytes(
+        [
+            0xFD,
+            len(payload),
+            0,
+            0,
+            int(rng.integers(0, 256)),
+            255,
+            190,
+            msgid & 0xFF,
+            (msgid >> 8) & 0xFF,
+            msgid >> 16,
+        ]
+    )
     return header + payload + rng.bytes(2)
 
 
@@ -112,22 +134,30 @@ def test_fuzz_does_not_change_a_hovering_drone(fleet, zenoh_router: str, fleet_n
     gcs = PymavlinkGcs(drone.gcs_host, drone.gcs_port)
     try:
         gcs.connect()
-        gcs.wait("pre-arm", lambda: "SYS_STATUS" in gcs.last and bool(
-            gcs.last["SYS_STATUS"].onboard_control_sensors_health
-            & mavlink2.MAV_SYS_STATUS_PREARM_CHECK), 20.0)
+        gcs.wait(
+            "pre-arm",
+            lambda: (
+                "SYS_STATUS" in gcs.last
+                and bool(
+                    gcs.last["SYS_STATUS"].onboard_control_sensors_health
+                    & mavlink2.MAV_SYS_STATUS_PREARM_CHECK
+                )
+            ),
+            20.0,
+        )
         # The flood may delay the GCS's own heartbeats on a loaded machine; this test is about
         # bad input, not the GCS-loss failsafe, so give that one room.
         gcs.mav.param_set_send(1, 1, b"FS_GCS_TIMEOUT", 60.0, 9)
-        gcs.wait_msg("PARAM_VALUE", lambda m: m.param_id == "FS_GCS_TIMEOUT"
-                     and m.param_value == 60.0, 5.0)
+        gcs.wait_msg(
+            "PARAM_VALUE", lambda m: m.param_id == "FS_GCS_TIMEOUT" and m.param_value == 60.0, 5.0
+        )
         gcs.conn.set_mode("GUIDED")
         gcs.wait("GUIDED", lambda: gcs.mode() == "GUIDED", 5.0)
         assert gcs.command(400, 1).result == mavlink2.MAV_RESULT_ACCEPTED
         assert gcs.command(22, 0, 0, 0, 0, 0, 0, 10.0).result == mavlink2.MAV_RESULT_ACCEPTED
         gcs.wait("10 m", lambda: gcs.rel_alt_m() > 9.7, 30.0)
         t_up = gcs.last["LOCAL_POSITION_NED"].time_boot_ms
-        gcs.wait("settled", lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t_up + 5000,
-                 10.0)
+        gcs.wait("settled", lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t_up + 5000, 10.0)
         before = gcs.last["LOCAL_POSITION_NED"]
         mode_before, beats_before = gcs.mode(), len(gcs.seen)
 
@@ -141,8 +171,7 @@ def test_fuzz_does_not_change_a_hovering_drone(fleet, zenoh_router: str, fleet_n
                 # request (sent from the GCS link) means the chunk has been consumed.
                 k, index = len(gcs.seen), i // CHUNK % 30
                 gcs.mav.param_request_read_send(1, 1, b"", index)
-                gcs.wait_msg("PARAM_VALUE", lambda m, j=index: m.param_index == j, 20.0,
-                             since=k)
+                gcs.wait_msg("PARAM_VALUE", lambda m, j=index: m.param_index == j, 20.0, since=k)
 
         def all_counted() -> bool:
             with lock:
@@ -150,8 +179,11 @@ def test_fuzz_does_not_change_a_hovering_drone(fleet, zenoh_router: str, fleet_n
 
         gcs.wait("stats counting every datagram", all_counted, 30.0)
         t_end = gcs.last["LOCAL_POSITION_NED"].time_boot_ms
-        gcs.wait("one more second", lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms
-                 > t_end + 1000, 5.0)
+        gcs.wait(
+            "one more second",
+            lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t_end + 1000,
+            5.0,
+        )
         after = gcs.last["LOCAL_POSITION_NED"]
         with lock:
             c = latest[-1].counters
@@ -162,8 +194,9 @@ def test_fuzz_does_not_change_a_hovering_drone(fleet, zenoh_router: str, fleet_n
     beats = [m for m in gcs.seen[beats_before:] if m.get_type() == "HEARTBEAT"]
     assert len(beats) >= 3 and all(m.base_mode & 128 for m in beats), "kept flying, armed"
     assert gcs.mode() == mode_before
-    assert abs(after.z - before.z) < 0.5 and math.hypot(after.x - before.x,
-                                                        after.y - before.y) < 1.0
+    assert (
+        abs(after.z - before.z) < 0.5 and math.hypot(after.x - before.x, after.y - before.y) < 1.0
+    )
     assert c["other_target"] >= counts["other"]
     assert c["invalid_values"] >= counts["nan"] + counts["bad_param"]
     assert c["unknown_ids"] >= counts["unknown"] * 0.9

@@ -76,8 +76,10 @@ class FakeBus:
 
 @pytest.fixture
 def drone(free_udp_port: int) -> Iterator[Drone]:
-    d = Drone(DroneConfig(instance=0, mavlink_port_base=free_udp_port),
-              vehicle_factory=lambda c: LoopVehicle())
+    d = Drone(
+        DroneConfig(instance=0, mavlink_port_base=free_udp_port),
+        vehicle_factory=lambda c: LoopVehicle(),
+    )
     d.bus = FakeBus()
     try:
         yield d
@@ -105,8 +107,9 @@ def test_missing_setpoint_is_waited_for_boundedly_then_counted(drone: Drone) -> 
 def test_reset_and_wind_are_applied_by_the_loop(drone: Drone) -> None:
     drone.vehicle.advance_to(5.0)
     drone.bus.wind = SimWind((3.0, 0.0, 0.0))
-    drone.bus.resets.put(SimReset("e1", (VehicleStart(2, (9.0, 9.0, 0.0)),
-                                         VehicleStart(1, (1.0, 2.0, 0.0)))))
+    drone.bus.resets.put(
+        SimReset("e1", (VehicleStart(2, (9.0, 9.0, 0.0)), VehicleStart(1, (1.0, 2.0, 0.0))))
+    )
     assert drone._sim_control()
     assert drone.vehicle.wind == (3.0, 0.0, 0.0)
     assert ("reset", (1.0, 2.0, 0.0)) in drone.vehicle.calls

@@ -27,11 +27,21 @@ def test_mavsdk_flight_through_mavproxy(fleet, tmp_path: Path) -> None:
     drone = fleet(count=1, speedup=SPEEDUP).drones[0]
     out_port = find_free_port(socket.SOCK_DGRAM)
     proxy = subprocess.Popen(
-        [exe, f"--master=udpin:{drone.gcs_host}:{drone.gcs_port}",
-         f"--out=udp:127.0.0.1:{out_port}", "--daemon", "--non-interactive",
-         f"--state-basedir={tmp_path}", "--logfile", str(tmp_path / "proxy.tlog")],
-        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        start_new_session=True, cwd=tmp_path,
+        [
+            exe,
+            f"--master=udpin:{drone.gcs_host}:{drone.gcs_port}",
+            f"--out=udp:127.0.0.1:{out_port}",
+            "--daemon",
+            "--non-interactive",
+            f"--state-basedir={tmp_path}",
+            "--logfile",
+            str(tmp_path / "proxy.tlog"),
+        ],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        cwd=tmp_path,
     )
     try:
         result = asyncio.run(fly(f"udpin://127.0.0.1:{out_port}", False, SPEEDUP))

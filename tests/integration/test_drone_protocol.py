@@ -45,8 +45,13 @@ def test_commands_acks_and_refusals(fleet) -> None:
         k = len(gcs.seen)
         assert gcs.command(512, 148).result == mavlink2.MAV_RESULT_ACCEPTED
         ver = gcs.wait_msg("AUTOPILOT_VERSION", lambda m: True, 5.0, since=k)
-        for cap in ("MAVLINK2", "COMMAND_INT", "SET_POSITION_TARGET_LOCAL_NED",
-                    "SET_POSITION_TARGET_GLOBAL_INT", "PARAM_ENCODE_C_CAST"):
+        for cap in (
+            "MAVLINK2",
+            "COMMAND_INT",
+            "SET_POSITION_TARGET_LOCAL_NED",
+            "SET_POSITION_TARGET_GLOBAL_INT",
+            "PARAM_ENCODE_C_CAST",
+        ):
             assert ver.capabilities & getattr(mavlink2, f"MAV_PROTOCOL_CAPABILITY_{cap}"), cap
         k = len(gcs.seen)
         assert gcs.command(512, 242).result == mavlink2.MAV_RESULT_ACCEPTED
@@ -69,8 +74,14 @@ def test_commands_acks_and_refusals(fleet) -> None:
         gcs.wait("2 s sim", lambda: gcs.last["ATTITUDE"].time_boot_ms > t1 + 2000, 5.0)
         assert not any(m.get_type() == "GLOBAL_POSITION_INT" for m in gcs.seen[k:])
         # Arm twice: both ACCEPTED, one ACK each; disarm; SET_MODE message; mode names.
-        gcs.wait("pre-arm", lambda: bool(gcs.last["SYS_STATUS"].onboard_control_sensors_health
-                                         & mavlink2.MAV_SYS_STATUS_PREARM_CHECK), 20.0)
+        gcs.wait(
+            "pre-arm",
+            lambda: bool(
+                gcs.last["SYS_STATUS"].onboard_control_sensors_health
+                & mavlink2.MAV_SYS_STATUS_PREARM_CHECK
+            ),
+            20.0,
+        )
         gcs.mav.set_mode_send(1, mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 4)
         gcs.wait("GUIDED by SET_MODE", lambda: gcs.mode() == "GUIDED", 5.0)
         before = _acks(gcs, 400)
@@ -88,8 +99,9 @@ def test_commands_acks_and_refusals(fleet) -> None:
         gcs.mav.request_data_stream_send(1, 1, mavlink2.MAV_DATA_STREAM_POSITION, 5, 1)
         gcs.wait_msg("GLOBAL_POSITION_INT", lambda m: True, 5.0)
         assert gcs.command(400, 1).result == mavlink2.MAV_RESULT_ACCEPTED
-        gcs.mav.command_int_send(1, 1, mavlink2.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 22, 0, 0,
-                                 0, 0, 0, 0, 0, 0, 4.0)
+        gcs.mav.command_int_send(
+            1, 1, mavlink2.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 22, 0, 0, 0, 0, 0, 0, 0, 0, 4.0
+        )
         ack = gcs.wait_msg("COMMAND_ACK", lambda m: m.command == 22, 5.0)
         assert ack.result == mavlink2.MAV_RESULT_ACCEPTED
         gcs.wait("4 m", lambda: gcs.rel_alt_m() > 3.3, 20.0)
@@ -107,9 +119,14 @@ def test_parameter_protocol_and_integer_encoding(fleet, personality: Personality
         gcs.connect()
         gcs.mav.param_request_list_send(1, 1)
         first = gcs.wait_msg("PARAM_VALUE", lambda m: True, 5.0)
-        gcs.wait("all params", lambda: len({m.param_index for m in gcs.seen
-                                            if m.get_type() == "PARAM_VALUE"}) >= first.param_count,
-                 5.0)
+        gcs.wait(
+            "all params",
+            lambda: (
+                len({m.param_index for m in gcs.seen if m.get_type() == "PARAM_VALUE"})
+                >= first.param_count
+            ),
+            5.0,
+        )
         names = {m.param_id for m in gcs.seen if m.get_type() == "PARAM_VALUE"}
         assert {"GUID_TIMEOUT", "TKOFF_ALT", "FS_GCS_ENABLE", "SPD_MAX_XY"} <= names
         if personality is Personality.PX4:
@@ -124,8 +141,11 @@ def test_parameter_protocol_and_integer_encoding(fleet, personality: Personality
             wire, decoded = 2.0, fs.param_value
         assert decoded == 1
         gcs.mav.param_set_send(1, 1, b"FS_GCS_ENABLE", wire, mavlink2.MAV_PARAM_TYPE_INT32)
-        gcs.wait_msg("PARAM_VALUE", lambda m: m.param_id == "FS_GCS_ENABLE"
-                     and abs(m.param_value - wire) < 1e-30, 5.0)
+        gcs.wait_msg(
+            "PARAM_VALUE",
+            lambda m: m.param_id == "FS_GCS_ENABLE" and abs(m.param_value - wire) < 1e-30,
+            5.0,
+        )
         # Out of range: refused, value unchanged, STATUSTEXT.
         k = len(gcs.seen)
         gcs.mav.param_set_send(1, 1, b"TKOFF_ALT", 1e6, mavlink2.MAV_PARAM_TYPE_REAL32)
@@ -143,8 +163,9 @@ def _stream_setpoints(gcs: PymavlinkGcs, until: object, timeout_s: float) -> Non
     deadline = time.monotonic() + timeout_s
     while not until():  # type: ignore[operator]
         assert time.monotonic() < deadline, "condition not reached while streaming"
-        gcs.mav.set_position_target_local_ned_send(0, 1, 1, 1, 3527, 0, 0, 0, 0, 0, 0,
-                                                   0, 0, 0, 0, 0)
+        gcs.mav.set_position_target_local_ned_send(
+            0, 1, 1, 1, 3527, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0
+        )
         gcs.pump(0.05)
 
 
@@ -154,9 +175,17 @@ def test_px4_offboard_gate_and_offboard_loss(fleet) -> None:
     try:
         hb = gcs.connect()
         assert hb.autopilot == mavlink2.MAV_AUTOPILOT_PX4 and gcs.mode() == "POSCTL"
-        gcs.wait("pre-arm", lambda: "SYS_STATUS" in gcs.last and bool(
-            gcs.last["SYS_STATUS"].onboard_control_sensors_health
-            & mavlink2.MAV_SYS_STATUS_PREARM_CHECK), 20.0)
+        gcs.wait(
+            "pre-arm",
+            lambda: (
+                "SYS_STATUS" in gcs.last
+                and bool(
+                    gcs.last["SYS_STATUS"].onboard_control_sensors_health
+                    & mavlink2.MAV_SYS_STATUS_PREARM_CHECK
+                )
+            ),
+            20.0,
+        )
         assert gcs.command(400, 1).result == mavlink2.MAV_RESULT_ACCEPTED
         nan = float("nan")
         assert gcs.command(22, nan, nan, nan, nan, nan, nan, nan).result == 0  # MIS_TAKEOFF_ALT
@@ -164,8 +193,9 @@ def test_px4_offboard_gate_and_offboard_loss(fleet) -> None:
         assert gcs.rel_alt_m() > 9.0
         assert gcs.command(176, 1, 6, 0).result == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED
         t0 = gcs.last["LOCAL_POSITION_NED"].time_boot_ms
-        _stream_setpoints(gcs, lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t0 + 1500,
-                          10.0)
+        _stream_setpoints(
+            gcs, lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t0 + 1500, 10.0
+        )
 
         def offboard() -> bool:  # (re)ask while streaming, as MAVSDK's retries do
             gcs.mav.command_long_send(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0)
@@ -174,8 +204,9 @@ def test_px4_offboard_gate_and_offboard_loss(fleet) -> None:
         _stream_setpoints(gcs, offboard, 10.0)
 
         def echoed_global_int() -> bool:  # SET_POSITION_TARGET_GLOBAL_INT, frame 6, 2 m/s north
-            gcs.mav.set_position_target_global_int_send(0, 1, 1, 6, 3527, 0, 0, 0, 2.0, 0, 0,
-                                                        0, 0, 0, 0, 0)
+            gcs.mav.set_position_target_global_int_send(
+                0, 1, 1, 6, 3527, 0, 0, 0, 2.0, 0, 0, 0, 0, 0, 0, 0
+            )
             t = gcs.last.get("POSITION_TARGET_LOCAL_NED")
             return t is not None and abs(t.vx - 2.0) < 1e-6
 

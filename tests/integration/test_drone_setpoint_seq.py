@@ -35,8 +35,23 @@ class Gcs:
     def setpoint(self, seq: int) -> int:
         self.mav.seq = seq
         msg = self.mav.set_position_target_local_ned_encode(
-            0, 1, 1, mavlink2.MAV_FRAME_LOCAL_NED, 0b0000111111000111,
-            0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            0,
+            1,
+            1,
+            mavlink2.MAV_FRAME_LOCAL_NED,
+            0b0000111111000111,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        )
         self.sock.sendto(bytes(msg.pack(self.mav)), self.addr)
         return seq
 
@@ -44,8 +59,10 @@ class Gcs:
 @pytest.fixture
 def rig(free_udp_port: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[Drone, Gcs]]:
     monkeypatch.setattr(drone_module, "SETPOINT_WAIT_S", SHORT_WAIT_S)
-    d = Drone(DroneConfig(instance=0, mavlink_port_base=free_udp_port),
-              vehicle_factory=lambda c: LoopVehicle())
+    d = Drone(
+        DroneConfig(instance=0, mavlink_port_base=free_udp_port),
+        vehicle_factory=lambda c: LoopVehicle(),
+    )
     d.bus = FakeBus()
     gcs = Gcs(d.endpoint.local_port)
     try:
@@ -71,7 +88,8 @@ def _received(d: Drone, count: int) -> None:
 
 @pytest.mark.parametrize("seqs", [(141, 142), (255, 0), (10, 11, 12)])
 def test_tick_naming_an_older_setpoint_than_held_is_answered_at_once(
-        rig: tuple[Drone, Gcs], seqs: tuple[int, ...]) -> None:
+    rig: tuple[Drone, Gcs], seqs: tuple[int, ...]
+) -> None:
     d, gcs = rig
     for s in seqs:
         gcs.setpoint(s)

@@ -36,6 +36,11 @@ def test_tlog_is_read_by_mavlogdump(fleet, tmp_path: Path) -> None:
     assert types.get("COMMAND_LONG") == 1  # received frames are recorded too
     exe = shutil.which("mavlogdump.py")
     assert exe is not None
-    out = subprocess.run([exe, "--types", "COMMAND_ACK", str(path)], capture_output=True,
-                         text=True, timeout=30, check=True).stdout
+    out = subprocess.run(
+        [exe, "--types", "COMMAND_ACK", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=30,
+        check=True,
+    ).stdout
     assert "COMMAND_ACK" in out and "31000" in out

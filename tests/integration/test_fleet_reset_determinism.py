@@ -19,8 +19,10 @@ from trisar_gcs.stack.stack import FleetStack, StackConfig
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
 
 # Two starts of the metropolis ring whose latitude a repeated IC reset rounded differently.
-GROUND_ENU_M = ((-3.2360679774997894, 2.351141009169893, 0.0),
-                (-3.2360679774997902, -2.351141009169892, 0.0))
+GROUND_ENU_M = (
+    (-3.2360679774997894, 2.351141009169893, 0.0),
+    (-3.2360679774997902, -2.351141009169892, 0.0),
+)
 START_ENU_M = np.array([(x, y, 10.0 + 0.5 * i) for i, (x, y, _) in enumerate(GROUND_ENU_M)])
 MISSION_STEPS = 30
 VEL_ENU_M_S = np.array([(1.5, -0.7, 0.3), (-0.4, 1.1, -0.2)])
@@ -35,13 +37,17 @@ def _episode(stack: FleetStack) -> list[np.ndarray]:
         snaps.append(fleet.step())
     assert fleet.start_report is not None and fleet.start_report.steps > 10
     assert snaps[-1].alive.all()
-    return [np.concatenate([s.pos_enu_m, s.vel_enu_m_s, [[s.sim_time_s]] * 2], axis=1)
-            for s in snaps]
+    return [
+        np.concatenate([s.pos_enu_m, s.vel_enu_m_s, [[s.sim_time_s]] * 2], axis=1) for s in snaps
+    ]
 
 
 def test_episode_after_a_reset_is_bit_identical_to_a_fresh_fleets() -> None:
-    config = StackConfig(fleet=f"rst{uuid.uuid4().hex[:10]}", spawns_enu_m=GROUND_ENU_M,
-                         origin=GeodeticOrigin(-35.363261, 149.165230, 584.0))
+    config = StackConfig(
+        fleet=f"rst{uuid.uuid4().hex[:10]}",
+        spawns_enu_m=GROUND_ENU_M,
+        origin=GeodeticOrigin(-35.363261, 149.165230, 584.0),
+    )
     with FleetStack(config) as stack:
         fresh = _episode(stack)  # as `trisar run` flies: no reset before the first episode
         for episode in ("second", "third"):

@@ -20,17 +20,29 @@ ORIGIN = (47.397742, 8.545594, 488.0)  # PX4 SITL's Zurich field
 SPAWN = (5.0, -3.0, 0.0)
 
 
-def test_bridge_publishes_state_and_liveliness(zenoh_router: str, fleet_name: str,
-                                               free_udp_port: int) -> None:
-    spec = FleetSpec(count=1, fleet=fleet_name, mavlink_port_base=free_udp_port,
-                     spawns=(SPAWN,), origin=ORIGIN)  # no Zenoh: the bridge speaks for it
+def test_bridge_publishes_state_and_liveliness(
+    zenoh_router: str, fleet_name: str, free_udp_port: int
+) -> None:
+    spec = FleetSpec(
+        count=1, fleet=fleet_name, mavlink_port_base=free_udp_port, spawns=(SPAWN,), origin=ORIGIN
+    )  # no Zenoh: the bridge speaks for it
     launcher = FleetLauncher(spec)
     launcher.start()
     port = free_udp_port
     bridge = subprocess.Popen(
-        [*TRISAR, "bridge", f"--mavlink=udpin:127.0.0.1:{port}", "--fleet", fleet_name,
-         "--zenoh-connect", zenoh_router, "--origin=" + ",".join(map(str, ORIGIN))],
-        stdout=subprocess.PIPE, text=True, start_new_session=True,
+        [
+            *TRISAR,
+            "bridge",
+            f"--mavlink=udpin:127.0.0.1:{port}",
+            "--fleet",
+            fleet_name,
+            "--zenoh-connect",
+            zenoh_router,
+            "--origin=" + ",".join(map(str, ORIGIN)),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
     try:
         with Bus(ZenohSettings(mode=ZenohMode.CLIENT, connect=(zenoh_router,))) as bus:

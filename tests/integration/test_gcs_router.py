@@ -23,8 +23,12 @@ pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
 @pytest.fixture
 def router(zenoh_endpoint: str) -> Iterator[str]:
     """A `trisar zenoh-router` process; yields its endpoint once it says it listens."""
-    proc = subprocess.Popen([*TRISAR, "zenoh-router", "--listen", zenoh_endpoint],
-                            stdout=subprocess.PIPE, text=True, start_new_session=True)
+    proc = subprocess.Popen(
+        [*TRISAR, "zenoh-router", "--listen", zenoh_endpoint],
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     try:
         assert proc.stdout is not None
         assert proc.stdout.readline().strip() == f"listening on {zenoh_endpoint}"
@@ -37,28 +41,62 @@ def router(zenoh_endpoint: str) -> Iterator[str]:
 
 def test_run_with_drones_and_gcs_as_clients_of_one_router(router: str, tmp_path: Path) -> None:
     out = tmp_path / "r"
-    done = run_trisar(["run", "--backend", "jsbsim", "--zenoh-connect", router, "--seed", "4",
-                       "--out", str(out), "--no-plot", "--no-tlogs"])
+    done = run_trisar(
+        [
+            "run",
+            "--backend",
+            "jsbsim",
+            "--zenoh-connect",
+            router,
+            "--seed",
+            "4",
+            "--out",
+            str(out),
+            "--no-plot",
+            "--no-tlogs",
+        ]
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     assert f"zenoh {router}" in done.stderr
     assert read_record(out)["completed"] is True
 
 
-def test_gcs_flies_an_already_running_lockstep_fleet(router: str, fleet_name: str,
-                                                      tmp_path: Path) -> None:
+def test_gcs_flies_an_already_running_lockstep_fleet(
+    router: str, fleet_name: str, tmp_path: Path
+) -> None:
     agents = load_scenario(default_scenario_path()).agents
     base = find_free_port_block(5, 10)
-    spec = FleetSpec(count=5, fleet=fleet_name, clock="lockstep", mavlink_port_base=base,
-                     zenoh_connect=(router,),
-                     spawns=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in agents))
+    spec = FleetSpec(
+        count=5,
+        fleet=fleet_name,
+        clock="lockstep",
+        mavlink_port_base=base,
+        zenoh_connect=(router,),
+        spawns=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in agents),
+    )
     out = tmp_path / "g"
     with FleetLauncher(spec):
         urls = [f"--mavlink=udpin:127.0.0.1:{base + 10 * i}" for i in range(5)]
-        done = run_trisar(["gcs", *urls, "--fleet", fleet_name, "--zenoh-connect", router,
-                           "--clock", "lockstep", "--seed", "4", "--out", str(out)])
+        done = run_trisar(
+            [
+                "gcs",
+                *urls,
+                "--fleet",
+                fleet_name,
+                "--zenoh-connect",
+                router,
+                "--clock",
+                "lockstep",
+                "--seed",
+                "4",
+                "--out",
+                str(out),
+            ]
+        )
     assert done.returncode == 0, done.stderr[-2000:]
     rec = read_record(out)
     assert rec["completed"] is True and rec["backend"] == "mavlink-lockstep"
     assert rec["backend_info"]["clock"] == "lockstep"
     assert sorted(p.name for p in (out / "tlogs").iterdir()) == [
-        f"vehicle{i}.tlog" for i in range(1, 6)]
+        f"vehicle{i}.tlog" for i in range(1, 6)
+    ]

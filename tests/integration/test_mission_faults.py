@@ -36,7 +36,8 @@ def test_lost_drone_is_noticed_and_its_targets_reallocated(how: signal.Signals) 
     config = StackConfig(
         fleet=f"kill{uuid.uuid4().hex[:10]}",
         spawns_enu_m=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in scenario.agents),
-        origin=scenario.origin, dt_s=scenario.thresholds.dt_s,
+        origin=scenario.origin,
+        dt_s=scenario.thresholds.dt_s,
     )
     killed_at: list[float] = []
     with FleetStack(config) as stack:
@@ -49,8 +50,9 @@ def test_lost_drone_is_noticed_and_its_targets_reallocated(how: signal.Signals) 
                 os.killpg(proc.pid, how)
                 killed_at.append(time.monotonic())
 
-        result = run_episode(scenario, Variant.FULL, 2, fleet, backend="jsbsim",
-                             progress=kill_mid_mission)
+        result = run_episode(
+            scenario, Variant.FULL, 2, fleet, backend="jsbsim", progress=kill_mid_mission
+        )
         os.killpg(proc.pid, signal.SIGKILL)  # a hung one would hold up the orderly stop
         assert proc.wait(timeout=5) == -signal.SIGKILL
     rec = result.record
@@ -62,8 +64,11 @@ def test_lost_drone_is_noticed_and_its_targets_reallocated(how: signal.Signals) 
     realloc = rec.reallocations[0]
     assert realloc.allocation is not None and realloc.task_ids
     assert victim_id not in realloc.allocation.assignment
-    reached_by = {t.reached_by for t in rec.targets.values() if t.reached_step is not None
-                  and t.reached_step > lost_step}
+    reached_by = {
+        t.reached_by
+        for t in rec.targets.values()
+        if t.reached_step is not None and t.reached_step > lost_step
+    }
     assert victim_id not in reached_by
     (loss,) = fleet.losses
     assert loss.system_id == victim + 1
@@ -85,26 +90,46 @@ def _track(view: FleetView, history: dict[int, list[tuple[str, float]]]) -> None
 FAILSAFE_ENDS = ("rtl", "land", "down")  # a vehicle already on the ground just disarms
 
 
-def test_dead_gcs_leaves_vehicles_to_their_failsafes(fleet: FleetFactory, zenoh_router: str,
-                                                     fleet_name: str, tmp_path: Path) -> None:
-    launcher = fleet(count=5, clock="realtime", speedup=1.0, spawns=tuple(
-        (a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0)
-        for a in load_scenario(default_scenario_path()).agents))
+def test_dead_gcs_leaves_vehicles_to_their_failsafes(
+    fleet: FleetFactory, zenoh_router: str, fleet_name: str, tmp_path: Path
+) -> None:
+    launcher = fleet(
+        count=5,
+        clock="realtime",
+        speedup=1.0,
+        spawns=tuple(
+            (a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0)
+            for a in load_scenario(default_scenario_path()).agents
+        ),
+    )
     base = launcher.spec.mavlink_port_base
     assert base is not None
     urls = [f"--mavlink=udpin:127.0.0.1:{base + 10 * i}" for i in range(5)]
     with Bus(ZenohSettings(mode=ZenohMode.CLIENT, connect=(zenoh_router,))) as bus:
         view = FleetView(bus, fleet_name)
         gcs = subprocess.Popen(
-            [*TRISAR, "gcs", *urls, "--fleet", fleet_name, "--zenoh-connect", zenoh_router,
-             "--out", str(tmp_path / "gcs")],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+            [
+                *TRISAR,
+                "gcs",
+                *urls,
+                "--fleet",
+                fleet_name,
+                "--zenoh-connect",
+                zenoh_router,
+                "--out",
+                str(tmp_path / "gcs"),
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
         )
         try:
             assert view.wait_until(
-                lambda latest, _: len(latest) == 5 and all(
-                    s.mode == "guided" and s.pos_enu_m[2] > 8.0 for s in latest.values())
-                and any(math.dist(s.vel_enu_m_s, (0, 0, 0)) > 3.0 for s in latest.values()),
+                lambda latest, _: (
+                    len(latest) == 5
+                    and all(s.mode == "guided" and s.pos_enu_m[2] > 8.0 for s in latest.values())
+                    and any(math.dist(s.vel_enu_m_s, (0, 0, 0)) > 3.0 for s in latest.values())
+                ),
                 60.0,
             ), "the GCS did not get the fleet flying its mission"
             os.killpg(gcs.pid, signal.SIGKILL)
@@ -114,10 +139,12 @@ def test_dead_gcs_leaves_vehicles_to_their_failsafes(fleet: FleetFactory, zenoh_
             def failsafe_done(latest: dict, _: object) -> bool:
                 _track(view, history)
                 return len(history) == 5 and all(
-                    any(what in FAILSAFE_ENDS for what, _ in seq) for seq in history.values())
+                    any(what in FAILSAFE_ENDS for what, _ in seq) for seq in history.values()
+                )
 
             assert view.wait_until(failsafe_done, 30.0), "no failsafe within 30 s: " + str(
-                {vid: sorted({mode for mode, _ in seq}) for vid, seq in history.items()})
+                {vid: sorted({mode for mode, _ in seq}) for vid, seq in history.items()}
+            )
         finally:
             if gcs.poll() is None:
                 os.killpg(gcs.pid, signal.SIGKILL)
@@ -131,4 +158,5 @@ def test_dead_gcs_leaves_vehicles_to_their_failsafes(fleet: FleetFactory, zenoh_
         first_failsafe = next(i for i, (what, _) in enumerate(seq) if what in FAILSAFE_ENDS)
         before = [speed for mode, speed in seq[:first_failsafe] if mode in ("guided", "hold")]
         assert before and min(before[-5:]) < 0.7 * max(before), (
-            f"vehicle {vid} did not brake before its failsafe: speeds {before[::10]}")
+            f"vehicle {vid} did not brake before its failsafe: speeds {before[::10]}"
+        )

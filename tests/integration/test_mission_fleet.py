@@ -47,8 +47,7 @@ def flights() -> Iterator[tuple[Scenario, dict[str, EpisodeResult], list[list[in
                 stack.set_wind(WIND_ENU_M_S)
             stack.reset(f"episode-{name}")
             pids.append([p.pid for p in stack.launcher.procs if p.poll() is None])
-            fleet = stack.episode_fleet([a.agent_id for a in scenario.agents],
-                                        land_at_finish=False)
+            fleet = stack.episode_fleet([a.agent_id for a in scenario.agents], land_at_finish=False)
             results[name] = run_episode(scenario, variant, seed, fleet, backend="jsbsim")
             infos[name] = fleet.record_info()
     yield scenario, results, pids, infos

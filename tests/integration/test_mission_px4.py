@@ -18,8 +18,20 @@ PX4_OFFBOARD_MAIN_MODE = 6
 
 def test_px4_personality_flies_the_mission(tmp_path: Path) -> None:
     out = tmp_path / "px4"
-    done = run_trisar(["run", "--backend", "jsbsim", "--personality", "px4", "--seed", "2",
-                       "--out", str(out), "--no-plot"])
+    done = run_trisar(
+        [
+            "run",
+            "--backend",
+            "jsbsim",
+            "--personality",
+            "px4",
+            "--seed",
+            "2",
+            "--out",
+            str(out),
+            "--no-plot",
+        ]
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     rec = read_record(out)
     assert rec["completed"] is True
@@ -36,8 +48,12 @@ def test_px4_personality_flies_the_mission(tmp_path: Path) -> None:
             takeoff_alt = (msg.param_id, msg.param_value)
         elif kind == "SET_POSITION_TARGET_LOCAL_NED" and first_setpoint_at is None:
             first_setpoint_at = n
-        elif (kind == "COMMAND_LONG" and msg.command == 176
-              and msg.param2 == PX4_OFFBOARD_MAIN_MODE and offboard_at is None):
+        elif (
+            kind == "COMMAND_LONG"
+            and msg.command == 176
+            and msg.param2 == PX4_OFFBOARD_MAIN_MODE
+            and offboard_at is None
+        ):
             offboard_at = n
     log.close()
     assert autopilots == {mavutil.mavlink.MAV_AUTOPILOT_PX4}

@@ -22,15 +22,17 @@ pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
 def test_trisar_run_flies_the_mission_on_jsbsim_in_lockstep(tmp_path: Path) -> None:
     variant = "full"
     out = tmp_path / variant
-    done = run_trisar(["run", "--backend", "jsbsim", "--variant", variant, "--seed", "3",
-                       "--out", str(out)])
+    done = run_trisar(
+        ["run", "--backend", "jsbsim", "--variant", variant, "--seed", "3", "--out", str(out)]
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     rec = read_record(out)
     assert rec["backend"] == "jsbsim" and rec["variant"] == variant
     assert rec["completed"] is True
     assert 0 < rec["steps"] < 1000
-    assert rec["allocation"]["allocator"] == ("ga" if variant in ("full", "no-repulsion")
-                                              else "greedy")
+    assert rec["allocation"]["allocator"] == (
+        "ga" if variant in ("full", "no-repulsion") else "greedy"
+    )
     info = rec["backend_info"]
     assert info["clock"] == "lockstep" and info["personality"] == "arducopter"
     assert info["losses"] == []
@@ -52,7 +54,10 @@ def test_trisar_run_flies_the_mission_on_jsbsim_in_lockstep(tmp_path: Path) -> N
 def test_ctrl_c_stops_every_process(tmp_path: Path) -> None:
     proc = subprocess.Popen(
         [*TRISAR, "run", "--backend", "jsbsim", "--out", str(tmp_path / "x")],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
     try:
         assert proc.stderr is not None

@@ -149,8 +149,7 @@ def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
         "--cpu",
         type=int,
         default=None,
-        help="pin the process, every thread of it, to this CPU (default: the scheduler "
-        "moves it)",
+        help="pin the process, every thread of it, to this CPU (default: the scheduler moves it)",
     )
 
 

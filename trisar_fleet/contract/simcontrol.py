@@ -80,8 +80,12 @@ class SimReset:
             {
                 "episode": self.episode,
                 "starts": [
-                    {"id": s.vehicle_id, "pos": list(s.pos_enu_m), "yaw": s.yaw_rad,
-                     "bat": s.battery_pct}
+                    {
+                        "id": s.vehicle_id,
+                        "pos": list(s.pos_enu_m),
+                        "yaw": s.yaw_rad,
+                        "bat": s.battery_pct,
+                    }
                     for s in self.starts
                 ],
             },

@@ -470,7 +470,6 @@ class MavlinkEndpoint(Closing):
             self._tlog.close()
 
 
-
 def _param_name(raw: bytes | str) -> str:
     """Return a PARAM_* param_id as text (pymavlink hands bytes or str, NUL-trimmed)."""
     text = raw.decode("ascii", "replace") if isinstance(raw, bytes) else str(raw)

@@ -106,6 +106,7 @@ def landed_state(state: VehicleState) -> int:
         return mavlink2.MAV_LANDED_STATE_LANDING
     return mavlink2.MAV_LANDED_STATE_IN_AIR
 
+
 NO_TARGET_NED: tuple[Vec3, float] = ((0.0, 0.0, 0.0), float("nan"))
 """POSITION_TARGET_LOCAL_NED before any setpoint was flown: zero velocity, no yaw."""
 

@@ -34,4 +34,3 @@ class TlogWriter(Closing):
         """Flush and close the file; safe to call twice."""
         if not self._file.closed:
             self._file.close()
-

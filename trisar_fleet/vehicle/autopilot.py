@@ -67,8 +67,13 @@ class RtlPhase(enum.Enum):
 class Autopilot:
     """Mode state machine and navigation of one vehicle; mutable, owned by `Vehicle`."""
 
-    def __init__(self, params: ParamTable, mass_kg: float, thrust_max_n: float,
-                 geofence: Geofence | None = None) -> None:
+    def __init__(
+        self,
+        params: ParamTable,
+        mass_kg: float,
+        thrust_max_n: float,
+        geofence: Geofence | None = None,
+    ) -> None:
         self.params = params
         self.mass_kg = mass_kg
         self.thrust_max_n = thrust_max_n
@@ -78,8 +83,9 @@ class Autopilot:
         self._vel_ctrl = VelocityController()
         self._gains_version = -1
         self.gains = self._read_gains()
-        self.nav = FdmSample(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-                             (0.0, 0.0, 0.0), 0.0)
+        self.nav = FdmSample(
+            0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0
+        )
         self.boot(self.nav)
 
     # ----- lifecycle -------------------------------------------------------------------------
@@ -192,8 +198,12 @@ class Autopilot:
         if not self.armed:
             return None
         for trig in self.failsafes.check(
-            nav.sim_time_s, pos_enu_m=nav.pos_enu_m, battery_pct=battery_pct,
-            airborne=not self.landed, fence=self.geofence, params=self.params,
+            nav.sim_time_s,
+            pos_enu_m=nav.pos_enu_m,
+            battery_pct=battery_pct,
+            airborne=not self.landed,
+            fence=self.geofence,
+            params=self.params,
         ):
             self._apply_failsafe(trig)
         self._auto_disarm(dt_s)
@@ -214,9 +224,14 @@ class Autopilot:
         v = self.params.values
         self._gains_version = self.params.version
         return Gains(
-            vel_xy_p=v["VEL_XY_P"], vel_xy_i=v["VEL_XY_I"], vel_z_p=v["VEL_Z_P"],
-            vel_z_i=v["VEL_Z_I"], acc_max_xy=v["ACC_MAX_XY"], acc_max_z=v["ACC_MAX_Z"],
-            tilt_max_rad=math.radians(v["ANGLE_MAX"]), yaw_p=v["YAW_P"],
+            vel_xy_p=v["VEL_XY_P"],
+            vel_xy_i=v["VEL_XY_I"],
+            vel_z_p=v["VEL_Z_P"],
+            vel_z_i=v["VEL_Z_I"],
+            acc_max_xy=v["ACC_MAX_XY"],
+            acc_max_z=v["ACC_MAX_Z"],
+            tilt_max_rad=math.radians(v["ANGLE_MAX"]),
+            yaw_p=v["YAW_P"],
             yaw_rate_max_rad_s=math.radians(v["YAW_RATE_MAX"]),
         )
 
@@ -233,8 +248,10 @@ class Autopilot:
             if self._touch_s >= TOUCHDOWN_S:
                 self.landed = True
                 self._ground_s = 0.0
-                self.emit(Severity.INFO, f"Landed at ({self.nav.pos_enu_m[0]:.1f}, "
-                                         f"{self.nav.pos_enu_m[1]:.1f}) m")
+                self.emit(
+                    Severity.INFO,
+                    f"Landed at ({self.nav.pos_enu_m[0]:.1f}, {self.nav.pos_enu_m[1]:.1f}) m",
+                )
         else:
             self._touch_s = 0.0
 

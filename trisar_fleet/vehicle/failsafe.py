@@ -63,30 +63,48 @@ class FailsafeMonitor:
             and sim_time_s - self.last_gcs_s > v["FS_GCS_TIMEOUT"]
         )
         if self._edge("gcs", gcs_lost):
-            fired.append(FailsafeTrigger(
-                "gcs", params.action("FS_GCS_ENABLE"), Severity.CRITICAL,
-                f"Failsafe: GCS lost for {sim_time_s - self.last_gcs_s:.1f} s",  # type: ignore[operator]
-            ))
+            fired.append(
+                FailsafeTrigger(
+                    "gcs",
+                    params.action("FS_GCS_ENABLE"),
+                    Severity.CRITICAL,
+                    f"Failsafe: GCS lost for {sim_time_s - self.last_gcs_s:.1f} s",  # type: ignore[operator]
+                )
+            )
         if self._edge("batt_crt", battery_pct <= v["BATT_CRT_PCT"]):
-            fired.append(FailsafeTrigger(
-                "batt_crt", params.action("BATT_FS_CRT_ACT"), Severity.CRITICAL,
-                f"Failsafe: battery critical {battery_pct:.1f}%",
-            ))
+            fired.append(
+                FailsafeTrigger(
+                    "batt_crt",
+                    params.action("BATT_FS_CRT_ACT"),
+                    Severity.CRITICAL,
+                    f"Failsafe: battery critical {battery_pct:.1f}%",
+                )
+            )
         elif self._edge("batt_low", battery_pct <= v["BATT_LOW_PCT"]):
-            fired.append(FailsafeTrigger(
-                "batt_low", params.action("BATT_FS_LOW_ACT"), Severity.WARNING,
-                f"Failsafe: battery low {battery_pct:.1f}%",
-            ))
+            fired.append(
+                FailsafeTrigger(
+                    "batt_low",
+                    params.action("BATT_FS_LOW_ACT"),
+                    Severity.WARNING,
+                    f"Failsafe: battery low {battery_pct:.1f}%",
+                )
+            )
         breached = (
-            v["FENCE_ENABLE"] != 0 and fence is not None and airborne
+            v["FENCE_ENABLE"] != 0
+            and fence is not None
+            and airborne
             and not fence.contains(pos_enu_m)
         )
         if self._edge("fence", breached):
             x, y, z = pos_enu_m
-            fired.append(FailsafeTrigger(
-                "fence", params.action("FENCE_ACTION"), Severity.CRITICAL,
-                f"Failsafe: geofence breach at ({x:.1f}, {y:.1f}, {z:.1f}) m",
-            ))
+            fired.append(
+                FailsafeTrigger(
+                    "fence",
+                    params.action("FENCE_ACTION"),
+                    Severity.CRITICAL,
+                    f"Failsafe: geofence breach at ({x:.1f}, {y:.1f}, {z:.1f}) m",
+                )
+            )
         return fired
 
     def _edge(self, name: str, condition: bool) -> bool:

@@ -107,8 +107,16 @@ class QuadFdm(Closing):
         # drifted apart from a fresh one. Overwriting a fixed IC first makes every start the same.
         self._write_position_ic(*_IC_SENTINEL)
         self._write_position_ic(lat, lon, alt / FT_M)
-        for name in ("ic/u-fps", "ic/v-fps", "ic/w-fps", "ic/p-rad_sec", "ic/q-rad_sec",
-                     "ic/r-rad_sec", "ic/phi-deg", "ic/theta-deg"):
+        for name in (
+            "ic/u-fps",
+            "ic/v-fps",
+            "ic/w-fps",
+            "ic/p-rad_sec",
+            "ic/q-rad_sec",
+            "ic/r-rad_sec",
+            "ic/phi-deg",
+            "ic/theta-deg",
+        ):
             fdm[name] = 0.0
         fdm["ic/psi-true-deg"] = math.degrees(yaw_enu_to_ned(yaw_enu_rad)) % 360.0
         self.command(0.0, 0.0, 0.0, 0.0, armed=False)
@@ -132,8 +140,9 @@ class QuadFdm(Closing):
         for _ in range(n):
             run()
 
-    def command(self, roll_rad: float, pitch_rad: float, yaw_rate_rad_s: float,
-                thrust_n: float, armed: bool) -> None:
+    def command(
+        self, roll_rad: float, pitch_rad: float, yaw_rate_rad_s: float, thrust_n: float, armed: bool
+    ) -> None:
         """Write the inner loops' setpoints (NED Euler roll/pitch, body yaw rate, thrust N)."""
         s = self._set
         s[0](roll_rad)
@@ -178,4 +187,3 @@ class QuadFdm(Closing):
         self._get = []
         self._set = []
         self._fdm = None  # type: ignore[assignment]
-

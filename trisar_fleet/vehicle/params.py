@@ -49,38 +49,52 @@ class ParamSpec:
 _A = "0 none, 1 RTL, 2 land, 3 hold"
 PARAM_SPECS: tuple[ParamSpec, ...] = (
     # Arming and landing.
-    ParamSpec("ARM_SETTLE_S", float, 2.0, 0.0, 60.0, "s",
-              "not ready to arm this long after boot or reset"),
+    ParamSpec(
+        "ARM_SETTLE_S", float, 2.0, 0.0, 60.0, "s", "not ready to arm this long after boot or reset"
+    ),
     ParamSpec("ARM_MAX_TILT", float, 15.0, 1.0, 90.0, "deg", "arming refused when tilted more"),
-    ParamSpec("DISARM_DELAY", float, 10.0, 0.0, 300.0, "s",
-              "auto-disarm when armed idle on the ground; 0 off"),
-    ParamSpec("LAND_DISARM_S", float, 1.0, 0.0, 30.0, "s",
-              "disarm this long after touchdown in LAND/RTL"),
+    ParamSpec(
+        "DISARM_DELAY",
+        float,
+        10.0,
+        0.0,
+        300.0,
+        "s",
+        "auto-disarm when armed idle on the ground; 0 off",
+    ),
+    ParamSpec(
+        "LAND_DISARM_S", float, 1.0, 0.0, 30.0, "s", "disarm this long after touchdown in LAND/RTL"
+    ),
     ParamSpec("LAND_SPEED", float, 0.5, 0.1, 3.0, "m/s", "final descent speed below LAND_ALT_LOW"),
     ParamSpec("LAND_SPEED_HI", float, 2.0, 0.1, 5.0, "m/s", "descent speed above LAND_ALT_LOW"),
-    ParamSpec("LAND_ALT_LOW", float, 5.0, 0.5, 50.0, "m",
-              "height above ground where LAND slows down"),
+    ParamSpec(
+        "LAND_ALT_LOW", float, 5.0, 0.5, 50.0, "m", "height above ground where LAND slows down"
+    ),
     # Takeoff and RTL.
     ParamSpec("TKOFF_ALT", float, 10.0, 0.5, 500.0, "m", "default takeoff altitude above home"),
     ParamSpec("TKOFF_SPEED", float, 2.5, 0.2, 5.0, "m/s", "takeoff climb rate"),
-    ParamSpec("RTL_ALT", float, 15.0, 0.0, 500.0, "m",
-              "climb to at least this above home before RTL"),
+    ParamSpec(
+        "RTL_ALT", float, 15.0, 0.0, 500.0, "m", "climb to at least this above home before RTL"
+    ),
     ParamSpec("RTL_SPEED", float, 8.0, 0.5, 20.0, "m/s", "horizontal speed of the return to home"),
     # Limits.
     ParamSpec("ANGLE_MAX", float, 35.0, 5.0, 60.0, "deg", "maximum tilt the autopilot commands"),
-    ParamSpec("SPD_MAX_XY", float, 16.0, 1.0, 30.0, "m/s",
-              "horizontal setpoints are clipped to this"),
+    ParamSpec(
+        "SPD_MAX_XY", float, 16.0, 1.0, 30.0, "m/s", "horizontal setpoints are clipped to this"
+    ),
     ParamSpec("SPD_MAX_UP", float, 5.0, 0.5, 10.0, "m/s", "climb setpoints are clipped to this"),
     ParamSpec("SPD_MAX_DN", float, 3.0, 0.5, 10.0, "m/s", "descent setpoints are clipped to this"),
-    ParamSpec("SP_ABSURD", float, 100.0, 10.0, 1000.0, "m/s",
-              "setpoints faster than this are refused"),
+    ParamSpec(
+        "SP_ABSURD", float, 100.0, 10.0, 1000.0, "m/s", "setpoints faster than this are refused"
+    ),
     ParamSpec("ACC_MAX_XY", float, 5.0, 0.5, 15.0, "m/s2", "horizontal acceleration limit"),
     ParamSpec("ACC_MAX_Z", float, 4.0, 0.5, 15.0, "m/s2", "vertical acceleration limit"),
     ParamSpec("YAW_RATE_MAX", float, 90.0, 5.0, 360.0, "deg/s", "yaw-rate limit"),
     # Outer-loop gains (Python, at the control rate).
     ParamSpec("POS_XY_P", float, 1.0, 0.0, 10.0, "1/s", "horizontal position error to velocity"),
-    ParamSpec("VEL_XY_P", float, 2.5, 0.0, 20.0, "1/s",
-              "horizontal velocity error to acceleration"),
+    ParamSpec(
+        "VEL_XY_P", float, 2.5, 0.0, 20.0, "1/s", "horizontal velocity error to acceleration"
+    ),
     ParamSpec("VEL_XY_I", float, 1.5, 0.0, 20.0, "1/s2", "horizontal velocity integral gain"),
     ParamSpec("POS_Z_P", float, 1.5, 0.0, 10.0, "1/s", "altitude error to climb rate"),
     ParamSpec("VEL_Z_P", float, 4.0, 0.0, 20.0, "1/s", "climb-rate error to acceleration"),
@@ -88,15 +102,24 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("YAW_P", float, 2.0, 0.0, 20.0, "1/s", "heading error to yaw rate"),
     # Inner-loop gains (JSBSim flight-control system, at the physics rate).
     ParamSpec("ATT_P", float, 7.0, 0.5, 30.0, "1/s", "attitude error to body rate (JSBSim FCS)"),
-    ParamSpec("RATE_RP_P", float, 0.30, 0.01, 3.0, "N*m*s",
-              "roll/pitch rate error to moment (FCS)"),
+    ParamSpec(
+        "RATE_RP_P", float, 0.30, 0.01, 3.0, "N*m*s", "roll/pitch rate error to moment (FCS)"
+    ),
     ParamSpec("RATE_Y_P", float, 0.12, 0.01, 3.0, "N*m*s", "yaw rate error to moment (FCS)"),
     # Failsafes.
-    ParamSpec("GUID_TIMEOUT", float, 3.0, 0.0, 120.0, "s",
-              "GUIDED with no setpoint this long: brake, hold; 0 off"),
+    ParamSpec(
+        "GUID_TIMEOUT",
+        float,
+        3.0,
+        0.0,
+        120.0,
+        "s",
+        "GUIDED with no setpoint this long: brake, hold; 0 off",
+    ),
     ParamSpec("FS_GCS_ENABLE", int, 1, 0, 3, "enum", f"action on ground-station loss: {_A}"),
-    ParamSpec("FS_GCS_TIMEOUT", float, 5.0, 0.5, 120.0, "s",
-              "no GCS heartbeat this long is a loss"),
+    ParamSpec(
+        "FS_GCS_TIMEOUT", float, 5.0, 0.5, 120.0, "s", "no GCS heartbeat this long is a loss"
+    ),
     ParamSpec("BATT_ARM_PCT", float, 25.0, 0.0, 100.0, "%", "arming refused below this charge"),
     ParamSpec("BATT_LOW_PCT", float, 20.0, 0.0, 100.0, "%", "low-battery failsafe threshold"),
     ParamSpec("BATT_CRT_PCT", float, 10.0, 0.0, 100.0, "%", "critical-battery failsafe threshold"),

@@ -215,6 +215,5 @@ class Vehicle(Closing):
         self._fdm.close()
 
 
-
 def _norm(v: Vec3) -> float:
     return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])

@@ -33,8 +33,10 @@ def decode(
     n_agents = costs.shape[0]
     n_pop, n_steps = orders.shape
     if n_agents == 0:
-        return (np.full((n_pop, n_steps), UNASSIGNED, dtype=np.intp),
-                np.full(n_pop, unassigned_penalty * n_steps))
+        return (
+            np.full((n_pop, n_steps), UNASSIGNED, dtype=np.intp),
+            np.full(n_pop, unassigned_penalty * n_steps),
+        )
     by_task = np.ascontiguousarray(costs.T)
     rows = np.arange(n_pop)
     agent_of = np.empty((n_pop, n_steps), dtype=np.intp)

@@ -20,8 +20,11 @@ def all_orders(n_tasks: int) -> np.ndarray:
     """Return every permutation of range(n_tasks), shape (n_tasks!, n_tasks)."""
     if n_tasks > MAX_TASKS:
         raise ValueError(f"{n_tasks} tasks: brute force is limited to {MAX_TASKS}")
-    flat = np.fromiter(itertools.chain.from_iterable(itertools.permutations(range(n_tasks))),
-                       dtype=np.intp, count=math.factorial(n_tasks) * n_tasks)
+    flat = np.fromiter(
+        itertools.chain.from_iterable(itertools.permutations(range(n_tasks))),
+        dtype=np.intp,
+        count=math.factorial(n_tasks) * n_tasks,
+    )
     return flat.reshape(-1, n_tasks)
 
 

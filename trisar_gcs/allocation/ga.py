@@ -45,8 +45,9 @@ def pmx(
     following the segment's value mapping until it leaves the segment.
     """
     n_pairs = first.shape[0]
-    children = _pmx_stacked(np.concatenate([first, second]), np.concatenate([second, first]),
-                            prob, rng)
+    children = _pmx_stacked(
+        np.concatenate([first, second]), np.concatenate([second, first]), prob, rng
+    )
     return children[:n_pairs], children[n_pairs:]
 
 
@@ -123,7 +124,8 @@ def swap_mutation(population: np.ndarray, prob: float, rng: np.random.Generator)
     for i, j in zip(hit.tolist(), partners.tolist(), strict=True):
         flat[i], flat[j] = flat[j], flat[i]
     population[...] = np.fromiter(flat, dtype=population.dtype, count=len(flat)).reshape(
-        n_pop, n_genes)
+        n_pop, n_genes
+    )
 
 
 def evolve(
@@ -145,8 +147,9 @@ def evolve(
         elites = fitness.argsort(kind="stable")[: params.elites]
         parents = tournament(fitness, 2 * n_pairs, params.tournament, rng)
         partners = parents.reshape(2, n_pairs)[::-1].ravel()
-        children = _pmx_stacked(population[parents], population[partners],
-                                params.crossover_prob, rng)[:n_children]
+        children = _pmx_stacked(
+            population[parents], population[partners], params.crossover_prob, rng
+        )[:n_children]
         swap_mutation(children, params.mutation_prob, rng)
         population = np.concatenate([population[elites], children])
         fitness = np.concatenate([fitness[elites], evaluate(children)])

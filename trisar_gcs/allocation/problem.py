@@ -90,8 +90,11 @@ class AllocationProblem:
         """
         from trisar_gcs.mission.scenario import TargetType
 
-        ids = tuple(agent_ids) if agent_ids is not None else tuple(
-            a.agent_id for a in scenario.search_agents())
+        ids = (
+            tuple(agent_ids)
+            if agent_ids is not None
+            else tuple(a.agent_id for a in scenario.search_agents())
+        )
         if agent_pos_enu_m is None:
             agent_pos_enu_m = np.array(
                 [scenario.agents[scenario.agent_index(i)].spawn_enu_m for i in ids], dtype=float
@@ -99,8 +102,10 @@ class AllocationProblem:
         if battery_pct is None:
             battery_pct = np.full(len(ids), BATTERY_FULL_PCT)
         tasks = tuple(targets) if targets is not None else scenario.targets
-        factor = {TargetType.ROOFTOP: scenario.cost.rooftop_factor,
-                  TargetType.GROUND: scenario.cost.ground_factor}
+        factor = {
+            TargetType.ROOFTOP: scenario.cost.rooftop_factor,
+            TargetType.GROUND: scenario.cost.ground_factor,
+        }
         return cls(
             agent_ids=ids,
             agent_pos_enu_m=np.asarray(agent_pos_enu_m, dtype=float),
@@ -121,6 +126,4 @@ def cost_matrix(problem: AllocationProblem) -> np.ndarray:
     )
     battery = 1.0 + (BATTERY_FULL_PCT - problem.battery_pct) / BATTERY_SCALE_PCT
     urgency = np.maximum(URGENCY_FLOOR_FACTOR, URGENCY_CEILING - problem.urgency) / URGENCY_SCALE
-    return (
-        d_m / problem.v_max_m_s * battery[:, None] * (urgency * problem.type_factor)[None, :]
-    )
+    return d_m / problem.v_max_m_s * battery[:, None] * (urgency * problem.type_factor)[None, :]

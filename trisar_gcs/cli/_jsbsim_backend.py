@@ -28,20 +28,44 @@ ORPHAN_CLOCK_TIMEOUT_S = 30.0
 
 def add_arguments(group: argparse._ArgumentGroup) -> None:
     """Register the jsbsim backend's options."""
-    group.add_argument("--clock", choices=("lockstep", "realtime"), default="lockstep",
-                       help="lockstep: the GCS ticks sim time (reproducible, fast); realtime: "
-                            "vehicles on the wall clock x --speedup (default %(default)s)")
-    group.add_argument("--personality", choices=("arducopter", "px4"), default="arducopter",
-                       help="autopilot the drones imitate on the wire (default %(default)s)")
-    group.add_argument("--speedup", type=float, default=1.0,
-                       help="realtime only: sim seconds per wall second (default %(default)s)")
-    group.add_argument("--zenoh-connect", default=None, metavar="tcp/HOST:PORT",
-                       help="join this Zenoh router instead of serving one (default: serve on "
-                            "a free 127.0.0.1 port)")
-    group.add_argument("--wind", type=_vec3, default=(0.0, 0.0, 0.0), metavar="E,N,U",
-                       help="steady wind, local ENU m/s (default 0,0,0)")
-    group.add_argument("--no-tlogs", action="store_true",
-                       help="do not record per-vehicle tlogs under DIR/tlogs (default: record)")
+    group.add_argument(
+        "--clock",
+        choices=("lockstep", "realtime"),
+        default="lockstep",
+        help="lockstep: the GCS ticks sim time (reproducible, fast); realtime: "
+        "vehicles on the wall clock x --speedup (default %(default)s)",
+    )
+    group.add_argument(
+        "--personality",
+        choices=("arducopter", "px4"),
+        default="arducopter",
+        help="autopilot the drones imitate on the wire (default %(default)s)",
+    )
+    group.add_argument(
+        "--speedup",
+        type=float,
+        default=1.0,
+        help="realtime only: sim seconds per wall second (default %(default)s)",
+    )
+    group.add_argument(
+        "--zenoh-connect",
+        default=None,
+        metavar="tcp/HOST:PORT",
+        help="join this Zenoh router instead of serving one (default: serve on "
+        "a free 127.0.0.1 port)",
+    )
+    group.add_argument(
+        "--wind",
+        type=_vec3,
+        default=(0.0, 0.0, 0.0),
+        metavar="E,N,U",
+        help="steady wind, local ENU m/s (default 0,0,0)",
+    )
+    group.add_argument(
+        "--no-tlogs",
+        action="store_true",
+        help="do not record per-vehicle tlogs under DIR/tlogs (default: record)",
+    )
 
 
 def _vec3(text: str) -> tuple[float, float, float]:
@@ -62,6 +86,7 @@ def _drone_args(args: argparse.Namespace, lockstep: bool) -> tuple[str, ...]:
 @contextmanager
 def _sigterm_as_interrupt() -> Iterator[None]:
     """Route SIGTERM through the same path as Ctrl-C, so the drones are stopped either way."""
+
     def interrupt(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
@@ -100,12 +125,14 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
             print(text, file=sys.stderr, flush=True)
 
     with _sigterm_as_interrupt():
-        say(f"starting {len(config.spawns_enu_m)} drone processes ({args.personality}, "
-            f"{args.clock})")
+        say(
+            f"starting {len(config.spawns_enu_m)} drone processes ({args.personality}, "
+            f"{args.clock})"
+        )
         t0 = time.perf_counter()
         with FleetStack(config) as stack:
             say(f"fleet up in {time.perf_counter() - t0:.1f} s (zenoh {stack.endpoint})")
-            fleet = stack.episode_fleet([a.agent_id for a in scenario.agents],
-                                        on_phase=lambda name: say(f"phase: {name}"))
+            fleet = stack.episode_fleet(
+                [a.agent_id for a in scenario.agents], on_phase=lambda name: say(f"phase: {name}")
+            )
             yield fleet
-

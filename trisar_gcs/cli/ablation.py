@@ -18,23 +18,40 @@ DEFAULT_BACKEND = "jsbsim"  # the real stack: drone processes over MAVLink + Zen
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
     parser = sub.add_parser(
-        "ablation", help="run the 2 x 2 ablation study and write its report",
+        "ablation",
+        help="run the 2 x 2 ablation study and write its report",
         description=__doc__,
-        epilog="example: trisar ablation --episodes 30 --jobs 2 --out study/")
-    parser.add_argument("--episodes", type=int, default=30,
-                        help="episodes per variant (default %(default)s)")
-    parser.add_argument("--jobs", type=int, default=None,
-                        help="parallel fleets (default: the number of CPUs)")
-    parser.add_argument("--backend", choices=("jsbsim", "kinematic"), default=DEFAULT_BACKEND,
-                        help="fleet backend (default %(default)s)")
-    parser.add_argument("--scenario", type=Path, default=None,
-                        help="mission file (default: the paper's metropolis)")
-    parser.add_argument("--seed", type=int, default=None,
-                        help="master seed every episode's seed derives from (default 20240601)")
-    parser.add_argument("--out", type=Path, default=Path("ablation"),
-                        help="output directory (default %(default)s)")
-    parser.add_argument("--report-only", action="store_true",
-                        help="write summary, report and figures from the records in DIR; run none")
+        epilog="example: trisar ablation --episodes 30 --jobs 2 --out study/",
+    )
+    parser.add_argument(
+        "--episodes", type=int, default=30, help="episodes per variant (default %(default)s)"
+    )
+    parser.add_argument(
+        "--jobs", type=int, default=None, help="parallel fleets (default: the number of CPUs)"
+    )
+    parser.add_argument(
+        "--backend",
+        choices=("jsbsim", "kinematic"),
+        default=DEFAULT_BACKEND,
+        help="fleet backend (default %(default)s)",
+    )
+    parser.add_argument(
+        "--scenario", type=Path, default=None, help="mission file (default: the paper's metropolis)"
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        help="master seed every episode's seed derives from (default 20240601)",
+    )
+    parser.add_argument(
+        "--out", type=Path, default=Path("ablation"), help="output directory (default %(default)s)"
+    )
+    parser.add_argument(
+        "--report-only",
+        action="store_true",
+        help="write summary, report and figures from the records in DIR; run none",
+    )
     parser.set_defaults(run=run)
 
 
@@ -62,24 +79,52 @@ def run(args: argparse.Namespace) -> int:
     if args.report_only and manifest.is_file():  # describe the study that is there
         recorded = json.loads(manifest.read_text(encoding="utf-8"))
         seed, backend = int(recorded["master_seed"]), str(recorded["backend"])
-    config = StudyConfig(scenario_path, args.out.resolve(), args.episodes,
-                         args.jobs or os.cpu_count() or 1, backend, seed,
-                         n_agents=len(scenario.agents))
+    config = StudyConfig(
+        scenario_path,
+        args.out.resolve(),
+        args.episodes,
+        args.jobs or os.cpu_count() or 1,
+        backend,
+        seed,
+        n_agents=len(scenario.agents),
+    )
     failed: list[str] = []
     if not args.report_only:
         outcome = run_study(config, scenario.sha256)
         failed = outcome.failed
-        print(f"episodes: {outcome.planned} planned, {outcome.skipped} already recorded, "
-              f"{outcome.ran} run, {len(failed)} failed, {outcome.wall_s:.1f} s")
-    meta = ReportMeta(backend, str(scenario_path), scenario.sha256, seed, args.episodes,
-                      command=shlex.join(["trisar", "ablation", "--episodes", str(args.episodes),
-                                          "--backend", backend, "--seed", str(seed),
-                                          "--scenario", str(scenario_path)]),
-                      wall_time_s=None if args.report_only else time.monotonic() - t0)
+        print(
+            f"episodes: {outcome.planned} planned, {outcome.skipped} already recorded, "
+            f"{outcome.ran} run, {len(failed)} failed, {outcome.wall_s:.1f} s"
+        )
+    meta = ReportMeta(
+        backend,
+        str(scenario_path),
+        scenario.sha256,
+        seed,
+        args.episodes,
+        command=shlex.join(
+            [
+                "trisar",
+                "ablation",
+                "--episodes",
+                str(args.episodes),
+                "--backend",
+                backend,
+                "--seed",
+                str(seed),
+                "--scenario",
+                str(scenario_path),
+            ]
+        ),
+        wall_time_s=None if args.report_only else time.monotonic() - t0,
+    )
     for path in write_outputs(config.out_dir, scenario, meta):
         print(f"wrote {path}")
     if failed:
-        print(f"trisar ablation: {len(failed)} episodes failed: {', '.join(failed[:5])}"
-              " (re-run the same command to retry them)", file=sys.stderr)
+        print(
+            f"trisar ablation: {len(failed)} episodes failed: {', '.join(failed[:5])}"
+            " (re-run the same command to retry them)",
+            file=sys.stderr,
+        )
         return 1
     return 0

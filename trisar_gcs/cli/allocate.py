@@ -23,12 +23,22 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description=__doc__,
         epilog="example: trisar allocate --allocator ga --seed 7 --json",
     )
-    parser.add_argument("--scenario", type=Path, default=None, metavar="FILE",
-                        help="mission file (default: the shipped metropolis.toml)")
-    parser.add_argument("--allocator", choices=ALLOCATOR_CHOICES, default="ga",
-                        help="allocator (default %(default)s)")
-    parser.add_argument("--seed", type=int, default=0,
-                        help="seed of the jitter and the GA (default %(default)s)")
+    parser.add_argument(
+        "--scenario",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="mission file (default: the shipped metropolis.toml)",
+    )
+    parser.add_argument(
+        "--allocator",
+        choices=ALLOCATOR_CHOICES,
+        default="ga",
+        help="allocator (default %(default)s)",
+    )
+    parser.add_argument(
+        "--seed", type=int, default=0, help="seed of the jitter and the GA (default %(default)s)"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
@@ -53,14 +63,20 @@ def run(args: argparse.Namespace) -> int:
         "allocator": allocation.allocator,
         "agents": [
             {"id": agent_id, "position": pos.tolist(), "battery": float(battery)}
-            for agent_id, pos, battery in zip(problem.agent_ids, problem.agent_pos_enu_m,
-                                              problem.battery_pct, strict=True)
+            for agent_id, pos, battery in zip(
+                problem.agent_ids, problem.agent_pos_enu_m, problem.battery_pct, strict=True
+            )
         ],
         "tasks": [
-            {"id": task_id, "position": pos.tolist(), "type": types[task_id],
-             "urgency": float(urgency)}
-            for task_id, pos, urgency in zip(problem.task_ids, problem.task_pos_enu_m,
-                                             problem.urgency, strict=True)
+            {
+                "id": task_id,
+                "position": pos.tolist(),
+                "type": types[task_id],
+                "urgency": float(urgency),
+            }
+            for task_id, pos, urgency in zip(
+                problem.task_ids, problem.task_pos_enu_m, problem.urgency, strict=True
+            )
         ],
         "v_max": problem.v_max_m_s,
         "assignment": {a: list(tasks) for a, tasks in allocation.assignment.items()},
@@ -74,9 +90,12 @@ def run(args: argparse.Namespace) -> int:
 
 def _table(r: dict[str, Any]) -> str:
     """Return the result as a readable text table."""
-    lines = [f"scenario {r['scenario']}  seed {r['seed']}  allocator {r['allocator']}  "
-             f"v_max {r['v_max']:g} m/s", "",
-             f"{'agent':<8} {'x':>8} {'y':>8} {'z':>8} {'battery':>8}  queue"]
+    lines = [
+        f"scenario {r['scenario']}  seed {r['seed']}  allocator {r['allocator']}  "
+        f"v_max {r['v_max']:g} m/s",
+        "",
+        f"{'agent':<8} {'x':>8} {'y':>8} {'z':>8} {'battery':>8}  queue",
+    ]
     for a in r["agents"]:
         x, y, z = a["position"]
         queue = " -> ".join(r["assignment"][a["id"]]) or "(idle)"
@@ -85,6 +104,8 @@ def _table(r: dict[str, Any]) -> str:
     for t in r["tasks"]:
         x, y, z = t["position"]
         lines.append(f"{t['id']:<8} {x:8.2f} {y:8.2f} {z:8.2f} {t['type']:>8} {t['urgency']:8g}")
-    lines += ["", f"cost {r['cost']:.6f}  generations {r['generations']}  "
-              f"time {r['time_ms']:.3f} ms"]
+    lines += [
+        "",
+        f"cost {r['cost']:.6f}  generations {r['generations']}  time {r['time_ms']:.3f} ms",
+    ]
     return "\n".join(lines)

@@ -41,19 +41,38 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="example: trisar bridge --mavlink udpin:127.0.0.1:14550 --fleet demo "
-               "--zenoh-connect tcp/127.0.0.1:7447 --origin=-35.363261,149.16523,584",
+        "--zenoh-connect tcp/127.0.0.1:7447 --origin=-35.363261,149.16523,584",
     )
-    parser.add_argument("--mavlink", required=True, metavar="URL",
-                        help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT")
-    parser.add_argument("--fleet", default="default",
-                        help="Zenoh namespace trisar/<fleet>/... (default %(default)s)")
-    parser.add_argument("--zenoh-connect", default="tcp/127.0.0.1:7447", metavar="tcp/HOST:PORT",
-                        help="Zenoh router to join (default %(default)s)")
-    parser.add_argument("--origin", type=_origin, default=None, metavar="LAT,LON,ALT",
-                        help="mission origin, degrees and m AMSL (default: the vehicle's "
-                             "LOCAL_POSITION_NED frame)")
-    parser.add_argument("--connect-timeout", type=float, default=30.0,
-                        help="seconds to wait for the first heartbeat (default %(default)s)")
+    parser.add_argument(
+        "--mavlink",
+        required=True,
+        metavar="URL",
+        help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT",
+    )
+    parser.add_argument(
+        "--fleet",
+        default="default",
+        help="Zenoh namespace trisar/<fleet>/... (default %(default)s)",
+    )
+    parser.add_argument(
+        "--zenoh-connect",
+        default="tcp/127.0.0.1:7447",
+        metavar="tcp/HOST:PORT",
+        help="Zenoh router to join (default %(default)s)",
+    )
+    parser.add_argument(
+        "--origin",
+        type=_origin,
+        default=None,
+        metavar="LAT,LON,ALT",
+        help="mission origin, degrees and m AMSL (default: the vehicle's LOCAL_POSITION_NED frame)",
+    )
+    parser.add_argument(
+        "--connect-timeout",
+        type=float,
+        default=30.0,
+        help="seconds to wait for the first heartbeat (default %(default)s)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -67,9 +86,12 @@ def run(args: argparse.Namespace) -> int:
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     inbox: list[Any] = []
     try:
-        with Bus(ZenohSettings(connect=(args.zenoh_connect,))) as bus, MavlinkLink(
-            args.mavlink, extra_msg_ids=TELEMETRY_MSG_IDS, on_message=inbox.append
-        ) as link:
+        with (
+            Bus(ZenohSettings(connect=(args.zenoh_connect,))) as bus,
+            MavlinkLink(
+                args.mavlink, extra_msg_ids=TELEMETRY_MSG_IDS, on_message=inbox.append
+            ) as link,
+        ):
             _bridge(args, bus, link, inbox, stop)
     finally:
         for sig, handler in previous.items():
@@ -77,8 +99,9 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bridge(args: argparse.Namespace, bus: Any, link: Any, inbox: list[Any],
-            stop: threading.Event) -> None:
+def _bridge(
+    args: argparse.Namespace, bus: Any, link: Any, inbox: list[Any], stop: threading.Event
+) -> None:
     """Publish one sample per position fix; hold the token only while heartbeats are fresh."""
     from trisar_gcs.links.bridge import TelemetryAssembler
     from trisar_gcs.links.bus import StatePublisher
@@ -92,8 +115,11 @@ def _bridge(args: argparse.Namespace, bus: Any, link: Any, inbox: list[Any],
     assembler = TelemetryAssembler(beat.system_id, args.origin)
     position = GLOBAL_POSITION_INT_ID if args.origin is not None else LOCAL_POSITION_NED_ID
     link.send_command(message_interval_command(position, POSITION_RATE_HZ))
-    print(f"bridging vehicle {beat.system_id} ({beat.personality.value}) from {link.url} "
-          f"to fleet {args.fleet}", flush=True)
+    print(
+        f"bridging vehicle {beat.system_id} ({beat.personality.value}) from {link.url} "
+        f"to fleet {args.fleet}",
+        flush=True,
+    )
     publisher: StatePublisher | None = None
     try:
         while not stop.is_set():

@@ -24,31 +24,68 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="example: trisar gcs --fleet demo --zenoh-connect tcp/127.0.0.1:7447 "
-               "--mavlink udpin:127.0.0.1:14550 --mavlink udpin:127.0.0.1:14560 ... --out runs/g",
+        "--mavlink udpin:127.0.0.1:14550 --mavlink udpin:127.0.0.1:14560 ... --out runs/g",
     )
-    parser.add_argument("--mavlink", action="append", required=True, metavar="URL",
-                        help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT, "
-                             "one per vehicle in agent order (repeatable)")
-    parser.add_argument("--scenario", type=Path, default=None, metavar="FILE",
-                        help="mission file (default the shipped metropolis)")
-    parser.add_argument("--variant", choices=("full", "no-ga", "no-repulsion", "floor"),
-                        default="full", help="ablation cell (default %(default)s)")
-    parser.add_argument("--seed", type=int, default=DEFAULT_SEED,
-                        help="episode seed (default %(default)s)")
-    parser.add_argument("--fleet", default="default",
-                        help="Zenoh namespace trisar/<fleet>/... (default %(default)s)")
+    parser.add_argument(
+        "--mavlink",
+        action="append",
+        required=True,
+        metavar="URL",
+        help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT, "
+        "one per vehicle in agent order (repeatable)",
+    )
+    parser.add_argument(
+        "--scenario",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="mission file (default the shipped metropolis)",
+    )
+    parser.add_argument(
+        "--variant",
+        choices=("full", "no-ga", "no-repulsion", "floor"),
+        default="full",
+        help="ablation cell (default %(default)s)",
+    )
+    parser.add_argument(
+        "--seed", type=int, default=DEFAULT_SEED, help="episode seed (default %(default)s)"
+    )
+    parser.add_argument(
+        "--fleet",
+        default="default",
+        help="Zenoh namespace trisar/<fleet>/... (default %(default)s)",
+    )
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--zenoh-connect", default=None, metavar="tcp/HOST:PORT",
-                       help="join this Zenoh router (default: serve one, see --zenoh-listen)")
-    where.add_argument("--zenoh-listen", default=None, metavar="tcp/HOST:PORT",
-                       help="serve the Zenoh router here (default tcp/127.0.0.1:7447)")
-    parser.add_argument("--clock", choices=("realtime", "lockstep"), default="realtime",
-                        help="realtime: 10 Hz wall; lockstep: tick the fleet's sim clock "
-                             "(default %(default)s)")
-    parser.add_argument("--out", type=Path, default=Path("runs/gcs"), metavar="DIR",
-                        help="output directory (default %(default)s)")
-    parser.add_argument("--no-land", action="store_true",
-                        help="leave the vehicles hovering at the end (default: land)")
+    where.add_argument(
+        "--zenoh-connect",
+        default=None,
+        metavar="tcp/HOST:PORT",
+        help="join this Zenoh router (default: serve one, see --zenoh-listen)",
+    )
+    where.add_argument(
+        "--zenoh-listen",
+        default=None,
+        metavar="tcp/HOST:PORT",
+        help="serve the Zenoh router here (default tcp/127.0.0.1:7447)",
+    )
+    parser.add_argument(
+        "--clock",
+        choices=("realtime", "lockstep"),
+        default="realtime",
+        help="realtime: 10 Hz wall; lockstep: tick the fleet's sim clock (default %(default)s)",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("runs/gcs"),
+        metavar="DIR",
+        help="output directory (default %(default)s)",
+    )
+    parser.add_argument(
+        "--no-land",
+        action="store_true",
+        help="leave the vehicles hovering at the end (default: land)",
+    )
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
     parser.set_defaults(run=run)
 
@@ -67,8 +104,11 @@ def run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario or default_scenario_path())
     if len(args.mavlink) != len(scenario.agents):
-        raise ScenarioError(str(scenario.path), "agents",
-                            f"{len(scenario.agents)} agents but {len(args.mavlink)} --mavlink URLs")
+        raise ScenarioError(
+            str(scenario.path),
+            "agents",
+            f"{len(scenario.agents)} agents but {len(args.mavlink)} --mavlink URLs",
+        )
     config = StackConfig(
         fleet=args.fleet,
         spawns_enu_m=(),
@@ -83,11 +123,18 @@ def run(args: argparse.Namespace) -> int:
     quiet = getattr(args, "quiet", False)
     with FleetStack(config) as stack:
         fleet = stack.episode_fleet(
-            [a.agent_id for a in scenario.agents], land_at_finish=not args.no_land,
+            [a.agent_id for a in scenario.agents],
+            land_at_finish=not args.no_land,
             on_phase=None if quiet else lambda p: print(f"phase: {p}", file=sys.stderr),
         )
-        result = run_episode(scenario, Variant(args.variant), args.seed, fleet,
-                             backend=f"mavlink-{args.clock}", progress=_progress(quiet))
+        result = run_episode(
+            scenario,
+            Variant(args.variant),
+            args.seed,
+            fleet,
+            backend=f"mavlink-{args.clock}",
+            progress=_progress(quiet),
+        )
         result = replace(result, record=replace(result.record, backend_info=fleet.record_info()))
     path = write_episode(result, args.out, plot=not args.no_plot)
     print(summary_line(result.record.to_dict(), path))

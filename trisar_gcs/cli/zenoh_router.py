@@ -23,11 +23,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         epilog="example: trisar zenoh-router --listen tcp/0.0.0.0:7447",
     )
     parser.add_argument(
-        "--listen", action="append", default=None, metavar="tcp/HOST:PORT",
+        "--listen",
+        action="append",
+        default=None,
+        metavar="tcp/HOST:PORT",
         help=f"endpoint to listen on, repeatable (default {DEFAULT_ZENOH_ENDPOINT})",
     )
     parser.add_argument(
-        "--connect", action="append", default=[], metavar="tcp/HOST:PORT",
+        "--connect",
+        action="append",
+        default=[],
+        metavar="tcp/HOST:PORT",
         help="another router to link with, repeatable (default none)",
     )
     parser.set_defaults(run=run)

@@ -142,4 +142,3 @@ class KinematicFleet(Closing):
 
     def close(self) -> None:
         """Nothing to release; present so every fleet is closed the same way."""
-

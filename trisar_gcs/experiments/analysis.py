@@ -20,7 +20,10 @@ from trisar_gcs.experiments import stats
 from trisar_gcs.experiments.design import CELLS, Cell, cell_of
 
 CONTINUOUS: tuple[tuple[str, str], ...] = (
-    ("steps", "Steps"), ("path_length_m", "Path (m)"), ("energy_pct", "Energy (%)"))
+    ("steps", "Steps"),
+    ("path_length_m", "Path (m)"),
+    ("energy_pct", "Energy (%)"),
+)
 DRONE_DRONE = "violations_drone_drone"  # the paper's violation-steps: the primary count
 DRONE_OBSTACLE = "violations_drone_obstacle"  # logged separately: the secondary count
 COUNTS = (DRONE_DRONE, DRONE_OBSTACLE)
@@ -95,8 +98,14 @@ def _variant_summary(frame: pd.DataFrame, cell: Cell) -> VariantSummary:
     rows = _cell_rows(frame, cell)
     metrics = {m: stats.describe(rows[m].to_numpy(float)) for m, _ in CONTINUOUS}
     metrics |= {m: stats.describe(rows[m].to_numpy(float)) for m in COUNTS}
-    return VariantSummary(cell, len(rows), int(rows["completed"].sum()), metrics,
-                          int((rows[DRONE_DRONE] > 0).sum()), int((rows[DRONE_OBSTACLE] > 0).sum()))
+    return VariantSummary(
+        cell,
+        len(rows),
+        int(rows["completed"].sum()),
+        metrics,
+        int((rows[DRONE_DRONE] > 0).sum()),
+        int((rows[DRONE_OBSTACLE] > 0).sum()),
+    )
 
 
 def _values(frame: pd.DataFrame, allocator: str, repulsion: str, metric: str) -> np.ndarray:
@@ -105,9 +114,14 @@ def _values(frame: pd.DataFrame, allocator: str, repulsion: str, metric: str) ->
 
 def _welch_rows(frame: pd.DataFrame) -> tuple[WelchRow, ...]:
     return tuple(
-        WelchRow(metric, rep, stats.welch(_values(frame, "ga", rep, metric),
-                                          _values(frame, "greedy", rep, metric)))
-        for metric, _ in CONTINUOUS for rep in ("on", "off"))
+        WelchRow(
+            metric,
+            rep,
+            stats.welch(_values(frame, "ga", rep, metric), _values(frame, "greedy", rep, metric)),
+        )
+        for metric, _ in CONTINUOUS
+        for rep in ("on", "off")
+    )
 
 
 def _repulsion_rows(frame: pd.DataFrame) -> tuple[RepulsionRow, ...]:
@@ -122,8 +136,10 @@ def _repulsion_rows(frame: pd.DataFrame) -> tuple[RepulsionRow, ...]:
 
 
 def _timing(frame: pd.DataFrame) -> AllocationTiming:
-    times = {a: stats.describe(frame[frame["allocator"] == a]["alloc_time_ms"].to_numpy(float))
-             for a in ("ga", "greedy")}
+    times = {
+        a: stats.describe(frame[frame["allocator"] == a]["alloc_time_ms"].to_numpy(float))
+        for a in ("ga", "greedy")
+    }
     greedy_mean = times["greedy"].mean
     ratio = times["ga"].mean / greedy_mean if greedy_mean > 0 else stats.NAN
     gens = stats.describe(frame[frame["allocator"] == "ga"]["generations"].to_numpy(float))

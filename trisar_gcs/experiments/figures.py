@@ -27,8 +27,12 @@ from trisar_gcs.experiments.analysis import CONTINUOUS, DRONE_DRONE, DRONE_OBSTA
 from trisar_gcs.experiments.design import CELL_BY_KEY, CELLS
 
 DPI = 110
-COLOURS = {"full": "tab:blue", "no-ga": "tab:orange", "no-repulsion": "tab:green",
-           "floor": "tab:red"}
+COLOURS = {
+    "full": "tab:blue",
+    "no-ga": "tab:orange",
+    "no-repulsion": "tab:green",
+    "floor": "tab:red",
+}
 BOXPLOTS, VIOLATIONS, TRAJECTORIES = "boxplots.png", "violations.png", "trajectories.png"
 TRAJECTORY_FILE = "trajectories.npz"
 
@@ -44,8 +48,16 @@ def _strip(ax: Any, frame: pd.DataFrame, metric: str, rng: np.random.Generator) 
         x = k + rng.uniform(-0.16, 0.16, size=values.size)
         ax.scatter(x, values, s=14, alpha=0.65, color=COLOURS[cell.key], zorder=3)
         if values.size:
-            ax.scatter([k], [values.mean()], marker="D", s=55, color="white",
-                       edgecolor="black", zorder=4, label="mean" if k == 1 else None)
+            ax.scatter(
+                [k],
+                [values.mean()],
+                marker="D",
+                s=55,
+                color="white",
+                edgecolor="black",
+                zorder=4,
+                label="mean" if k == 1 else None,
+            )
     ax.set_xticks(range(1, len(CELLS) + 1), [c.display for c in CELLS])
 
 
@@ -58,8 +70,10 @@ def boxplots(frame: pd.DataFrame, path: Path) -> Path:
         ax.set_title(label)
         ax.grid(axis="y", alpha=0.3)
     fig.axes[0].legend(loc="upper right")
-    fig.suptitle(f"Per-episode efficiency metrics (n = {len(frame)} episodes; boxes: IQR and "
-                 "median, diamonds: mean, points: every episode)")
+    fig.suptitle(
+        f"Per-episode efficiency metrics (n = {len(frame)} episodes; boxes: IQR and "
+        "median, diamonds: mean, points: every episode)"
+    )
     return _save(fig, path)
 
 
@@ -84,12 +98,18 @@ def violations_figure(frame: pd.DataFrame) -> Figure:
         ax.grid(axis="y", alpha=0.3)
     subs = [frame[frame["variant"] == c.key] for c in CELLS]
     with_one = [int((sub[DRONE_DRONE] > 0).sum()) for sub in subs]
-    shares = [100.0 * k / len(sub) if len(sub) else 0.0
-              for k, sub in zip(with_one, subs, strict=True)]
+    shares = [
+        100.0 * k / len(sub) if len(sub) else 0.0 for k, sub in zip(with_one, subs, strict=True)
+    ]
     bars = middle.bar([c.display for c in CELLS], shares, color=[COLOURS[c.key] for c in CELLS])
     for bar, k, sub in zip(bars, with_one, subs, strict=True):
-        middle.annotate(f"{k}/{len(sub)}", (bar.get_x() + bar.get_width() / 2, bar.get_height()),
-                        ha="center", va="bottom", fontsize=9)
+        middle.annotate(
+            f"{k}/{len(sub)}",
+            (bar.get_x() + bar.get_width() / 2, bar.get_height()),
+            ha="center",
+            va="bottom",
+            fontsize=9,
+        )
     middle.set_ylim(0, 115)
     middle.set_ylabel("episodes with ≥ 1 drone-drone violation (%)")
     middle.set_title("Episodes with at least one violation (drone-drone)")
@@ -134,8 +154,7 @@ def _pick(frame: pd.DataFrame, variant: str, violation: bool) -> pd.Series | Non
 def _draw_paths(ax: Any, data: Any, obstacles: list[tuple[Any, Any]], title: str) -> None:
     pos, ids = data["pos_enu_m"], [str(v) for v in data["vehicle_ids"]]
     for lo, hi in obstacles:
-        ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], color="0.8",
-                               zorder=0))
+        ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], color="0.8", zorder=0))
     tgt = data["target_pos_enu_m"]
     ax.scatter(tgt[:, 0], tgt[:, 1], marker="x", color="black", s=40, label="targets", zorder=2)
     for k, vid in enumerate(ids):
@@ -145,11 +164,15 @@ def _draw_paths(ax: Any, data: Any, obstacles: list[tuple[Any, Any]], title: str
     ca = closest_approach(pos, data["alive"])
     a, b = ca.vehicles
     pts = pos[ca.step, [a, b], :2]
-    ax.scatter(pts[:, 0], pts[:, 1], marker="*", s=220, color="gold", edgecolor="black",
-               zorder=5)
-    ax.annotate(f"{ids[a]}–{ids[b]}: {ca.distance_m:.3f} m at step {ca.step}",
-                tuple(pts.mean(axis=0)), xytext=(10, -18), textcoords="offset points",
-                fontsize=9, bbox={"boxstyle": "round", "fc": "white", "alpha": 0.85})
+    ax.scatter(pts[:, 0], pts[:, 1], marker="*", s=220, color="gold", edgecolor="black", zorder=5)
+    ax.annotate(
+        f"{ids[a]}–{ids[b]}: {ca.distance_m:.3f} m at step {ca.step}",
+        tuple(pts.mean(axis=0)),
+        xytext=(10, -18),
+        textcoords="offset points",
+        fontsize=9,
+        bbox={"boxstyle": "round", "fc": "white", "alpha": 0.85},
+    )
     ax.set_title(title)
     ax.set_aspect("equal")
     ax.set_xlabel("x east (m)")
@@ -157,8 +180,13 @@ def _draw_paths(ax: Any, data: Any, obstacles: list[tuple[Any, Any]], title: str
     ax.grid(alpha=0.3)
 
 
-def trajectories(frame: pd.DataFrame, episodes_dir: Path, names: dict[tuple[str, int], str],
-                 obstacles: list[tuple[Any, Any]], path: Path) -> Path | None:
+def trajectories(
+    frame: pd.DataFrame,
+    episodes_dir: Path,
+    names: dict[tuple[str, int], str],
+    obstacles: list[tuple[Any, Any]],
+    path: Path,
+) -> Path | None:
     """Figure 4: a violation-free Full episode beside a No-Repulsion episode with a violation.
 
     names maps (variant, seed) to the episode's directory name; None if no episode qualifies.
@@ -170,11 +198,14 @@ def trajectories(frame: pd.DataFrame, episodes_dir: Path, names: dict[tuple[str,
     fig = Figure(figsize=(14.0, 6.6), layout="constrained")
     for ax, row in zip(fig.subplots(1, 2), rows, strict=True):
         assert row is not None
-        with np.load(episodes_dir / names[(row["variant"], int(row["seed"]))]
-                     / TRAJECTORY_FILE) as data:
-            title = (f"{CELL_BY_KEY[row['variant']].display}, seed {int(row['seed'])}\n"
-                     f"{int(row[DRONE_DRONE])} drone-drone violation-steps "
-                     f"(secondary: {int(row[DRONE_OBSTACLE])} drone-obstacle)")
+        with np.load(
+            episodes_dir / names[(row["variant"], int(row["seed"]))] / TRAJECTORY_FILE
+        ) as data:
+            title = (
+                f"{CELL_BY_KEY[row['variant']].display}, seed {int(row['seed'])}\n"
+                f"{int(row[DRONE_DRONE])} drone-drone violation-steps "
+                f"(secondary: {int(row[DRONE_OBSTACLE])} drone-obstacle)"
+            )
             _draw_paths(ax, data, obstacles, title)
     fig.axes[0].legend(loc="upper left", fontsize=8)
     fig.suptitle("Top-down trajectories (circles: start, squares: end, star: closest approach)")

@@ -28,13 +28,25 @@ GROUND_Z_M = 0.0
 class JsbsimFleets:
     """A lazily started FleetStack handing out one reset MavlinkFleet per episode."""
 
-    def __init__(self, scenario: Scenario, fleet_name: str, port_base: int,
-                 log_dir: Path | None = None, *, cpu_offset: int = 0) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        fleet_name: str,
+        port_base: int,
+        log_dir: Path | None = None,
+        *,
+        cpu_offset: int = 0,
+    ) -> None:
         ground = tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], GROUND_Z_M) for a in scenario.agents)
         self._agent_ids = tuple(a.agent_id for a in scenario.agents)
         self._config = StackConfig(
-            fleet=fleet_name, spawns_enu_m=ground, origin=scenario.origin,
-            dt_s=scenario.thresholds.dt_s, mavlink_port_base=port_base, cpu_offset=cpu_offset)
+            fleet=fleet_name,
+            spawns_enu_m=ground,
+            origin=scenario.origin,
+            dt_s=scenario.thresholds.dt_s,
+            mavlink_port_base=port_base,
+            cpu_offset=cpu_offset,
+        )
         self._stack: FleetStack | None = None
         self._episodes = 0
         self._log_dir = log_dir
@@ -52,8 +64,9 @@ class JsbsimFleets:
     def discard(self) -> None:
         """Stop this fleet; the next episode starts a fresh one (same ports and name)."""
         if self._stack is not None:
-            logger.warning("fleet %s discarded after %d episodes", self._config.fleet,
-                           self._episodes)
+            logger.warning(
+                "fleet %s discarded after %d episodes", self._config.fleet, self._episodes
+            )
             self._stack.close()
             self._stack = None
 

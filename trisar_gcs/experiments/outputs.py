@@ -28,12 +28,15 @@ def write_outputs(out_dir: Path, scenario: Scenario, meta: ReportMeta) -> list[P
     rows = collect_rows(out_dir, jobs)
     write_summary(rows, out_dir / SUMMARY)
     frame = study_frame(rows)
-    written = [figures.boxplots(frame, out_dir / figures.BOXPLOTS),
-               figures.violations(frame, out_dir / figures.VIOLATIONS)]
+    written = [
+        figures.boxplots(frame, out_dir / figures.BOXPLOTS),
+        figures.violations(frame, out_dir / figures.VIOLATIONS),
+    ]
     names = {(j.variant, j.seed): episode_dir(out_dir, j).name for j in jobs}
     obstacles = [(b.min_enu_m, b.max_enu_m) for b in scenario.obstacles]
-    traj = figures.trajectories(frame, out_dir / EPISODES_DIR, names, obstacles,
-                                out_dir / figures.TRAJECTORIES)
+    traj = figures.trajectories(
+        frame, out_dir / EPISODES_DIR, names, obstacles, out_dir / figures.TRAJECTORIES
+    )
     if traj is not None:
         written.append(traj)
     meta = replace(meta, figures=tuple(p.name for p in written))

@@ -31,14 +31,18 @@ class PaperVariantRow:
 
 
 PAPER_TABLE: dict[str, PaperVariantRow] = {
-    "Full": PaperVariantRow(MeanSd(179.07, 34.15), MeanSd(355.85, 26.74), MeanSd(96.85, 17.12),
-                            MeanSd(0.00, 0.00), 0),
-    "No-GA": PaperVariantRow(MeanSd(173.77, 7.46), MeanSd(360.39, 3.14), MeanSd(92.86, 1.94),
-                             MeanSd(0.00, 0.00), 0),
-    "No-Repulsion": PaperVariantRow(MeanSd(152.63, 11.20), MeanSd(331.35, 12.70),
-                                    MeanSd(71.81, 3.50), MeanSd(2.70, 3.22), 15),
-    "Floor": PaperVariantRow(MeanSd(160.30, 3.23), MeanSd(347.77, 2.76), MeanSd(74.80, 1.55),
-                             MeanSd(3.03, 1.96), 29),
+    "Full": PaperVariantRow(
+        MeanSd(179.07, 34.15), MeanSd(355.85, 26.74), MeanSd(96.85, 17.12), MeanSd(0.00, 0.00), 0
+    ),
+    "No-GA": PaperVariantRow(
+        MeanSd(173.77, 7.46), MeanSd(360.39, 3.14), MeanSd(92.86, 1.94), MeanSd(0.00, 0.00), 0
+    ),
+    "No-Repulsion": PaperVariantRow(
+        MeanSd(152.63, 11.20), MeanSd(331.35, 12.70), MeanSd(71.81, 3.50), MeanSd(2.70, 3.22), 15
+    ),
+    "Floor": PaperVariantRow(
+        MeanSd(160.30, 3.23), MeanSd(347.77, 2.76), MeanSd(74.80, 1.55), MeanSd(3.03, 1.96), 29
+    ),
 }
 
 

@@ -25,8 +25,9 @@ def clock_text(seconds: float) -> str:
 class ProgressBar:
     """Counts finished episodes of `total` (of which `skipped` were done before this run)."""
 
-    def __init__(self, total: int, skipped: int, stream: TextIO,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self, total: int, skipped: int, stream: TextIO, clock: Callable[[], float] = time.monotonic
+    ) -> None:
         self._total, self._skipped, self._stream, self._clock = total, skipped, stream, clock
         self._done = skipped
         self._failed = 0
@@ -48,9 +49,11 @@ class ProgressBar:
         eta = self.eta_s()
         eta_text = "ETA --:--" if eta is None else f"ETA {clock_text(eta)}"
         failed = f", {self._failed} failed" if self._failed else ""
-        return (f"ablation [{'#' * fill}{'.' * (BAR_WIDTH - fill)}] {self._done}/{self._total} "
-                f"({100 * frac:.0f} %){failed}, elapsed {clock_text(self._clock() - self._start)}"
-                f", {eta_text}")
+        return (
+            f"ablation [{'#' * fill}{'.' * (BAR_WIDTH - fill)}] {self._done}/{self._total} "
+            f"({100 * frac:.0f} %){failed}, elapsed {clock_text(self._clock() - self._start)}"
+            f", {eta_text}"
+        )
 
     def advance(self, ok: bool = True) -> None:
         """Count one finished (or failed) episode and redraw."""

@@ -66,18 +66,25 @@ def _rq1(a: StudyAnalysis, alpha: float) -> str:
     else:
         verdict = "partly, on some metrics at each repulsion level"
     inter = [name for m, name in CONTINUOUS if _significant(a.interactions[m].p, alpha)]
-    inter_text = (f"The allocator × repulsion interaction is detectable for {_join(inter)}."
-                  if inter else "No allocator × repulsion interaction is detectable for the "
-                  f"efficiency metrics (OLS p ≥ {alpha:.2f} for each).")
-    return (f"**RQ1 (GA vs greedy efficiency): {verdict}.** {on_text[0].upper()}{on_text[1:]}; "
-            f"{off_text}. {inter_text}")
+    inter_text = (
+        f"The allocator × repulsion interaction is detectable for {_join(inter)}."
+        if inter
+        else "No allocator × repulsion interaction is detectable for the "
+        f"efficiency metrics (OLS p ≥ {alpha:.2f} for each)."
+    )
+    return (
+        f"**RQ1 (GA vs greedy efficiency): {verdict}.** {on_text[0].upper()}{on_text[1:]}; "
+        f"{off_text}. {inter_text}"
+    )
 
 
 def _rq2(a: StudyAnalysis, alpha: float) -> str:
     if all(v.metrics[DRONE_DRONE].maximum == 0 for v in a.variants if v.n):
-        return ("**RQ2 (repulsion vs violations): cannot be answered from this run**: no "
-                "episode of any variant had a drone-drone violation-step, with or without "
-                f"repulsion. {_rq2_obstacle(a, alpha)}")
+        return (
+            "**RQ2 (repulsion vs violations): cannot be answered from this run**: no "
+            "episode of any variant had a drone-drone violation-step, with or without "
+            f"repulsion. {_rq2_obstacle(a, alpha)}"
+        )
     parts, confirmed = [], 0
     for row in a.repulsion_rows():
         mw, f = row.mann_whitney, row.fisher
@@ -85,13 +92,18 @@ def _rq2(a: StudyAnalysis, alpha: float) -> str:
         confirmed += effect
         word = "fewer" if effect else "no detectably fewer"
         lead = "under" if parts else "Under"
-        parts.append(f"{lead} {row.allocator} allocation, repulsion ON gives {word} "
-                     f"drone-drone violation-steps (Mann-Whitney U = {num(mw.u, 1)}, "
-                     f"p = {pval(mw.p)}, r = {num(mw.r)}; Fisher p = {pval(f.p)} on episodes "
-                     "with a violation)")
+        parts.append(
+            f"{lead} {row.allocator} allocation, repulsion ON gives {word} "
+            f"drone-drone violation-steps (Mann-Whitney U = {num(mw.u, 1)}, "
+            f"p = {pval(mw.p)}, r = {num(mw.r)}; Fisher p = {pval(f.p)} on episodes "
+            "with a violation)"
+        )
     verdict = {2: "yes, under both allocators", 1: "under one allocator only", 0: "not detectably"}
-    return (f"**RQ2 (repulsion vs violations): {verdict[confirmed]}.** " + "; ".join(parts)
-            + f". {_rq2_obstacle(a, alpha)}")
+    return (
+        f"**RQ2 (repulsion vs violations): {verdict[confirmed]}.** "
+        + "; ".join(parts)
+        + f". {_rq2_obstacle(a, alpha)}"
+    )
 
 
 def _rq2_obstacle(a: StudyAnalysis, alpha: float) -> str:
@@ -102,12 +114,15 @@ def _rq2_obstacle(a: StudyAnalysis, alpha: float) -> str:
     for row in a.repulsion_rows(DRONE_OBSTACLE):
         mw = row.mann_whitney
         effect = _significant(mw.p, alpha) and mw.r > 0
-        parts.append(f"under {row.allocator}, {'fewer' if effect else 'no detectable reduction'} "
-                     f"(p = {pval(mw.p)}, r = {num(mw.r)})")
-    means = ", ".join(f"{v.cell.display} {num(v.metrics[DRONE_OBSTACLE].mean)}"
-                      for v in a.variants)
-    return (f"(Secondary, not the paper's metric: on drone-obstacle violation-steps, means "
-            f"{means}, repulsion ON gives: " + "; ".join(parts) + ".)")
+        parts.append(
+            f"under {row.allocator}, {'fewer' if effect else 'no detectable reduction'} "
+            f"(p = {pval(mw.p)}, r = {num(mw.r)})"
+        )
+    means = ", ".join(f"{v.cell.display} {num(v.metrics[DRONE_OBSTACLE].mean)}" for v in a.variants)
+    return (
+        f"(Secondary, not the paper's metric: on drone-obstacle violation-steps, means "
+        f"{means}, repulsion ON gives: " + "; ".join(parts) + ".)"
+    )
 
 
 def _rq3(a: StudyAnalysis, alpha: float) -> str:
@@ -118,18 +133,27 @@ def _rq3(a: StudyAnalysis, alpha: float) -> str:
         verdict = "not testable in the count model"
         detail = f"the count model is not defined ({count.note})"
     else:
-        verdict = ("yes, a detectable interaction" if _significant(count.p, alpha)
-                   else "no detectable interaction")
+        verdict = (
+            "yes, a detectable interaction"
+            if _significant(count.p, alpha)
+            else "no detectable interaction"
+        )
         model = count.model[0].upper() + count.model[1:]
-        detail = (f"{model} interaction = {num(count.estimate, 3)} on the log-rate scale, "
-                  f"95 % CI [{num(count.ci_low, 3)}, {num(count.ci_high, 3)}], p = {pval(count.p)}")
+        detail = (
+            f"{model} interaction = {num(count.estimate, 3)} on the log-rate scale, "
+            f"95 % CI [{num(count.ci_low, 3)}, {num(count.ci_high, 3)}], p = {pval(count.p)}"
+        )
         if count.note:
             detail += f" ({count.note})"
     add = a.violation_additive
-    additive = (f"; on the additive scale (OLS) the difference of differences is "
-                f"{num(add.estimate)} drone-drone violation-steps, p = {pval(add.p)}")
-    return (f"**RQ3 (does repulsion's safety effect depend on the allocator?): {verdict}.** "
-            f"{detail}{additive}; {r_text}.")
+    additive = (
+        f"; on the additive scale (OLS) the difference of differences is "
+        f"{num(add.estimate)} drone-drone violation-steps, p = {pval(add.p)}"
+    )
+    return (
+        f"**RQ3 (does repulsion's safety effect depend on the allocator?): {verdict}.** "
+        f"{detail}{additive}; {r_text}."
+    )
 
 
 def research_questions(a: StudyAnalysis, alpha: float) -> list[str]:

@@ -103,22 +103,29 @@ def prepare_out_dir(config: StudyConfig, scenario_sha256: str) -> None:
     episodes.mkdir(parents=True, exist_ok=True)
     for stale in episodes.glob(f"{TMP_PREFIX}*"):
         shutil.rmtree(stale, ignore_errors=True)
-    manifest = {"master_seed": config.master_seed, "backend": config.backend,
-                "scenario_sha256": scenario_sha256, "scenario": str(config.scenario_path)}
+    manifest = {
+        "master_seed": config.master_seed,
+        "backend": config.backend,
+        "scenario_sha256": scenario_sha256,
+        "scenario": str(config.scenario_path),
+    }
     path = config.out_dir / MANIFEST
     if path.is_file():
         old = json.loads(path.read_text(encoding="utf-8"))
         for key in ("master_seed", "backend", "scenario_sha256"):
             if old.get(key) != manifest[key]:
-                raise StudyMismatch(f"{config.out_dir}: holds a study with {key} = "
-                                    f"{old.get(key)!r}, not {manifest[key]!r}; use another --out")
+                raise StudyMismatch(
+                    f"{config.out_dir}: holds a study with {key} = "
+                    f"{old.get(key)!r}, not {manifest[key]!r}; use another --out"
+                )
     atomic_write_text(path, json.dumps(manifest, indent=2) + "\n")
 
 
 def collect_rows(out_dir: Path, jobs: list[EpisodeJob]) -> list[SummaryRow]:
     """Summary rows of every planned episode whose record exists."""
-    return [row_from_record(read_record(episode_dir(out_dir, j))) for j in jobs
-            if is_done(out_dir, j)]
+    return [
+        row_from_record(read_record(episode_dir(out_dir, j))) for j in jobs if is_done(out_dir, j)
+    ]
 
 
 def _free_port(kind: int) -> int:
@@ -156,13 +163,30 @@ class _Worker:
         log_dir = config.out_dir / "logs"
         log_dir.mkdir(exist_ok=True)
         self._log: IO[bytes] = (log_dir / f"worker-{index}.log").open("ab")
-        cmd = [sys.executable, "-m", "trisar_gcs.experiments.worker", "--backend", config.backend,
-               "--scenario", str(config.scenario_path), "--out", str(config.out_dir),
-               "--fleet", self.fleet, "--port-base", str(free_port_block(config.n_agents, taken)),
-               "--parent-pid", str(os.getpid()), "--cpu-offset", str(index),
-               "--log-level", logging.getLevelName(logging.getLogger().level)]
-        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                     stderr=self._log, bufsize=0)
+        cmd = [
+            sys.executable,
+            "-m",
+            "trisar_gcs.experiments.worker",
+            "--backend",
+            config.backend,
+            "--scenario",
+            str(config.scenario_path),
+            "--out",
+            str(config.out_dir),
+            "--fleet",
+            self.fleet,
+            "--port-base",
+            str(free_port_block(config.n_agents, taken)),
+            "--parent-pid",
+            str(os.getpid()),
+            "--cpu-offset",
+            str(index),
+            "--log-level",
+            logging.getLevelName(logging.getLogger().level),
+        ]
+        self.proc = subprocess.Popen(
+            cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._log, bufsize=0
+        )
         self._buf = b""
         self.ready = False
         self.job: EpisodeJob | None = None
@@ -170,8 +194,12 @@ class _Worker:
 
     def send(self, job: EpisodeJob) -> None:
         """Hand the worker one episode."""
-        line = json.dumps({"variant": job.variant, "index": job.index, "seed": job.seed,
-                           "name": job.name}) + "\n"
+        line = (
+            json.dumps(
+                {"variant": job.variant, "index": job.index, "seed": job.seed, "name": job.name}
+            )
+            + "\n"
+        )
         assert self.proc.stdin is not None
         self.proc.stdin.write(line.encode())
         self.job, self.since = job, time.monotonic()
@@ -213,8 +241,9 @@ class _Pool:
     after which others, never depends on the machine's timing.
     """
 
-    def __init__(self, config: StudyConfig, todo: list[EpisodeJob], bar: ProgressBar,
-                 on_done: Any) -> None:
+    def __init__(
+        self, config: StudyConfig, todo: list[EpisodeJob], bar: ProgressBar, on_done: Any
+    ) -> None:
         self._config, self._bar, self._on_done = config, bar, on_done
         n = max(1, min(config.jobs, len(todo)))
         self._queues = {j: deque(todo[j::n]) for j in range(n)}
@@ -287,16 +316,19 @@ class _Pool:
                 self._bar.draw()
             left = sum(len(q) for q in self._queues.values())
             if left:
-                raise StudyError(f"{left} episodes not run: workers kept failing "
-                                 f"(see {self._config.out_dir / 'logs'})")
+                raise StudyError(
+                    f"{left} episodes not run: workers kept failing "
+                    f"(see {self._config.out_dir / 'logs'})"
+                )
         finally:
             for w in self._workers:
                 w.stop()
             self._sel.close()
 
 
-def run_study(config: StudyConfig, scenario_sha256: str,
-              stream: TextIO = sys.stderr) -> StudyOutcome:
+def run_study(
+    config: StudyConfig, scenario_sha256: str, stream: TextIO = sys.stderr
+) -> StudyOutcome:
     """Run (or resume) the study's episodes and keep summary.csv current; no report here."""
     t0 = time.monotonic()
     prepare_out_dir(config, scenario_sha256)

@@ -69,8 +69,11 @@ def spawn_radius_m(n_agents: int) -> float:
 
 def target_radius_m(n_agents: int, n_targets: int) -> float:
     """Radius of the target ring: clear of the spawn and TARGET_SPACING_M apart around it."""
-    return max(MIN_TARGET_RADIUS_M, spawn_radius_m(n_agents) + SPAWN_CLEARANCE_M + 10.0,
-               n_targets * TARGET_SPACING_M / (2.0 * math.pi))
+    return max(
+        MIN_TARGET_RADIUS_M,
+        spawn_radius_m(n_agents) + SPAWN_CLEARANCE_M + 10.0,
+        n_targets * TARGET_SPACING_M / (2.0 * math.pi),
+    )
 
 
 def _ring_xy(n: int, radius: float, phase: float = 0.0) -> np.ndarray:
@@ -112,8 +115,9 @@ def _asymmetric_xy(spec: GenerateSpec, rng: np.random.Generator) -> np.ndarray:
     return np.asarray(out)
 
 
-def _targets_and_buildings(xy: np.ndarray, rng: np.random.Generator,
-                           layout: Layout) -> tuple[tuple[TargetSpec, ...], tuple[Box, ...]]:
+def _targets_and_buildings(
+    xy: np.ndarray, rng: np.random.Generator, layout: Layout
+) -> tuple[tuple[TargetSpec, ...], tuple[Box, ...]]:
     targets, buildings = [], []
     for k, (x_raw, y_raw) in enumerate(xy):
         centre_of_cluster = layout is Layout.CLUSTERED and k < max(2, len(xy) // 4)
@@ -122,13 +126,24 @@ def _targets_and_buildings(xy: np.ndarray, rng: np.random.Generator,
         x, y = round(float(x_raw), 3), round(float(y_raw), 3)
         if rooftop:
             h = BUILDING_HALF_WIDTH_M
-            buildings.append(Box(f"office_{k + 1}", (x - h, y - h, 0.0),
-                                 (x + h, y + h, BUILDING_HEIGHT_M)))
-            targets.append(TargetSpec(f"T{k + 1}", (x, y, ROOFTOP_TARGET_Z_M), TargetType.ROOFTOP,
-                                      urgency, 0.0))
+            buildings.append(
+                Box(f"office_{k + 1}", (x - h, y - h, 0.0), (x + h, y + h, BUILDING_HEIGHT_M))
+            )
+            targets.append(
+                TargetSpec(
+                    f"T{k + 1}", (x, y, ROOFTOP_TARGET_Z_M), TargetType.ROOFTOP, urgency, 0.0
+                )
+            )
         else:
-            targets.append(TargetSpec(f"T{k + 1}", (x, y, GROUND_TARGET_Z_M), TargetType.GROUND,
-                                      urgency, GROUND_JITTER_M))
+            targets.append(
+                TargetSpec(
+                    f"T{k + 1}",
+                    (x, y, GROUND_TARGET_Z_M),
+                    TargetType.GROUND,
+                    urgency,
+                    GROUND_JITTER_M,
+                )
+            )
     return tuple(targets), tuple(buildings)
 
 
@@ -142,19 +157,29 @@ def _agents(spec: GenerateSpec, station_radius_m: float) -> tuple[AgentSpec, ...
         j = i - (n - relays)
         if j >= 0:
             st = stations[j]
-            out.append(AgentSpec(f"UAV_{i + 1}", Role.RELAY, p,
-                                 (round(float(st[0]), 3), round(float(st[1]), 3), RELAY_ALT_M)))
+            out.append(
+                AgentSpec(
+                    f"UAV_{i + 1}",
+                    Role.RELAY,
+                    p,
+                    (round(float(st[0]), 3), round(float(st[1]), 3), RELAY_ALT_M),
+                )
+            )
         else:
             out.append(AgentSpec(f"UAV_{i + 1}", Role.SEARCH, p, None))
     return tuple(out)
 
 
-def generate_scenario(base: Scenario, spec: GenerateSpec, rng: np.random.Generator,
-                      name: str | None = None) -> Scenario:
+def generate_scenario(
+    base: Scenario, spec: GenerateSpec, rng: np.random.Generator, name: str | None = None
+) -> Scenario:
     """Return a scenario of spec's size and layout with every other figure taken from base."""
     if spec.layout is Layout.RING:
-        xy = _ring_xy(spec.targets, target_radius_m(spec.agents, spec.targets),
-                      phase=float(rng.uniform(0, 2 * math.pi)))
+        xy = _ring_xy(
+            spec.targets,
+            target_radius_m(spec.agents, spec.targets),
+            phase=float(rng.uniform(0, 2 * math.pi)),
+        )
     elif spec.layout is Layout.CLUSTERED:
         xy = _clustered_xy(spec, rng)
     else:
@@ -163,10 +188,21 @@ def generate_scenario(base: Scenario, spec: GenerateSpec, rng: np.random.Generat
     reach = float(np.max(np.hypot(xy[:, 0], xy[:, 1])))
     agents = _agents(spec, station_radius_m=spawn_radius_m(spec.agents) + SPAWN_CLEARANCE_M)
     half = max(base.bounds.max_enu_m[0], reach + BOUNDS_MARGIN_M)
-    bounds = Box(base.bounds.name, (-half, -half, base.bounds.min_enu_m[2]),
-                 (half, half, base.bounds.max_enu_m[2]))
+    bounds = Box(
+        base.bounds.name,
+        (-half, -half, base.bounds.min_enu_m[2]),
+        (half, half, base.bounds.max_enu_m[2]),
+    )
     label = name or f"generated-{spec.layout.value}-{spec.agents}a-{spec.targets}t"
-    return replace(base, name=label, path="", sha256="",
-                   description=f"{spec.agents} agents ({spec.relay_count()} relays), "
-                   f"{spec.targets} targets, {spec.layout.value} layout, generated",
-                   agents=agents, targets=targets, obstacles=buildings, bounds=bounds)
+    return replace(
+        base,
+        name=label,
+        path="",
+        sha256="",
+        description=f"{spec.agents} agents ({spec.relay_count()} relays), "
+        f"{spec.targets} targets, {spec.layout.value} layout, generated",
+        agents=agents,
+        targets=targets,
+        obstacles=buildings,
+        bounds=bounds,
+    )

@@ -42,5 +42,8 @@ def study_jobs(master_seed: int, episodes: int) -> list[EpisodeJob]:
     """Every episode of the study, interleaved by variant so a partial run stays balanced."""
     if episodes < 1:
         raise ValueError(f"episodes = {episodes} must be >= 1")
-    return [EpisodeJob(cell.key, k, episode_seed(master_seed, v, k))
-            for k in range(episodes) for v, cell in enumerate(CELLS)]
+    return [
+        EpisodeJob(cell.key, k, episode_seed(master_seed, v, k))
+        for k in range(episodes)
+        for v, cell in enumerate(CELLS)
+    ]

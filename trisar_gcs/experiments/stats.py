@@ -91,8 +91,9 @@ def welch_from_stats(a: Describe, b: Describe, confidence: float = CONFIDENCE) -
     return WelchResult(diff, diff - half, diff + half, t, df, p, g)
 
 
-def welch(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray,
-          confidence: float = CONFIDENCE) -> WelchResult:
+def welch(
+    a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, confidence: float = CONFIDENCE
+) -> WelchResult:
     """Welch's t-test of mean(a) - mean(b) on raw samples."""
     return welch_from_stats(describe(a), describe(b), confidence)
 
@@ -110,8 +111,9 @@ class MannWhitneyResult:
     note: str = ""
 
 
-def mann_whitney(a: Sequence[float] | np.ndarray,
-                 b: Sequence[float] | np.ndarray) -> MannWhitneyResult:
+def mann_whitney(
+    a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray
+) -> MannWhitneyResult:
     """Mann-Whitney U (scipy picks exact or tie-corrected asymptotic p); all tied: p undefined."""
     x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if x.size == 0 or y.size == 0:
@@ -170,8 +172,9 @@ def _design_frame(frame: pd.DataFrame, metric: str) -> pd.DataFrame:
     return data
 
 
-def ols_interaction(frame: pd.DataFrame, metric: str,
-                    confidence: float = CONFIDENCE) -> InteractionResult:
+def ols_interaction(
+    frame: pd.DataFrame, metric: str, confidence: float = CONFIDENCE
+) -> InteractionResult:
     """Two-way OLS `metric ~ C(allocator) * C(repulsion)`: the interaction's estimate, CI and p.
 
     frame has columns allocator ("ga"|"greedy"), repulsion ("on"|"off") and metric. With a
@@ -180,17 +183,23 @@ def ols_interaction(frame: pd.DataFrame, metric: str,
     data = _design_frame(frame, metric)
     counts = data.groupby(["allocator", "repulsion"]).size()
     if len(counts) < 4 or counts.min() < 1 or len(data) <= 4:
-        return InteractionResult("OLS", NAN, NAN, NAN, NAN, NAN,
-                                 "needs every cell and > 4 episodes")
+        return InteractionResult(
+            "OLS", NAN, NAN, NAN, NAN, NAN, "needs every cell and > 4 episodes"
+        )
     fit = smf.ols(f"{metric} ~ {RHS}", data=data).fit()
     est = float(fit.params[INTERACTION_TERM])
     if float(fit.ssr) <= 1e-12 * max(1.0, float(np.sum(data[metric] ** 2))):
         return InteractionResult("OLS", est, NAN, NAN, NAN, NAN, "zero residual variance")
     low, high = fit.conf_int(alpha=1.0 - confidence).loc[INTERACTION_TERM]
     robust = smf.ols(f"{metric} ~ {RHS}", data=data).fit(cov_type="HC3")
-    return InteractionResult("OLS", est, float(low), float(high),
-                             float(fit.pvalues[INTERACTION_TERM]),
-                             float(robust.pvalues[INTERACTION_TERM]))
+    return InteractionResult(
+        "OLS",
+        est,
+        float(low),
+        float(high),
+        float(fit.pvalues[INTERACTION_TERM]),
+        float(robust.pvalues[INTERACTION_TERM]),
+    )
 
 
 def _zero_cells(data: pd.DataFrame, metric: str) -> list[tuple[str, str]]:
@@ -200,8 +209,11 @@ def _zero_cells(data: pd.DataFrame, metric: str) -> list[tuple[str, str]]:
 
 def _with_pseudo_counts(data: pd.DataFrame, metric: str) -> pd.DataFrame:
     """Add one pseudo-episode of ZERO_CELL_PSEUDO_COUNT to every cell (shrinks toward no effect)."""
-    extra = [{"allocator": a, "repulsion": r, metric: ZERO_CELL_PSEUDO_COUNT}
-             for a in ("ga", "greedy") for r in ("on", "off")]
+    extra = [
+        {"allocator": a, "repulsion": r, metric: ZERO_CELL_PSEUDO_COUNT}
+        for a in ("ga", "greedy")
+        for r in ("on", "off")
+    ]
     return pd.concat([data, pd.DataFrame(extra)], ignore_index=True)
 
 
@@ -211,8 +223,9 @@ def _nb_alpha(y: np.ndarray, mu: np.ndarray) -> float:
     return float(np.sum(lhs * mu) / np.sum(mu * mu))
 
 
-def count_interaction(frame: pd.DataFrame, metric: str,
-                      confidence: float = CONFIDENCE) -> InteractionResult:
+def count_interaction(
+    frame: pd.DataFrame, metric: str, confidence: float = CONFIDENCE
+) -> InteractionResult:
     """Poisson GLM (log link) of a count, or negative binomial when overdispersed; interaction term.
 
     Overdispersed (Pearson chi2/df > OVERDISPERSION_LIMIT): NB with alpha from the Cameron-Trivedi
@@ -224,18 +237,28 @@ def count_interaction(frame: pd.DataFrame, metric: str,
     data = _design_frame(frame, metric)
     counts = data.groupby(["allocator", "repulsion"]).size()
     if len(counts) < 4 or len(data) <= 4:
-        return InteractionResult("Poisson GLM", NAN, NAN, NAN, NAN, NAN,
-                                 "needs every cell and > 4 episodes")
+        return InteractionResult(
+            "Poisson GLM", NAN, NAN, NAN, NAN, NAN, "needs every cell and > 4 episodes"
+        )
     if float(data[metric].sum()) == 0.0:
-        return InteractionResult("Poisson GLM", NAN, NAN, NAN, NAN, NAN,
-                                 "no violation-step in any episode: nothing to model")
+        return InteractionResult(
+            "Poisson GLM",
+            NAN,
+            NAN,
+            NAN,
+            NAN,
+            NAN,
+            "no violation-step in any episode: nothing to model",
+        )
     notes = []
     zero = _zero_cells(data, metric)
     if zero:
         cells = ", ".join(f"{a}/{r}" for a, r in zero)
-        notes.append(f"quasi-separation: zero counts in every episode of {cells}; fitted with "
-                     f"{ZERO_CELL_PSEUDO_COUNT} pseudo-counts added to each cell, which shrinks "
-                     "the estimate toward no interaction")
+        notes.append(
+            f"quasi-separation: zero counts in every episode of {cells}; fitted with "
+            f"{ZERO_CELL_PSEUDO_COUNT} pseudo-counts added to each cell, which shrinks "
+            "the estimate toward no interaction"
+        )
         data = _with_pseudo_counts(data, metric)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # non-integer pseudo-counts and separation warnings
@@ -250,9 +273,17 @@ def count_interaction(frame: pd.DataFrame, metric: str,
                 fit = smf.glm(f"{metric} ~ {RHS}", data=data, family=family).fit()
                 model = f"negative binomial GLM (alpha = {alpha:.3g})"
             else:  # variance not growing with the mean squared: scale the Poisson instead
-                fit = smf.glm(f"{metric} ~ {RHS}", data=data,
-                              family=sm.families.Poisson()).fit(scale="X2")
+                fit = smf.glm(f"{metric} ~ {RHS}", data=data, family=sm.families.Poisson()).fit(
+                    scale="X2"
+                )
                 model = "quasi-Poisson GLM"
         low, high = fit.conf_int(alpha=1.0 - confidence).loc[INTERACTION_TERM]
-    return InteractionResult(model, float(fit.params[INTERACTION_TERM]), float(low), float(high),
-                             float(fit.pvalues[INTERACTION_TERM]), NAN, "; ".join(notes))
+    return InteractionResult(
+        model,
+        float(fit.params[INTERACTION_TERM]),
+        float(low),
+        float(high),
+        float(fit.pvalues[INTERACTION_TERM]),
+        NAN,
+        "; ".join(notes),
+    )

@@ -88,20 +88,29 @@ def read_summary(path: Path) -> list[SummaryRow]:
     """Read summary.csv back into rows (inverse of write_summary)."""
     with path.open(encoding="utf-8", newline="") as f:
         reader = csv.DictReader(f)
-        return [SummaryRow(
-            variant=r["variant"], seed=int(r["seed"]), completed=r["completed"] == "True",
-            steps=int(r["steps"]), path_length_m=float(r["path_length_m"]),
-            energy_pct=float(r["energy_pct"]),
-            violations_drone_drone=int(r["violations_drone_drone"]),
-            violations_drone_obstacle=int(r["violations_drone_obstacle"]),
-            alloc_time_ms=float(r["alloc_time_ms"]), generations=int(r["generations"]),
-        ) for r in reader]
+        return [
+            SummaryRow(
+                variant=r["variant"],
+                seed=int(r["seed"]),
+                completed=r["completed"] == "True",
+                steps=int(r["steps"]),
+                path_length_m=float(r["path_length_m"]),
+                energy_pct=float(r["energy_pct"]),
+                violations_drone_drone=int(r["violations_drone_drone"]),
+                violations_drone_obstacle=int(r["violations_drone_obstacle"]),
+                alloc_time_ms=float(r["alloc_time_ms"]),
+                generations=int(r["generations"]),
+            )
+            for r in reader
+        ]
 
 
 def study_frame(rows: Iterable[SummaryRow]) -> pd.DataFrame:
     """Rows as a DataFrame with the design's factors (allocator, repulsion) added."""
-    frame = pd.DataFrame([dict(zip(SUMMARY_COLUMNS, astuple(r), strict=True)) for r in rows],
-                         columns=list(SUMMARY_COLUMNS))
+    frame = pd.DataFrame(
+        [dict(zip(SUMMARY_COLUMNS, astuple(r), strict=True)) for r in rows],
+        columns=list(SUMMARY_COLUMNS),
+    )
     frame["allocator"] = [CELL_BY_KEY[v].allocator for v in frame["variant"]]
     frame["repulsion"] = [CELL_BY_KEY[v].repulsion for v in frame["variant"]]
     return frame

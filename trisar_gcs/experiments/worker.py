@@ -80,8 +80,15 @@ class KinematicFleets:
         """Nothing outlives an episode."""
 
 
-def make_fleets(backend: str, scenario: Scenario, fleet_name: str, port_base: int,
-                log_dir: Path, *, cpu_offset: int = 0) -> EpisodeFleets:
+def make_fleets(
+    backend: str,
+    scenario: Scenario,
+    fleet_name: str,
+    port_base: int,
+    log_dir: Path,
+    *,
+    cpu_offset: int = 0,
+) -> EpisodeFleets:
     """Build the backend's fleet provider for one worker."""
     if backend == "kinematic":
         return KinematicFleets(scenario)
@@ -99,21 +106,24 @@ def die_with_parent(parent_pid: int) -> None:
         sys.exit(1)
 
 
-def _attempt(job: dict[str, Any], scenario: Scenario, fleets: EpisodeFleets, backend: str,
-             tmp: Path) -> None:
+def _attempt(
+    job: dict[str, Any], scenario: Scenario, fleets: EpisodeFleets, backend: str, tmp: Path
+) -> None:
     """Run the episode into tmp; raise EpisodeUnusable if a vehicle was lost on the way."""
     shutil.rmtree(tmp, ignore_errors=True)
     with fleets.episode_fleet() as fleet:
-        result = run_episode(scenario, Variant(job["variant"]), int(job["seed"]), fleet,
-                             backend=backend)
+        result = run_episode(
+            scenario, Variant(job["variant"]), int(job["seed"]), fleet, backend=backend
+        )
     lost = [v for v, rec in result.record.vehicles.items() if rec.lost_at_step is not None]
     if lost:  # the study's vehicles never fail on purpose: a loss is a stalled or dead process
         raise EpisodeUnusable(f"vehicles {lost} lost mid-episode")
     write_episode(result, tmp, plot=False)
 
 
-def run_job(job: dict[str, Any], scenario: Scenario, fleets: EpisodeFleets,
-            backend: str, out_dir: Path) -> dict[str, Any]:
+def run_job(
+    job: dict[str, Any], scenario: Scenario, fleets: EpisodeFleets, backend: str, out_dir: Path
+) -> dict[str, Any]:
     """Run one episode into a temp dir, then rename it into place; answer the runner.
 
     A failed or unusable attempt discards the fleet and tries again on a fresh one, once.
@@ -126,15 +136,25 @@ def run_job(job: dict[str, Any], scenario: Scenario, fleets: EpisodeFleets,
         try:
             _attempt(job, scenario, fleets, backend, tmp)
             os.rename(tmp, out_dir / EPISODES_DIR / name)
-            return {"name": name, "ok": True, "wall_s": time.monotonic() - t0, "error": "",
-                    "attempts": attempt}
+            return {
+                "name": name,
+                "ok": True,
+                "wall_s": time.monotonic() - t0,
+                "error": "",
+                "attempts": attempt,
+            }
         except Exception as exc:  # report any episode failure to the runner, keep serving
             logger.exception("episode %s, attempt %d failed", name, attempt)
             shutil.rmtree(tmp, ignore_errors=True)
             error = repr(exc)
             fleets.discard()
-    return {"name": name, "ok": False, "wall_s": time.monotonic() - t0, "error": error,
-            "attempts": ATTEMPTS}
+    return {
+        "name": name,
+        "ok": False,
+        "wall_s": time.monotonic() - t0,
+        "error": error,
+        "attempts": ATTEMPTS,
+    }
 
 
 def _answer(message: dict[str, Any]) -> None:
@@ -145,8 +165,14 @@ def _answer(message: dict[str, Any]) -> None:
 def serve(args: argparse.Namespace) -> int:
     """Answer jobs from stdin until EOF."""
     scenario = load_scenario(args.scenario)
-    fleets = make_fleets(args.backend, scenario, args.fleet, args.port_base, args.out / "logs",
-                         cpu_offset=args.cpu_offset)
+    fleets = make_fleets(
+        args.backend,
+        scenario,
+        args.fleet,
+        args.port_base,
+        args.out / "logs",
+        cpu_offset=args.cpu_offset,
+    )
     try:
         _answer({"ready": True})
         for line in sys.stdin:
@@ -170,14 +196,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fleet", required=True)
     parser.add_argument("--port-base", type=int, required=True)
     parser.add_argument("--parent-pid", type=int, required=True)
-    parser.add_argument("--cpu-offset", type=int, default=0,
-                        help="pin this worker's drones from this CPU on (workers differ)")
+    parser.add_argument(
+        "--cpu-offset",
+        type=int,
+        default=0,
+        help="pin this worker's drones from this CPU on (workers differ)",
+    )
     parser.add_argument("--log-level", default="WARNING")
     args = parser.parse_args(argv)
     die_with_parent(args.parent_pid)
     signal.signal(signal.SIGTERM, _terminate)
-    logging.basicConfig(level=args.log_level, stream=sys.stderr,
-                        format=f"%(asctime)s %(levelname)s [{args.fleet}] %(name)s: %(message)s")
+    logging.basicConfig(
+        level=args.log_level,
+        stream=sys.stderr,
+        format=f"%(asctime)s %(levelname)s [{args.fleet}] %(name)s: %(message)s",
+    )
     return serve(args)
 
 

@@ -70,7 +70,14 @@ class TelemetryAssembler:
         self._last = (t_s, vel)
         battery = 100.0 if math.isnan(self._battery_pct) else self._battery_pct
         return VehicleTelemetry(
-            vehicle_id=self.vehicle_id, sim_time_s=t_s, pos_enu_m=pos, vel_enu_m_s=vel,
-            accel_enu_m_s2=acc, attitude_rpy_rad=self._rpy, battery_pct=battery,
-            mode=self._mode, armed=self._armed, landed=self._landed,
+            vehicle_id=self.vehicle_id,
+            sim_time_s=t_s,
+            pos_enu_m=pos,
+            vel_enu_m_s=vel,
+            accel_enu_m_s2=acc,
+            attitude_rpy_rad=self._rpy,
+            battery_pct=battery,
+            mode=self._mode,
+            armed=self._armed,
+            landed=self._landed,
         )

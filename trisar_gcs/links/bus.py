@@ -45,10 +45,15 @@ class Bus(Closing):
             self.session = zenoh.open(zenoh_config(settings))
         except zenoh.ZError as exc:
             where = ", ".join((*settings.listen, *settings.connect)) or "no endpoint"
-            raise GcsError(f"cannot open a zenoh {settings.mode.value} session ({where}): {exc}") \
-                from exc
-        logger.info("zenoh %s session open (listen %s, connect %s)", settings.mode.value,
-                    list(settings.listen), list(settings.connect))
+            raise GcsError(
+                f"cannot open a zenoh {settings.mode.value} session ({where}): {exc}"
+            ) from exc
+        logger.info(
+            "zenoh %s session open (listen %s, connect %s)",
+            settings.mode.value,
+            list(settings.listen),
+            list(settings.connect),
+        )
 
     def publisher(self, key: str) -> zenoh.Publisher:
         """Declare a reliable, blocking, express publisher (lockstep cannot afford drops)."""
@@ -60,7 +65,6 @@ class Bus(Closing):
         """Close the session (undeclares everything on it)."""
         if not self.session.is_closed():
             self.session.close()
-
 
 
 @dataclass(slots=True)
@@ -93,8 +97,9 @@ class FleetView:
         except ContractError as exc:
             with self._cond:
                 self._slots.bad_samples += 1
-            logger.debug("fleet %s: bad state sample on %s dropped: %s", self.fleet,
-                         sample.key_expr, exc)
+            logger.debug(
+                "fleet %s: bad state sample on %s dropped: %s", self.fleet, sample.key_expr, exc
+            )
             return
         with self._cond:
             self._slots.latest[state.vehicle_id] = state
@@ -143,8 +148,9 @@ class FleetView:
         """How many undecodable state samples were dropped."""
         return self._slots.bad_samples
 
-    def wait_until(self, ready: Callable[[dict[int, VehicleTelemetry], frozenset[int]], bool],
-                   timeout_s: float) -> bool:
+    def wait_until(
+        self, ready: Callable[[dict[int, VehicleTelemetry], frozenset[int]], bool], timeout_s: float
+    ) -> bool:
         """Block until ready(latest, lost ids) holds, at most timeout_s; return whether it did.
 
         `ready` runs under the view's lock with the live dicts: it must only read, and quickly.
@@ -158,8 +164,9 @@ class FleetView:
                 self._cond.wait(remaining)
             return True
 
-    def wait_tick(self, tick: int, ids: Iterable[int], timeout_s: float
-                  ) -> tuple[dict[int, VehicleTelemetry], frozenset[int]]:
+    def wait_tick(
+        self, tick: int, ids: Iterable[int], timeout_s: float
+    ) -> tuple[dict[int, VehicleTelemetry], frozenset[int]]:
         """Wait for every vehicle of ids to publish its state of `tick`, or to lose its token.
 
         Return (states by id, ids lost meanwhile); on timeout return what arrived, the caller

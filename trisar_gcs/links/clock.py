@@ -50,8 +50,12 @@ class Clock(Protocol):
         """Time of the fleet after the last step (s since the episode's reset)."""
         ...
 
-    def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int],
-             meanwhile: Callable[[], None] | None = None) -> StepStates:
+    def step(
+        self,
+        setpoint_seqs: Mapping[int, int],
+        ids: Iterable[int],
+        meanwhile: Callable[[], None] | None = None,
+    ) -> StepStates:
         """Advance one control step and return the vehicles' states after it.
 
         `meanwhile` is work that need not wait for the states: lockstep runs it once the tick is
@@ -69,8 +73,13 @@ class LockstepClock:
 
     lockstep = True
 
-    def __init__(self, view: FleetView, control: SimControl, dt_s: float,
-                 stall_timeout_s: float = DEFAULT_STALL_TIMEOUT_S) -> None:
+    def __init__(
+        self,
+        view: FleetView,
+        control: SimControl,
+        dt_s: float,
+        stall_timeout_s: float = DEFAULT_STALL_TIMEOUT_S,
+    ) -> None:
         if dt_s <= 0.0:
             raise ValueError(f"dt_s = {dt_s} must be > 0")
         self.dt_s = dt_s
@@ -90,8 +99,12 @@ class LockstepClock:
         """Sim time reached by the last step."""
         return round(self._steps * self.dt_s, 9)
 
-    def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int],
-             meanwhile: Callable[[], None] | None = None) -> StepStates:
+    def step(
+        self,
+        setpoint_seqs: Mapping[int, int],
+        ids: Iterable[int],
+        meanwhile: Callable[[], None] | None = None,
+    ) -> StepStates:
         """Publish the tick, run `meanwhile`, wait for the states of the tick; raise ClockStalled
         past the bound.
 
@@ -131,8 +144,13 @@ class RealtimeClock:
 
     lockstep = False
 
-    def __init__(self, view: FleetView, dt_s: float,
-                 stale_after_s: float = DEFAULT_STALL_TIMEOUT_S, speedup: float = 1.0) -> None:
+    def __init__(
+        self,
+        view: FleetView,
+        dt_s: float,
+        stale_after_s: float = DEFAULT_STALL_TIMEOUT_S,
+        speedup: float = 1.0,
+    ) -> None:
         if dt_s <= 0.0 or speedup <= 0.0:
             raise ValueError(f"dt_s = {dt_s} and speedup = {speedup} must be > 0")
         self.dt_s = dt_s
@@ -151,8 +169,12 @@ class RealtimeClock:
         """Nominal time of the last step (steps x dt, like the lockstep clock)."""
         return round(self._steps * self.dt_s, 9)
 
-    def step(self, setpoint_seqs: Mapping[int, int], ids: Iterable[int],
-             meanwhile: Callable[[], None] | None = None) -> StepStates:
+    def step(
+        self,
+        setpoint_seqs: Mapping[int, int],
+        ids: Iterable[int],
+        meanwhile: Callable[[], None] | None = None,
+    ) -> StepStates:
         """Run `meanwhile`, sleep to the next period boundary, then return the latest states."""
         del setpoint_seqs  # vehicles take setpoints as they come
         if meanwhile is not None:

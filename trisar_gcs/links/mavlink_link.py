@@ -156,9 +156,16 @@ class CommandTransaction:
     seconds); `check()` raises what a final failure means.
     """
 
-    def __init__(self, link: MavlinkLink, spec: CommandSpec, deadline_s: float, now_s: float,
-                 *, retry_temporary: bool = True,
-                 ack_timeout_s: float = DEFAULT_ACK_TIMEOUT_S) -> None:
+    def __init__(
+        self,
+        link: MavlinkLink,
+        spec: CommandSpec,
+        deadline_s: float,
+        now_s: float,
+        *,
+        retry_temporary: bool = True,
+        ack_timeout_s: float = DEFAULT_ACK_TIMEOUT_S,
+    ) -> None:
         self.spec = spec
         self._retry_temporary = retry_temporary
         self._last_temporary_s: float | None = None
@@ -190,8 +197,11 @@ class CommandTransaction:
             self.result = result
         elif result == mavlink2.MAV_RESULT_IN_PROGRESS:
             self._sent_at_s = now_s + 2.5  # a final ack must follow; give it 3 s as MAVSDK does
-        elif (result == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED and self._retry_temporary
-              and now_s + DEFAULT_RETRY_INTERVAL_S < self._deadline_s):
+        elif (
+            result == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED
+            and self._retry_temporary
+            and now_s + DEFAULT_RETRY_INTERVAL_S < self._deadline_s
+        ):
             self._last_temporary_s = now_s
             self._sent_at_s = now_s - self._ack_timeout_s + DEFAULT_RETRY_INTERVAL_S
         else:
@@ -245,9 +255,15 @@ class MavlinkLink(Closing):
     Not thread-safe: one owner calls poll/begin/send. Context manager; `close()` ends it.
     """
 
-    def __init__(self, url: str, *, system_id: int | None = None, tlog_path: Path | None = None,
-                 on_message: Callable[[Any], None] | None = None,
-                 extra_msg_ids: frozenset[int] = frozenset()) -> None:
+    def __init__(
+        self,
+        url: str,
+        *,
+        system_id: int | None = None,
+        tlog_path: Path | None = None,
+        on_message: Callable[[Any], None] | None = None,
+        extra_msg_ids: frozenset[int] = frozenset(),
+    ) -> None:
         self.url = MavlinkUrl.parse(url)
         self.system_id = system_id
         self._transport = Transport(self.url)
@@ -329,8 +345,9 @@ class MavlinkLink(Closing):
         elif msg_id == mavlink2.MAVLINK_MSG_ID_SYS_STATUS:
             # MAVSDK's is_armable reads the health bit alone; ArduPilot also sets it in present.
             self.sys_status_seen = True
-            self.prearm_ok = bool(msg.onboard_control_sensors_health
-                                  & mavlink2.MAV_SYS_STATUS_PREARM_CHECK)
+            self.prearm_ok = bool(
+                msg.onboard_control_sensors_health & mavlink2.MAV_SYS_STATUS_PREARM_CHECK
+            )
         elif msg_id == mavlink2.MAVLINK_MSG_ID_EXTENDED_SYS_STATE:
             self.landed_state = msg.landed_state
         elif msg_id == mavlink2.MAVLINK_MSG_ID_POSITION_TARGET_LOCAL_NED:
@@ -434,9 +451,22 @@ class MavlinkLink(Closing):
         vn, ve, vd = enu_to_ned(vel_enu_m_s)
         seq = self._mav.seq
         self._mav.set_position_target_local_ned_send(
-            time_boot_ms & 0xFFFFFFFF, self._target(), AUTOPILOT_COMPONENT_ID,
-            mavlink2.MAV_FRAME_LOCAL_NED, VELOCITY_ONLY_TYPE_MASK,
-            0.0, 0.0, 0.0, vn, ve, vd, 0.0, 0.0, 0.0, 0.0, 0.0,
+            time_boot_ms & 0xFFFFFFFF,
+            self._target(),
+            AUTOPILOT_COMPONENT_ID,
+            mavlink2.MAV_FRAME_LOCAL_NED,
+            VELOCITY_ONLY_TYPE_MASK,
+            0.0,
+            0.0,
+            0.0,
+            vn,
+            ve,
+            vd,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
         )
         self.last_setpoint_seq = seq
         return seq
@@ -445,22 +475,27 @@ class MavlinkLink(Closing):
         """Send PARAM_SET of a REAL32 parameter (no wait); see set_param."""
         self.params.pop(name, None)
         self._mav.param_set_send(
-            self._target(), AUTOPILOT_COMPONENT_ID, name.encode(), value,
+            self._target(),
+            AUTOPILOT_COMPONENT_ID,
+            name.encode(),
+            value,
             mavlink2.MAV_PARAM_TYPE_REAL32,
         )
 
     # -- waiting ---------------------------------------------------------------------------
 
-    def begin(self, spec: CommandSpec, timeout_s: float = 5.0, *, retry_temporary: bool = True
-              ) -> CommandTransaction:
+    def begin(
+        self, spec: CommandSpec, timeout_s: float = 5.0, *, retry_temporary: bool = True
+    ) -> CommandTransaction:
         """Start a command transaction; the caller polls the link and pumps it (or uses run).
 
         retry_temporary=False ends it at the first TEMPORARILY_REJECTED: a lockstep vehicle's
         state cannot change before the next tick, so its caller retries after ticking.
         """
         now_s = time.monotonic()
-        txn = CommandTransaction(self, spec, now_s + timeout_s, now_s,
-                                 retry_temporary=retry_temporary)
+        txn = CommandTransaction(
+            self, spec, now_s + timeout_s, now_s, retry_temporary=retry_temporary
+        )
         self._transactions[spec.command_id] = txn
         return txn
 
@@ -471,8 +506,9 @@ class MavlinkLink(Closing):
             txn.pump(time.monotonic())
         txn.check()
 
-    def command(self, spec: CommandSpec, timeout_s: float = 5.0, *,
-                retry_temporary: bool = True) -> None:
+    def command(
+        self, spec: CommandSpec, timeout_s: float = 5.0, *, retry_temporary: bool = True
+    ) -> None:
         """Send a command and wait for its acceptance (blocking, bounded by timeout_s)."""
         self.run(self.begin(spec, timeout_s, retry_temporary=retry_temporary))
 
@@ -486,8 +522,9 @@ class MavlinkLink(Closing):
                 self.poll(left)
             if name in self.params:
                 if not math.isclose(self.params[name], value, rel_tol=1e-6, abs_tol=1e-6):
-                    raise CommandRejected(f"PARAM_SET {name}", "DENIED",
-                                          f"vehicle kept {self.params[name]}")
+                    raise CommandRejected(
+                        f"PARAM_SET {name}", "DENIED", f"vehicle kept {self.params[name]}"
+                    )
                 return
         raise CommandTimeout(f"vehicle {self.system_id}: PARAM_SET {name}: no PARAM_VALUE in time")
 
@@ -497,4 +534,3 @@ class MavlinkLink(Closing):
         if self._tlog is not None:
             self._tlog.close()
             self._tlog = None
-

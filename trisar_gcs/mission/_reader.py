@@ -189,8 +189,13 @@ class Table:
         validation becomes a ScenarioError on the field its message names (or on the table).
         """
         values: dict[str, Any] = dict(given)
-        readers = {"float": self.number, "int": self.integer, "bool": self.boolean,
-                   "str": self.string, "Vec3": self.vector}
+        readers = {
+            "float": self.number,
+            "int": self.integer,
+            "bool": self.boolean,
+            "str": self.string,
+            "Vec3": self.vector,
+        }
         names = [f.name for f in dataclasses.fields(cls)]  # type: ignore[arg-type]
         for f in dataclasses.fields(cls):  # type: ignore[arg-type]
             if f.name not in values:

@@ -80,8 +80,9 @@ class Box:
 
     def contains(self, p_enu_m: Vec3) -> bool:
         """Return whether a point lies inside the box or on its faces."""
-        return all(lo <= v <= hi for lo, v, hi in zip(self.min_enu_m, p_enu_m, self.max_enu_m,
-                                                      strict=True))
+        return all(
+            lo <= v <= hi for lo, v, hi in zip(self.min_enu_m, p_enu_m, self.max_enu_m, strict=True)
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -191,8 +192,9 @@ def _build(root: Table, path: str, sha256: str) -> Scenario:
     bounds = _box(root.table("bounds"), "bounds")
     agents = _agents(root)
     targets = _targets(root)
-    obstacles = tuple(_box(t, None) for t in root.tables("obstacles")) if root.has(
-        "obstacles") else ()
+    obstacles = (
+        tuple(_box(t, None) for t in root.tables("obstacles")) if root.has("obstacles") else ()
+    )
     scenario = Scenario(
         name=name,
         description=description,
@@ -289,16 +291,20 @@ def _check_inside_bounds(root: Table, s: Scenario) -> None:
     for i, a in enumerate(s.agents):
         for key, p in (("spawn_enu_m", a.spawn_enu_m), ("station_enu_m", a.station_enu_m)):
             if p is not None and not s.bounds.contains(p):
-                field = f"agents[{i}].{key}" if key == "station_enu_m" or not root.has(
-                    "spawn_ring") else "spawn_ring"
+                field = (
+                    f"agents[{i}].{key}"
+                    if key == "station_enu_m" or not root.has("spawn_ring")
+                    else "spawn_ring"
+                )
                 raise source.error(field, f"{p} is outside the bounds")
     for i, t in enumerate(s.targets):
         x, y, z = t.pos_enu_m
         j = t.jitter_m
         corners = ((x - j, y - j, z), (x + j, y + j, z))
         if not all(s.bounds.contains(c) for c in corners):
-            raise source.error(f"targets[{i}].pos_enu_m", f"{t.pos_enu_m} (+- jitter) is outside "
-                               "the bounds")
+            raise source.error(
+                f"targets[{i}].pos_enu_m", f"{t.pos_enu_m} (+- jitter) is outside the bounds"
+            )
 
 
 def dump_scenario(s: Scenario) -> str:
@@ -310,29 +316,47 @@ def dump_scenario(s: Scenario) -> str:
     out = [f"name = {_toml(s.name)}", f"description = {_toml(s.description)}", ""]
     out += _section("[origin]", s.origin)
     for a in s.agents:
-        out += ["[[agents]]", f"id = {_toml(a.agent_id)}", f"role = {_toml(a.role.value)}",
-                f"spawn_enu_m = {_toml(a.spawn_enu_m)}"]
+        out += [
+            "[[agents]]",
+            f"id = {_toml(a.agent_id)}",
+            f"role = {_toml(a.role.value)}",
+            f"spawn_enu_m = {_toml(a.spawn_enu_m)}",
+        ]
         if a.station_enu_m is not None:
             out.append(f"station_enu_m = {_toml(a.station_enu_m)}")
         out.append("")
     for t in s.targets:
-        out += ["[[targets]]", f"id = {_toml(t.target_id)}", f"type = {_toml(t.target_type.value)}",
-                f"pos_enu_m = {_toml(t.pos_enu_m)}", f"urgency = {_toml(t.urgency)}",
-                f"jitter_m = {_toml(t.jitter_m)}", ""]
+        out += [
+            "[[targets]]",
+            f"id = {_toml(t.target_id)}",
+            f"type = {_toml(t.target_type.value)}",
+            f"pos_enu_m = {_toml(t.pos_enu_m)}",
+            f"urgency = {_toml(t.urgency)}",
+            f"jitter_m = {_toml(t.jitter_m)}",
+            "",
+        ]
     for b in s.obstacles:
         out += _section("[[obstacles]]", b)
     out += _section("[bounds]", s.bounds, skip=("name",))
-    for header, value in (("[thresholds]", s.thresholds), ("[avoidance]", s.avoidance),
-                          ("[pso]", s.pso), ("[ga]", s.ga), ("[cost]", s.cost),
-                          ("[energy]", s.energy)):
+    for header, value in (
+        ("[thresholds]", s.thresholds),
+        ("[avoidance]", s.avoidance),
+        ("[pso]", s.pso),
+        ("[ga]", s.ga),
+        ("[cost]", s.cost),
+        ("[energy]", s.energy),
+    ):
         out += _section(header, value)
     return "\n".join(out)
 
 
 def _section(header: str, value: object, skip: tuple[str, ...] = ()) -> list[str]:
     lines = [header]
-    lines += [f"{f.name} = {_toml(getattr(value, f.name))}" for f in fields(value)  # type: ignore[arg-type]
-              if f.name not in skip]
+    lines += [
+        f"{f.name} = {_toml(getattr(value, f.name))}"
+        for f in fields(value)  # type: ignore[arg-type]
+        if f.name not in skip
+    ]
     return [*lines, ""]
 
 

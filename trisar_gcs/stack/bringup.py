@@ -80,8 +80,9 @@ class VehicleBringup:
         return self.link.personality
 
     def _go(self, phase: Phase, now_s: float) -> None:
-        logger.info("vehicle %s: take-off phase %s at %.1f s", self.link.system_id, phase.value,
-                    now_s)
+        logger.info(
+            "vehicle %s: take-off phase %s at %.1f s", self.link.system_id, phase.value, now_s
+        )
         self.phase = phase
         self.since_s = now_s
 
@@ -100,8 +101,9 @@ class VehicleBringup:
                 raise
             self.refusals += 1
             self.retry_at_s = now_s + RETRY_AFTER_S
-            logger.debug("vehicle %s: %s refused for now: %s", self.link.system_id, exc.command,
-                         exc.reason)
+            logger.debug(
+                "vehicle %s: %s refused for now: %s", self.link.system_id, exc.command, exc.reason
+            )
             return
         self._go(next_phase, now_s)
 
@@ -164,4 +166,3 @@ class VehicleBringup:
         if norm > HOLD_SPEED_MAX_M_S:
             vel *= HOLD_SPEED_MAX_M_S / norm
         return (float(vel[0]), float(vel[1]), float(vel[2]))
-

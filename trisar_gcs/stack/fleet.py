@@ -60,11 +60,18 @@ class StartPhaseReport:
 class MavlinkFleet:
     """Implements `episode.fleet.Fleet` for vehicles behind MAVLink links and a Zenoh view."""
 
-    def __init__(self, agent_ids: Sequence[str], links: Sequence[MavlinkLink], view: FleetView,
-                 clock: Clock, *, land_at_finish: bool = True,
-                 max_start_s: float = DEFAULT_MAX_START_S,
-                 max_land_s: float = DEFAULT_MAX_LAND_S,
-                 on_phase: Callable[[str], None] | None = None) -> None:
+    def __init__(
+        self,
+        agent_ids: Sequence[str],
+        links: Sequence[MavlinkLink],
+        view: FleetView,
+        clock: Clock,
+        *,
+        land_at_finish: bool = True,
+        max_start_s: float = DEFAULT_MAX_START_S,
+        max_land_s: float = DEFAULT_MAX_LAND_S,
+        on_phase: Callable[[str], None] | None = None,
+    ) -> None:
         if len(agent_ids) != len(links):
             raise ValueError(f"{len(agent_ids)} agents but {len(links)} links")
         for i, link in enumerate(links):
@@ -108,8 +115,14 @@ class MavlinkFleet:
         return tuple(s for s, ok in zip(self._sysids, self._alive, strict=True) if ok)
 
     def _snap(self) -> FleetSnapshot:
-        return FleetSnapshot(self._clock.sim_time_s, self._pos.copy(), self._vel.copy(),
-                             self._acc.copy(), self._battery.copy(), self._alive.copy())
+        return FleetSnapshot(
+            self._clock.sim_time_s,
+            self._pos.copy(),
+            self._vel.copy(),
+            self._acc.copy(),
+            self._battery.copy(),
+            self._alive.copy(),
+        )
 
     def snapshot(self) -> FleetSnapshot:
         """Current states; before any was heard, one step (lockstep) or a wait fetches them."""
@@ -118,8 +131,9 @@ class MavlinkFleet:
                 self._advance()
             else:
                 ids = self._sysids
-                if not self._view.wait_until(lambda latest, _: all(i in latest for i in ids),
-                                             FIRST_STATE_TIMEOUT_S):
+                if not self._view.wait_until(
+                    lambda latest, _: all(i in latest for i in ids), FIRST_STATE_TIMEOUT_S
+                ):
                     missing = [i for i in ids if i not in self._view.latest()]
                     raise LinkError(f"no Zenoh state from vehicles {missing} in time")
                 self._take(self._view.latest())
@@ -152,8 +166,9 @@ class MavlinkFleet:
         # step; in the take-off phase decisions read them and must see this step's messages.
         overlap = self._episode_t0 is not None
         try:
-            result = self._clock.step(self._seqs, self.alive_system_ids,
-                                      self._check_links if overlap else None)
+            result = self._clock.step(
+                self._seqs, self.alive_system_ids, self._check_links if overlap else None
+            )
         except ClockStalled as exc:
             for sysid in exc.missing_ids:
                 self._lose(sysid, f"no state for lockstep tick {exc.tick}")
@@ -194,8 +209,9 @@ class MavlinkFleet:
         self._alive[i] = False
         loss = VehicleLoss(sysid, self._clock.sim_time_s, time.monotonic(), reason)
         self.losses.append(loss)
-        logger.warning("vehicle %d (%s) lost at %.1f s: %s", sysid, self._ids[i],
-                       loss.sim_time_s, reason)
+        logger.warning(
+            "vehicle %d (%s) lost at %.1f s: %s", sysid, self._ids[i], loss.sim_time_s, reason
+        )
 
     def _phase(self, name: str) -> None:
         logger.info("fleet phase: %s at %.1f s", name, self._clock.sim_time_s)
@@ -208,17 +224,21 @@ class MavlinkFleet:
         wall0 = time.perf_counter()
         self.snapshot()
         t0 = self._clock.sim_time_s
-        plans = [VehicleBringup(link, np.asarray(start_enu_m[i], dtype=float))
-                 for i, link in enumerate(self._links)]
+        plans = [
+            VehicleBringup(link, np.asarray(start_enu_m[i], dtype=float))
+            for i, link in enumerate(self._links)
+        ]
         at_start: dict[int, float] = {}
         steps = 0
         states = self._view.latest()
         while not all(p.phase is Phase.AT_START for p in plans):
             if self._clock.sim_time_s - t0 > self._max_start_s:
-                late = {p.link.system_id: p.phase.value for p in plans
-                        if p.phase is not Phase.AT_START}
-                raise GcsError(f"vehicles not at their start after {self._max_start_s:.0f} s: "
-                               f"{late}")
+                late = {
+                    p.link.system_id: p.phase.value for p in plans if p.phase is not Phase.AT_START
+                }
+                raise GcsError(
+                    f"vehicles not at their start after {self._max_start_s:.0f} s: {late}"
+                )
             if not self._alive.all():
                 raise LinkError(f"vehicles lost during take-off: {self.losses}")
             now = self._clock.sim_time_s
@@ -234,8 +254,11 @@ class MavlinkFleet:
         self.start_report = StartPhaseReport(
             self._clock.sim_time_s - t0, steps, time.perf_counter() - wall0, at_start
         )
-        logger.info("fleet at the start after %.1f s of sim time (%d steps)",
-                    self.start_report.sim_time_s, steps)
+        logger.info(
+            "fleet at the start after %.1f s of sim time (%d steps)",
+            self.start_report.sim_time_s,
+            steps,
+        )
         self._phase("mission")
         self._episode_t0 = (self._clock.sim_time_s, time.perf_counter())
         return self._snap()
@@ -274,7 +297,9 @@ class MavlinkFleet:
             "clock": "lockstep" if self._clock.lockstep else "realtime",
             "personality": self._links[0].personality.value,
             "wind_enu_m_s": list(self.wind_enu_m_s),
-            "start_phase": None if start is None else {
+            "start_phase": None
+            if start is None
+            else {
                 "steps": start.steps,
                 "sim_time_s": start.sim_time_s,
                 "at_start_s": {str(k): v for k, v in start.at_start_s.items()},

@@ -130,8 +130,13 @@ class FleetStack:
             self.set_wind(self.config.wind_enu_m_s)
             self.reset("wind")  # confirmed by every drone, so the wind holds from tick zero
         self.startup_wall_s = time.perf_counter() - t0
-        logger.info("fleet %s: %d drones up in %.1f s (zenoh %s)", self.config.fleet, self.count,
-                    self.startup_wall_s, self.endpoint)
+        logger.info(
+            "fleet %s: %d drones up in %.1f s (zenoh %s)",
+            self.config.fleet,
+            self.count,
+            self.startup_wall_s,
+            self.endpoint,
+        )
         return self
 
     def _start(self) -> None:
@@ -166,12 +171,18 @@ class FleetStack:
         base = cfg.mavlink_port_base
         if base is None:
             base = free_udp_block(self.count, port_stride(cfg.personality))
-        self._open_links([f"udpin:127.0.0.1:{gcs_port(cfg.personality, i, base)}"
-                          for i in range(self.count)])
+        self._open_links(
+            [f"udpin:127.0.0.1:{gcs_port(cfg.personality, i, base)}" for i in range(self.count)]
+        )
         spec = FleetSpec(
-            count=self.count, personality=cfg.personality, fleet=cfg.fleet,
-            clock="lockstep" if cfg.lockstep else "realtime", speedup=cfg.speedup,
-            mavlink_port_base=base, zenoh_connect=(self.endpoint,), spawns=cfg.spawns_enu_m,
+            count=self.count,
+            personality=cfg.personality,
+            fleet=cfg.fleet,
+            clock="lockstep" if cfg.lockstep else "realtime",
+            speedup=cfg.speedup,
+            mavlink_port_base=base,
+            zenoh_connect=(self.endpoint,),
+            spawns=cfg.spawns_enu_m,
             origin=(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m),
             cpus=spread_cpus(cfg.cpu_offset) if cfg.lockstep and cfg.pin_drones else (),
             extra_args=cfg.drone_args,
@@ -188,17 +199,30 @@ class FleetStack:
         wanted = set(range(1, self.count + 1))
         view = self.view
         if not view.wait_until(lambda *_: wanted <= view.alive_ids(), deadline - time.monotonic()):
-            raise ConnectTimeout(f"no Zenoh liveliness from vehicles "
-                                 f"{sorted(wanted - view.alive_ids())} within "
-                                 f"{CONNECT_TIMEOUT_S:.0f} s (router {self.endpoint})")
+            raise ConnectTimeout(
+                f"no Zenoh liveliness from vehicles "
+                f"{sorted(wanted - view.alive_ids())} within "
+                f"{CONNECT_TIMEOUT_S:.0f} s (router {self.endpoint})"
+            )
 
-    def episode_fleet(self, agent_ids: Sequence[str], *, land_at_finish: bool = True,
-                      on_phase: Callable[[str], None] | None = None) -> MavlinkFleet:
+    def episode_fleet(
+        self,
+        agent_ids: Sequence[str],
+        *,
+        land_at_finish: bool = True,
+        on_phase: Callable[[str], None] | None = None,
+    ) -> MavlinkFleet:
         """Return a fresh seam over the running fleet for one episode."""
         if self.view is None or self.clock is None:
             raise GcsError("the fleet stack is not started")
-        fleet = MavlinkFleet(agent_ids, self.links, self.view, self.clock,
-                             land_at_finish=land_at_finish, on_phase=on_phase)
+        fleet = MavlinkFleet(
+            agent_ids,
+            self.links,
+            self.view,
+            self.clock,
+            land_at_finish=land_at_finish,
+            on_phase=on_phase,
+        )
         fleet.startup_wall_s = self.startup_wall_s
         fleet.wind_enu_m_s = self.wind_enu_m_s
         return fleet
@@ -216,12 +240,18 @@ class FleetStack:
 
         def confirmed(latest: dict, _: object) -> bool:  # a fresh sample at sim time zero
             counts = view.sample_counts()
-            return all(counts.get(i, 0) > before.get(i, 0) and latest[i].tick < 0
-                       and latest[i].sim_time_s < self.config.dt_s for i in ids)
+            return all(
+                counts.get(i, 0) > before.get(i, 0)
+                and latest[i].tick < 0
+                and latest[i].sim_time_s < self.config.dt_s
+                for i in ids
+            )
 
         if not view.wait_until(confirmed, RESET_TIMEOUT_S):
-            raise GcsError(f"fleet {self.config.fleet} did not confirm reset {episode!r} "
-                           f"within {RESET_TIMEOUT_S:.0f} s")
+            raise GcsError(
+                f"fleet {self.config.fleet} did not confirm reset {episode!r} "
+                f"within {RESET_TIMEOUT_S:.0f} s"
+            )
         for link in self.links:  # what they said before the reset is in the socket by now
             link.poll()
             link.forget_vehicle_state()

@@ -13,9 +13,13 @@ from trisar_fleet.vehicle.vehicle import Vehicle
 STEP_S = 0.1  # the ground station's 10 Hz control step
 
 
-def fly(vehicle: Vehicle, seconds: float, sp: VelocitySetpoint | None = None,
-        each: Callable[[VehicleState], None] | None = None,
-        must_accept: bool = True) -> VehicleState:
+def fly(
+    vehicle: Vehicle,
+    seconds: float,
+    sp: VelocitySetpoint | None = None,
+    each: Callable[[VehicleState], None] | None = None,
+    must_accept: bool = True,
+) -> VehicleState:
     """Advance `seconds` in 10 Hz steps, sending sp each step when given; return the last state.
 
     must_accept asserts every setpoint is accepted (off where a failsafe takes over).
@@ -33,8 +37,12 @@ def fly(vehicle: Vehicle, seconds: float, sp: VelocitySetpoint | None = None,
     return state
 
 
-def take_off(vehicle: Vehicle, alt_m: float = 10.0, settle_s: float = 6.0,
-             each: Callable[[VehicleState], None] | None = None) -> VehicleState:
+def take_off(
+    vehicle: Vehicle,
+    alt_m: float = 10.0,
+    settle_s: float = 6.0,
+    each: Callable[[VehicleState], None] | None = None,
+) -> VehicleState:
     """Arm in GUIDED, take off to alt_m and let it settle; return the state."""
     vehicle.advance_to(vehicle.sim_time_s + vehicle.params.get("ARM_SETTLE_S"))
     assert vehicle.set_mode(FlightMode.GUIDED) == Accepted()

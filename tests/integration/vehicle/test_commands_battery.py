@@ -84,10 +84,13 @@ def test_battery_drain_matches_the_formula_from_fdm_velocity_and_accel(vehicle: 
         for _ in range(5):  # one control period each: the vehicle's own accel sampling
             vehicle.advance_to(vehicle.sim_time_s + vehicle.period_s)
             s = vehicle.state()
-            dv = [(a - b) / vehicle.period_s for a, b in zip(s.vel_enu_m_s, prev.vel_enu_m_s,
-                                                             strict=True)]
+            dv = [
+                (a - b) / vehicle.period_s
+                for a, b in zip(s.vel_enu_m_s, prev.vel_enu_m_s, strict=True)
+            ]
             assert dv == pytest.approx(s.accel_enu_m_s2, abs=1e-9)
-            expected -= model.drain_pct(math.hypot(*s.vel_enu_m_s), math.hypot(*dv),
-                                        vehicle.period_s)
+            expected -= model.drain_pct(
+                math.hypot(*s.vel_enu_m_s), math.hypot(*dv), vehicle.period_s
+            )
             prev = s
     assert vehicle.state().battery_pct == pytest.approx(expected, abs=1e-9)

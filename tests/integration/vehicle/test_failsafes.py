@@ -42,10 +42,13 @@ def test_gcs_loss_does_not_fire_before_any_gcs_was_heard(vehicle: Vehicle) -> No
     assert state.mode is FlightMode.GUIDED
 
 
-@pytest.mark.parametrize(("action", "mode"), [(FailsafeAction.RTL, FlightMode.RTL),
-                                              (FailsafeAction.LAND, FlightMode.LAND)])
-def test_gcs_loss_after_timeout_does_its_action(vehicle: Vehicle, action: FailsafeAction,
-                                                mode: FlightMode) -> None:
+@pytest.mark.parametrize(
+    ("action", "mode"),
+    [(FailsafeAction.RTL, FlightMode.RTL), (FailsafeAction.LAND, FlightMode.LAND)],
+)
+def test_gcs_loss_after_timeout_does_its_action(
+    vehicle: Vehicle, action: FailsafeAction, mode: FlightMode
+) -> None:
     vehicle.params.set("FS_GCS_ENABLE", action)
     vehicle.gcs_heartbeat()
     take_off(vehicle, each=lambda _: vehicle.gcs_heartbeat())

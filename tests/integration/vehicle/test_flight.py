@@ -67,8 +67,9 @@ def test_15_m_s_is_reachable_with_tilt_margin(vehicle: Vehicle) -> None:
     take_off(vehicle)
     state = fly(vehicle, 12.0, VelocitySetpoint((15.0 / math.sqrt(2), 15.0 / math.sqrt(2), 0.0)))
     assert math.hypot(*state.vel_enu_m_s[:2]) >= 14.7
-    tilt_deg = math.degrees(math.acos(math.cos(state.attitude_rpy_rad[0])
-                                      * math.cos(state.attitude_rpy_rad[1])))
+    tilt_deg = math.degrees(
+        math.acos(math.cos(state.attitude_rpy_rad[0]) * math.cos(state.attitude_rpy_rad[1]))
+    )
     assert tilt_deg < vehicle.params.get("ANGLE_MAX") - 5.0
 
 

@@ -13,8 +13,9 @@ PURE = ("params", "control", "failsafe", "battery", "autopilot", "commands", "ty
 
 
 def _run(code: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=60, check=True)
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True
+    )
 
 
 def test_model_loads_without_any_jsbsim_output() -> None:
@@ -28,6 +29,8 @@ def test_model_loads_without_any_jsbsim_output() -> None:
 
 def test_pure_vehicle_cores_do_not_import_jsbsim() -> None:
     mods = ", ".join(f"trisar_fleet.vehicle.{m}" for m in PURE)
-    out = _run(f"import sys, {mods}\nprint(sorted(m for m in sys.modules "
-               "if m.split('.')[0] in ('jsbsim', 'zenoh', 'pymavlink', 'trisar_gcs')))")
+    out = _run(
+        f"import sys, {mods}\nprint(sorted(m for m in sys.modules "
+        "if m.split('.')[0] in ('jsbsim', 'zenoh', 'pymavlink', 'trisar_gcs')))"
+    )
     assert out.stdout.strip() == "[]"

@@ -34,7 +34,8 @@ def _flight(v: Vehicle) -> list[VehicleState]:
 
 @pytest.mark.parametrize("start", RING_ENU_M)
 def test_reset_to_the_same_start_after_a_flight_flies_like_a_fresh_vehicle(
-        start: tuple[float, float, float]) -> None:
+    start: tuple[float, float, float],
+) -> None:
     with Vehicle(start_enu_m=start) as fresh:
         expected = _flight(fresh)
     with Vehicle(start_enu_m=start) as reused:

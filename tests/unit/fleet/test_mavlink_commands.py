@@ -24,8 +24,20 @@ class FakeVehicle:
     def __init__(self) -> None:
         self.ready = True
         self.calls: list[tuple[str, object]] = []
-        self._state = VehicleState(0.0, (0, 0, 0), (0, 0, 0), (0, 0, 0), (0, 0, 0), (0, 0, 0),
-                                   100.0, FlightMode.MANUAL, False, True, True, (0.0, 0.0, 0.0))
+        self._state = VehicleState(
+            0.0,
+            (0, 0, 0),
+            (0, 0, 0),
+            (0, 0, 0),
+            (0, 0, 0),
+            (0, 0, 0),
+            100.0,
+            FlightMode.MANUAL,
+            False,
+            True,
+            True,
+            (0.0, 0.0, 0.0),
+        )
 
     def state(self) -> VehicleState:
         return self._state
@@ -58,9 +70,16 @@ class FakeVehicle:
 
 def _commander(personality: Personality, watch: OffboardWatch | None = None):
     v = FakeVehicle()
-    ctx = c.CommandContext(personality, mode_table(personality), ORIGIN, TelemetrySchedule(),
-                           watch or OffboardWatch(), lambda m: m in (148, 242),
-                           lambda: 7.5, lambda: None)
+    ctx = c.CommandContext(
+        personality,
+        mode_table(personality),
+        ORIGIN,
+        TelemetrySchedule(),
+        watch or OffboardWatch(),
+        lambda m: m in (148, 242),
+        lambda: 7.5,
+        lambda: None,
+    )
     return c.Commander(v, ctx), v
 
 

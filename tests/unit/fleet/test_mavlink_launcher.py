@@ -26,11 +26,18 @@ def _parse(argv: list[str]) -> argparse.Namespace:
 
 
 def test_command_of_each_drone() -> None:
-    spec = FleetSpec(count=3, personality=Personality.PX4, fleet="f1", clock="lockstep",
-                     mavlink_port_base=20000, zenoh_connect=("tcp/127.0.0.1:7000",),
-                     spawns=((0.0, 0.0, 0.0), (1.0, 2.0, 0.0), (3.0, 4.0, 0.0)),
-                     tlog_dir=Path("/tmp/x"), geofence=(-50.0, -50.0, 0.0, 50.0, 50.0, 40.0),
-                     origin=(-35.0, 149.0, 584.0))
+    spec = FleetSpec(
+        count=3,
+        personality=Personality.PX4,
+        fleet="f1",
+        clock="lockstep",
+        mavlink_port_base=20000,
+        zenoh_connect=("tcp/127.0.0.1:7000",),
+        spawns=((0.0, 0.0, 0.0), (1.0, 2.0, 0.0), (3.0, 4.0, 0.0)),
+        tlog_dir=Path("/tmp/x"),
+        geofence=(-50.0, -50.0, 0.0, 50.0, 50.0, 40.0),
+        origin=(-35.0, 149.0, 584.0),
+    )
     args = _parse(spec.command(1)[3:])
     assert args.instance == 1 and args.personality == "px4" and args.fleet == "f1"
     assert args.clock == "lockstep" and args.mavlink_port_base == 20000
@@ -42,8 +49,18 @@ def test_command_of_each_drone() -> None:
 
 
 def test_drone_argv_round_trips_non_defaults() -> None:
-    argv = ["--instance", "4", "--speedup", "2.5", "--zenoh-connect", "tcp/h:1",
-            "--zenoh-connect", "tcp/h:2", "--spawn=-3,-4,0", "--origin=-35.3,149.1,584"]
+    argv = [
+        "--instance",
+        "4",
+        "--speedup",
+        "2.5",
+        "--zenoh-connect",
+        "tcp/h:1",
+        "--zenoh-connect",
+        "tcp/h:2",
+        "--spawn=-3,-4,0",
+        "--origin=-35.3,149.1,584",
+    ]
     again = _parse(drone_argv(_parse(argv)))
     assert again.instance == 4 and again.speedup == 2.5
     assert again.spawn == "-3,-4,0" and again.origin == "-35.3,149.1,584"

@@ -44,8 +44,9 @@ def test_ardupilot_c_cast_round_trip(value: int) -> None:
 def _bridge(personality: Personality) -> tuple[ParamBridge, ParamTable]:
     table = ParamTable()
     local = LocalParams({"COM_OF_LOSS_T": (1.0, 0.1, 60.0, False)})
-    return ParamBridge([ParamTableSource(table), local], personality,
-                       {"MIS_TAKEOFF_ALT": "TKOFF_ALT"}), table
+    return ParamBridge(
+        [ParamTableSource(table), local], personality, {"MIS_TAKEOFF_ALT": "TKOFF_ALT"}
+    ), table
 
 
 def test_bridge_lists_every_source_and_alias_in_one_index_space() -> None:

@@ -21,6 +21,7 @@ def test_restart_forgets_settling_and_the_flown_target() -> None:
         got, want = b.build(msg_id, booting).to_dict(), fresh.build(msg_id, booting).to_dict()
         assert got.keys() == want.keys()
         for key, value in want.items():
-            same = value == got[key] or (isinstance(value, float) and math.isnan(value)
-                                         and math.isnan(got[key]))
+            same = value == got[key] or (
+                isinstance(value, float) and math.isnan(value) and math.isnan(got[key])
+            )
             assert same, (msg_id, key, got[key], value)

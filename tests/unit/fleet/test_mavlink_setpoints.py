@@ -40,12 +40,15 @@ def test_global_int_frames_carry_ned_velocity() -> None:
         assert isinstance(d, DecodedSetpoint) and d.vel_ned_m_s == (1.0, 0.0, 0.0)
 
 
-@pytest.mark.parametrize(("vel", "yaw", "mask"), [
-    ((NAN, 0.0, 0.0), NAN, VEL_ONLY),
-    ((0.0, math.inf, 0.0), NAN, VEL_ONLY),
-    ((1e6, 0.0, 0.0), NAN, VEL_ONLY),
-    ((0.0, 0.0, 0.0), NAN, VEL_ONLY & ~1024),
-])
+@pytest.mark.parametrize(
+    ("vel", "yaw", "mask"),
+    [
+        ((NAN, 0.0, 0.0), NAN, VEL_ONLY),
+        ((0.0, math.inf, 0.0), NAN, VEL_ONLY),
+        ((1e6, 0.0, 0.0), NAN, VEL_ONLY),
+        ((0.0, 0.0, 0.0), NAN, VEL_ONLY & ~1024),
+    ],
+)
 def test_bad_values_are_invalid(vel: tuple[float, float, float], yaw: float, mask: int) -> None:
     d = decode_velocity(1, mask, vel, yaw, NAN, 0.0)
     assert isinstance(d, NotFlown) and d.invalid

@@ -37,8 +37,16 @@ def test_every_param_has_a_short_name_unit_doc_and_default_in_range() -> None:
     for spec in table.list():
         assert len(spec.name) <= 16 and spec.unit and spec.doc
         assert spec.min_value <= table.get(spec.name) <= spec.max_value
-    for name in ("GUID_TIMEOUT", "FS_GCS_ENABLE", "FS_GCS_TIMEOUT", "BATT_LOW_PCT",
-                 "BATT_CRT_PCT", "FENCE_ACTION", "TKOFF_ALT", "SPD_MAX_XY"):
+    for name in (
+        "GUID_TIMEOUT",
+        "FS_GCS_ENABLE",
+        "FS_GCS_TIMEOUT",
+        "BATT_LOW_PCT",
+        "BATT_CRT_PCT",
+        "FENCE_ACTION",
+        "TKOFF_ALT",
+        "SPD_MAX_XY",
+    ):
         assert name in table
 
 
@@ -48,9 +56,12 @@ def test_param_set_checks_name_range_type_and_counts_versions() -> None:
     assert table.set("GUID_TIMEOUT", 5) == 5.0
     assert table.set("FS_GCS_ENABLE", 2.0) == 2 and isinstance(table.get("FS_GCS_ENABLE"), int)
     assert table.version == v0 + 2
-    for name, value, words in [("NOPE", 1.0, "no such"), ("GUID_TIMEOUT", -1.0, "outside"),
-                               ("GUID_TIMEOUT", math.nan, "not finite"),
-                               ("FS_GCS_ENABLE", 1.5, "not an integer")]:
+    for name, value, words in [
+        ("NOPE", 1.0, "no such"),
+        ("GUID_TIMEOUT", -1.0, "outside"),
+        ("GUID_TIMEOUT", math.nan, "not finite"),
+        ("FS_GCS_ENABLE", 1.5, "not an integer"),
+    ]:
         with pytest.raises(ParamError, match=words):
             table.set(name, value)
     assert table.get("GUID_TIMEOUT") == 5.0 and table.version == v0 + 2
@@ -82,16 +93,27 @@ def test_sqrt_speed_is_linear_near_capped_far_and_continuous() -> None:
     assert sqrt_speed(0.5, 10.0, 2.0, 1.0) == pytest.approx(0.5)
     assert sqrt_speed(1000.0, 10.0, 2.0, 1.0) == 10.0
     d_lin = 2.0
-    assert sqrt_speed(d_lin - 1e-9, 10, 2.0, 1.0) == pytest.approx(sqrt_speed(d_lin + 1e-9, 10,
-                                                                              2.0, 1.0))
+    assert sqrt_speed(d_lin - 1e-9, 10, 2.0, 1.0) == pytest.approx(
+        sqrt_speed(d_lin + 1e-9, 10, 2.0, 1.0)
+    )
 
 
 # ----- failsafe logic --------------------------------------------------------------------------
-def _check(mon: FailsafeMonitor, t: float, table: ParamTable, *, battery: float = 90.0,
-           pos: tuple[float, float, float] = (0.0, 0.0, 10.0),
-           fence: Geofence | None = None) -> list[str]:
-    return [f.name for f in mon.check(t, pos_enu_m=pos, battery_pct=battery, airborne=True,
-                                      fence=fence, params=table)]
+def _check(
+    mon: FailsafeMonitor,
+    t: float,
+    table: ParamTable,
+    *,
+    battery: float = 90.0,
+    pos: tuple[float, float, float] = (0.0, 0.0, 10.0),
+    fence: Geofence | None = None,
+) -> list[str]:
+    return [
+        f.name
+        for f in mon.check(
+            t, pos_enu_m=pos, battery_pct=battery, airborne=True, fence=fence, params=table
+        )
+    ]
 
 
 def test_gcs_loss_needs_a_heard_gcs_fires_once_and_rearms_on_regain() -> None:
@@ -184,16 +206,30 @@ def test_bad_setpoints_are_refused_in_guided(vel: tuple[float, float, float]) ->
 
 
 @settings(max_examples=100, deadline=None)
-@given(ae=st.floats(-4.0, 4.0), an=st.floats(-4.0, 4.0), au=st.floats(-3.0, 3.0),
-       yaw=st.floats(-math.pi, math.pi))
-def test_accel_to_attitude_thrust_vector_gives_the_acceleration(ae: float, an: float, au: float,
-                                                                yaw: float) -> None:
+@given(
+    ae=st.floats(-4.0, 4.0),
+    an=st.floats(-4.0, 4.0),
+    au=st.floats(-3.0, 3.0),
+    yaw=st.floats(-math.pi, math.pi),
+)
+def test_accel_to_attitude_thrust_vector_gives_the_acceleration(
+    ae: float, an: float, au: float, yaw: float
+) -> None:
     roll, pitch, thrust = accel_to_attitude((ae, an, au), yaw, 1.5, math.radians(60), 1e3)
-    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
-                              math.cos(yaw), math.sin(yaw))
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
     # Thrust acts along body -z; body z in NED is the third column of the ZYX rotation.
-    f_ned = (-thrust * (cr * sp * cy + sr * sy), -thrust * (cr * sp * sy - sr * cy),
-             -thrust * cr * cp)
+    f_ned = (
+        -thrust * (cr * sp * cy + sr * sy),
+        -thrust * (cr * sp * sy - sr * cy),
+        -thrust * cr * cp,
+    )
     f_enu = (f_ned[1], f_ned[0], -f_ned[2])
     assert f_enu == pytest.approx((1.5 * ae, 1.5 * an, 1.5 * (au + GRAVITY_M_S2)), abs=1e-9)
 

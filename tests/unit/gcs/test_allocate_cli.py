@@ -27,13 +27,18 @@ def test_json_fields(capsys: pytest.CaptureFixture[str]) -> None:
     assert out["agents"][1]["position"] == list(s.agents[1].spawn_enu_m)
     assert all(a["battery"] == 100.0 for a in out["agents"])
     assert [t["id"] for t in out["tasks"]] == [f"T{i}" for i in range(1, 9)]
-    assert out["tasks"][0] == {"id": "T1", "position": [25.0, 25.0, 33.0], "type": "rooftop",
-                               "urgency": 9.0}
+    assert out["tasks"][0] == {
+        "id": "T1",
+        "position": [25.0, 25.0, 33.0],
+        "type": "rooftop",
+        "urgency": 9.0,
+    }
     assert out["tasks"][4]["type"] == "ground"
     assert out["tasks"][4]["position"] != [0.0, 35.0, 3.0]  # jittered by the seed
     assert out["v_max"] == 15.0
     assert sorted(t for q in out["assignment"].values() for t in q) == sorted(
-        t["id"] for t in out["tasks"])
+        t["id"] for t in out["tasks"]
+    )
     assert out["generations"] >= 15
     assert out["time_ms"] > 0
     assert out["seed"] == 4 and out["allocator"] == "ga"
@@ -84,13 +89,28 @@ def test_bad_scenario_exits_2_with_one_line(
 def test_console_script_in_a_subprocess(tmp_path: Path) -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "trisar_gcs.cli.main", "allocate", "--seed", "5", "--json"],
-        capture_output=True, text=True, timeout=60, cwd=tmp_path, check=False)
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=tmp_path,
+        check=False,
+    )
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
-    assert set(out) >= {"agents", "tasks", "v_max", "assignment", "cost", "generations",
-                        "time_ms"}
+    assert set(out) >= {"agents", "tasks", "v_max", "assignment", "cost", "generations", "time_ms"}
     missing = subprocess.run(
-        [sys.executable, "-m", "trisar_gcs.cli.main", "allocate", "--scenario",
-         str(tmp_path / "none.toml")], capture_output=True, text=True, timeout=60, check=False)
+        [
+            sys.executable,
+            "-m",
+            "trisar_gcs.cli.main",
+            "allocate",
+            "--scenario",
+            str(tmp_path / "none.toml"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert missing.returncode == 2
     assert "none.toml" in missing.stderr and "Traceback" not in missing.stderr

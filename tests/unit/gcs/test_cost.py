@@ -10,9 +10,14 @@ from trisar_gcs.mission.scenario import TargetType, default_scenario_path, load_
 
 
 def _problem(
-    agents: list[tuple[float, float, float]], batteries: list[float],
-    tasks: list[tuple[float, float, float]], urgency: list[float],
-    factor: list[float], *, v_max_m_s: float = 15.0) -> AllocationProblem:
+    agents: list[tuple[float, float, float]],
+    batteries: list[float],
+    tasks: list[tuple[float, float, float]],
+    urgency: list[float],
+    factor: list[float],
+    *,
+    v_max_m_s: float = 15.0,
+) -> AllocationProblem:
     return AllocationProblem(
         agent_ids=tuple(f"A{i}" for i in range(len(agents))),
         agent_pos_enu_m=np.array(agents, dtype=float).reshape(-1, 3),
@@ -64,14 +69,25 @@ def test_v_max_scales_inversely() -> None:
 
 @pytest.mark.parametrize(
     ("field", "value", "message"),
-    [("battery_pct", np.array([101.0]), "outside"), ("battery_pct", np.array([1.0, 2.0]), "shape"),
-     ("urgency", np.array([np.nan]), "finite"), ("v_max_m_s", 0.0, "> 0")],
+    [
+        ("battery_pct", np.array([101.0]), "outside"),
+        ("battery_pct", np.array([1.0, 2.0]), "shape"),
+        ("urgency", np.array([np.nan]), "finite"),
+        ("v_max_m_s", 0.0, "> 0"),
+    ],
 )
 def test_invalid_problems_raise(field: str, value: object, message: str) -> None:
-    kwargs = {"agent_ids": ("A",), "agent_pos_enu_m": np.zeros((1, 3)),
-              "battery_pct": np.array([100.0]), "task_ids": ("T",),
-              "task_pos_enu_m": np.ones((1, 3)), "urgency": np.array([5.0]),
-              "type_factor": np.array([1.0]), "v_max_m_s": 15.0, "cost": CostParams()}
+    kwargs = {
+        "agent_ids": ("A",),
+        "agent_pos_enu_m": np.zeros((1, 3)),
+        "battery_pct": np.array([100.0]),
+        "task_ids": ("T",),
+        "task_pos_enu_m": np.ones((1, 3)),
+        "urgency": np.array([5.0]),
+        "type_factor": np.array([1.0]),
+        "v_max_m_s": 15.0,
+        "cost": CostParams(),
+    }
     kwargs[field] = value
     with pytest.raises(ValueError, match=message):
         AllocationProblem(**kwargs)  # type: ignore[arg-type]
@@ -85,7 +101,8 @@ def test_from_scenario_defaults() -> None:
     assert p.battery_pct.tolist() == [100.0] * 3
     assert p.task_ids == tuple(t.target_id for t in s.targets)
     assert p.type_factor.tolist() == [
-        1.25 if t.target_type is TargetType.ROOFTOP else 1.0 for t in s.targets]
+        1.25 if t.target_type is TargetType.ROOFTOP else 1.0 for t in s.targets
+    ]
     assert p.urgency.tolist() == [t.urgency for t in s.targets]
     assert p.v_max_m_s == 15.0
 
@@ -94,8 +111,12 @@ def test_from_scenario_subset_for_reallocation() -> None:
     s = load_scenario(default_scenario_path())
     targets = s.jittered_targets(np.random.default_rng(1))[5:]
     p = AllocationProblem.from_scenario(
-        s, targets, agent_pos_enu_m=np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]),
-        battery_pct=np.array([80.0, 60.0]), agent_ids=("UAV_1", "UAV_3"))
+        s,
+        targets,
+        agent_pos_enu_m=np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]),
+        battery_pct=np.array([80.0, 60.0]),
+        agent_ids=("UAV_1", "UAV_3"),
+    )
     assert (p.n_agents, p.n_tasks) == (2, 3)
     assert p.task_ids == ("T6", "T7", "T8")
     assert p.task_pos_enu_m.tolist() == [list(t.pos_enu_m) for t in targets]

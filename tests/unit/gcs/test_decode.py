@@ -14,8 +14,7 @@ from trisar_gcs.allocation.decode import (
 )
 from trisar_gcs.allocation.exhaustive import all_orders, optimum
 
-COSTS = np.array([[1.0, 5.0, 2.0],
-                  [3.0, 1.0, 4.0]])
+COSTS = np.array([[1.0, 5.0, 2.0], [3.0, 1.0, 4.0]])
 
 
 def _one(costs: np.ndarray, order: list[int]) -> tuple[list[list[int]], float]:

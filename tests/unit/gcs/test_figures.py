@@ -23,8 +23,20 @@ def _frame():  # type: ignore[no-untyped-def]
             # Drone-drone only without repulsion; large drone-obstacle counts everywhere, more
             # in episodes without drone-drone ones, so a combined count would pick differently.
             dd = (k % 3) if off else 0
-            rows.append(SummaryRow(cell.key, 100 * v + k, True, 150 + 3 * k + v, 330.0 + k,
-                                   70.0 + k, dd, 200 - 40 * dd + 7 * k, 3.0, 15))
+            rows.append(
+                SummaryRow(
+                    cell.key,
+                    100 * v + k,
+                    True,
+                    150 + 3 * k + v,
+                    330.0 + k,
+                    70.0 + k,
+                    dd,
+                    200 - 40 * dd + 7 * k,
+                    3.0,
+                    15,
+                )
+            )
     return study_frame(rows)
 
 
@@ -56,11 +68,14 @@ def test_violation_panels_show_drone_drone_and_obstacles_apart() -> None:
 
 def test_closest_approach_by_hand() -> None:
     # Three vehicles over three rows; vehicles 0 and 2 come within 0.6 m at row 1.
-    pos = np.array([
-        [[0, 0, 10], [10, 0, 10], [3, 0, 10]],
-        [[0, 0, 10], [10, 0, 10], [0.6, 0, 10]],
-        [[0, 0, 10], [10, 0, 10], [5, 0, 10]],
-    ], dtype=float)
+    pos = np.array(
+        [
+            [[0, 0, 10], [10, 0, 10], [3, 0, 10]],
+            [[0, 0, 10], [10, 0, 10], [0.6, 0, 10]],
+            [[0, 0, 10], [10, 0, 10], [5, 0, 10]],
+        ],
+        dtype=float,
+    )
     ca = figures.closest_approach(pos)
     assert ca.vehicles == (0, 2) and ca.step == 1 and ca.distance_m == pytest.approx(0.6)
     alive = np.array([[True, True, True], [True, True, False], [True, True, True]])
@@ -76,10 +91,17 @@ def _write_trajectory(path: Path, close_pass: bool) -> None:
     pos[:, 1, 1] = 0.9 if close_pass else 8.0
     pos[:, 2, 1] = -20 + t
     path.mkdir(parents=True)
-    np.savez_compressed(path / figures.TRAJECTORY_FILE, vehicle_ids=np.array(["A", "B", "C"]),
-                        t_s=0.1 * t, pos_enu_m=pos, vel_enu_m_s=np.zeros_like(pos),
-                        battery_pct=np.full((30, 3), 90.0), alive=np.ones((30, 3), bool),
-                        target_ids=np.array(["T1"]), target_pos_enu_m=np.array([[5.0, 5.0, 3.0]]))
+    np.savez_compressed(
+        path / figures.TRAJECTORY_FILE,
+        vehicle_ids=np.array(["A", "B", "C"]),
+        t_s=0.1 * t,
+        pos_enu_m=pos,
+        vel_enu_m_s=np.zeros_like(pos),
+        battery_pct=np.full((30, 3), 90.0),
+        alive=np.ones((30, 3), bool),
+        target_ids=np.array(["T1"]),
+        target_pos_enu_m=np.array([[5.0, 5.0, 3.0]]),
+    )
 
 
 def test_trajectories_figure_picks_clean_full_and_violating_no_repulsion(tmp_path: Path) -> None:
@@ -89,12 +111,25 @@ def test_trajectories_figure_picks_clean_full_and_violating_no_repulsion(tmp_pat
         name = f"{row['variant']}-{row['seed']}"
         names[(row["variant"], int(row["seed"]))] = name
         _write_trajectory(tmp_path / "episodes" / name, close_pass=row[DRONE_DRONE] > 0)
-    out = figures.trajectories(frame, tmp_path / "episodes", names,
-                               [((10.0, 10.0, 0.0), (14.0, 14.0, 15.0))], tmp_path / "t.png")
+    out = figures.trajectories(
+        frame,
+        tmp_path / "episodes",
+        names,
+        [((10.0, 10.0, 0.0), (14.0, 14.0, 15.0))],
+        tmp_path / "t.png",
+    )
     assert out is not None and _is_png(out)
     worst = figures._pick(frame, "no-repulsion", True)
     assert (worst[DRONE_DRONE], worst[DRONE_OBSTACLE], worst["seed"]) == (2, 134, 202)
     clean = figures._pick(frame, "full", False)  # all drone-drone free: fewest obstacle steps
     assert (clean[DRONE_DRONE], clean[DRONE_OBSTACLE], clean["seed"]) == (0, 200, 0)
-    assert figures.trajectories(frame[frame["variant"] != "full"], tmp_path / "episodes", names,
-                                [], tmp_path / "none.png") is None
+    assert (
+        figures.trajectories(
+            frame[frame["variant"] != "full"],
+            tmp_path / "episodes",
+            names,
+            [],
+            tmp_path / "none.png",
+        )
+        is None
+    )

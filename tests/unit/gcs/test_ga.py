@@ -41,10 +41,13 @@ def test_same_seed_same_result(metropolis: Scenario) -> None:
     a = GaAllocator(metropolis.ga).allocate(problem, np.random.default_rng(5))
     b = GaAllocator(metropolis.ga).allocate(problem, np.random.default_rng(5))
     assert (a.assignment, a.cost, a.generations, a.order) == (
-        b.assignment, b.cost, b.generations, b.order)
+        b.assignment,
+        b.cost,
+        b.generations,
+        b.order,
+    )
     budget = GaParams(max_generations=3)
-    runs = {GaAllocator(budget).allocate(problem, np.random.default_rng(s)).order
-            for s in range(6)}
+    runs = {GaAllocator(budget).allocate(problem, np.random.default_rng(s)).order for s in range(6)}
     assert len(runs) > 1  # the seed matters
 
 
@@ -113,7 +116,8 @@ def test_pmx_equals_the_reference_on_random_pairs() -> None:
         children = _pmx_children(first, second, segment)
         for k in range(60):
             assert children[k].tolist() == _pmx_reference(
-                first[k].tolist(), second[k].tolist(), int(lo[k]), int(hi[k]))
+                first[k].tolist(), second[k].tolist(), int(lo[k]), int(hi[k])
+            )
 
 
 def test_pmx_probability() -> None:

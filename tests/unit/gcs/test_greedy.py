@@ -34,7 +34,8 @@ def test_greedy_equals_decode_of_the_urgency_order() -> None:
         assert result.cost == float(total[0])
         assert result.assignment == {
             a: tuple(problem.task_ids[t] for t in tasks)
-            for a, tasks in zip(problem.agent_ids, expected, strict=True)}
+            for a, tasks in zip(problem.agent_ids, expected, strict=True)
+        }
         assert result.order == ("T5", "T1", "T3", "T7", "T4", "T2", "T8", "T6")
         assert result.generations == 0
         assert result.allocator == "greedy"

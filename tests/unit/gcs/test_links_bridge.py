@@ -12,11 +12,13 @@ from trisar_gcs.links.bridge import TelemetryAssembler
 ORIGIN = GeodeticOrigin(47.397742, 8.545594, 488.0)
 
 
-def _global(t_ms: int, pos_enu: tuple[float, float, float], vel_ned_cm: tuple[int, int, int]
-            ) -> mav.MAVLink_message:
+def _global(
+    t_ms: int, pos_enu: tuple[float, float, float], vel_ned_cm: tuple[int, int, int]
+) -> mav.MAVLink_message:
     lat, lon, alt = enu_to_geodetic(pos_enu, ORIGIN)
     return mav.MAVLink_global_position_int_message(
-        t_ms, round(lat * 1e7), round(lon * 1e7), round(alt * 1000), 0, *vel_ned_cm, 0)
+        t_ms, round(lat * 1e7), round(lon * 1e7), round(alt * 1000), 0, *vel_ned_cm, 0
+    )
 
 
 def test_global_position_becomes_local_enu_with_acceleration() -> None:

@@ -39,8 +39,18 @@ class FakeLink:
 
 
 def _state(z: float, speed: float = 0.0) -> VehicleTelemetry:
-    return VehicleTelemetry(1, 0.0, (4.0, 0.0, z), (0.0, 0.0, speed), (0.0, 0.0, 0.0),
-                            (0.0, 0.0, 0.0), 100.0, "guided", True, z < 0.1)
+    return VehicleTelemetry(
+        1,
+        0.0,
+        (4.0, 0.0, z),
+        (0.0, 0.0, speed),
+        (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0),
+        100.0,
+        "guided",
+        True,
+        z < 0.1,
+    )
 
 
 def _fly(plan: VehicleBringup, heights: list[float], t0_s: float = 0.0) -> list[Any]:

@@ -24,8 +24,9 @@ class FakeView:
         self.script = script
         self.calls = 0
 
-    def wait_tick(self, tick: int, ids: Iterable[int], timeout_s: float
-                  ) -> tuple[dict[int, VehicleTelemetry], frozenset[int]]:
+    def wait_tick(
+        self, tick: int, ids: Iterable[int], timeout_s: float
+    ) -> tuple[dict[int, VehicleTelemetry], frozenset[int]]:
         answered, lost = self.script[min(self.calls, len(self.script) - 1)]
         self.calls += 1
         return {v: _state(v, tick) for v in ids if v in answered}, frozenset(lost)
@@ -62,8 +63,12 @@ def test_silent_vehicle_gets_a_retick_naming_only_its_setpoint() -> None:
 
 def test_stall_names_the_missing_and_spends_the_tick() -> None:
     control = FakeControl()
-    clock = LockstepClock(FakeView([({1}, {3})]), control, 0.1,  # type: ignore[arg-type]
-                          stall_timeout_s=0.05)
+    clock = LockstepClock(
+        FakeView([({1}, {3})]),
+        control,
+        0.1,  # type: ignore[arg-type]
+        stall_timeout_s=0.05,
+    )
     with pytest.raises(ClockStalled) as err:
         clock.step({}, [1, 2, 3])
     assert err.value.tick == 0 and err.value.missing_ids == [2]  # 3 is lost, not missing

@@ -85,17 +85,22 @@ def port() -> int:
     return find_free_port()
 
 
-def _link_with(port: int, answer: Answer, autopilot: int = mav.MAV_AUTOPILOT_ARDUPILOTMEGA,
-               **kw: Any) -> Iterator[tuple[MavlinkLink, FakeAutopilot]]:
-    with MavlinkLink(f"udpin:127.0.0.1:{port}", **kw) as link, \
-            FakeAutopilot(port, autopilot, answer) as vehicle:
+def _link_with(
+    port: int, answer: Answer, autopilot: int = mav.MAV_AUTOPILOT_ARDUPILOTMEGA, **kw: Any
+) -> Iterator[tuple[MavlinkLink, FakeAutopilot]]:
+    with (
+        MavlinkLink(f"udpin:127.0.0.1:{port}", **kw) as link,
+        FakeAutopilot(port, autopilot, answer) as vehicle,
+    ):
         link.wait_heartbeat(3.0)
         yield link, vehicle
 
 
 def test_heartbeat_gives_system_id_and_personality(port: int) -> None:
-    for autopilot, personality in ((mav.MAV_AUTOPILOT_ARDUPILOTMEGA, Personality.ARDUCOPTER),
-                                   (mav.MAV_AUTOPILOT_PX4, Personality.PX4)):
+    for autopilot, personality in (
+        (mav.MAV_AUTOPILOT_ARDUPILOTMEGA, Personality.ARDUCOPTER),
+        (mav.MAV_AUTOPILOT_PX4, Personality.PX4),
+    ):
         for link, _ in _link_with(port, lambda m: [], autopilot):
             assert link.system_id == 3
             assert link.personality is personality

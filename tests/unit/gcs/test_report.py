@@ -21,8 +21,11 @@ from trisar_gcs.experiments.summary import (
 META = ReportMeta("kinematic", "mission_files/metropolis.toml", "0" * 64, 7, 8)
 
 
-def _rows(steps: dict[str, list[float]], viol: dict[str, list[int]],
-          obstacle: dict[str, list[int]] | None = None) -> list[SummaryRow]:
+def _rows(
+    steps: dict[str, list[float]],
+    viol: dict[str, list[int]],
+    obstacle: dict[str, list[int]] | None = None,
+) -> list[SummaryRow]:
     """Rows with drone-drone counts viol and drone-obstacle counts obstacle (default zero)."""
     rows = []
     for cell in CELLS:
@@ -85,9 +88,11 @@ def _mean_sd(x: list[int]) -> str:
 def test_primary_violation_figures_are_drone_drone_and_obstacles_are_apart() -> None:
     rows = _conditional_data()
     obstacle = _obstacle_counts(5)
-    rows = _rows({c.key: [r.steps for r in rows if r.variant == c.key] for c in CELLS},
-                 {c.key: [r.violations_drone_drone for r in rows if r.variant == c.key]
-                  for c in CELLS}, obstacle)
+    rows = _rows(
+        {c.key: [r.steps for r in rows if r.variant == c.key] for c in CELLS},
+        {c.key: [r.violations_drone_drone for r in rows if r.variant == c.key] for c in CELLS},
+        obstacle,
+    )
     frame = study_frame(rows)
     a = analyse(frame)
     text = render_report(a, META)
@@ -107,14 +112,16 @@ def test_primary_violation_figures_are_drone_drone_and_obstacles_are_apart() -> 
     assert a.interactions[DRONE_DRONE].estimate == expected.estimate
     assert "**RQ2 (repulsion vs violations): yes, under both allocators.**" in text
     # The secondary block: its own table, tests and count model, with the reason it is apart.
-    secondary = text[text.index("## Drone-obstacle violations (secondary"):]
+    secondary = text[text.index("## Drone-obstacle violations (secondary") :]
     assert "relay stations sit about 1 m above an office roof edge" in secondary
     full_obs = obstacle["full"]
-    assert (f"| Full | 8 | {_mean_sd(full_obs)} | {min(full_obs)} – {max(full_obs)} | "
-            "8/8 (100.0 %) |") in secondary
+    assert (
+        f"| Full | 8 | {_mean_sd(full_obs)} | {min(full_obs)} – {max(full_obs)} | 8/8 (100.0 %) |"
+    ) in secondary
     u_obs = sps.mannwhitneyu(obstacle["floor"], obstacle["no-ga"], alternative="two-sided")
-    assert f"| greedy | Floor vs No-GA | {u_obs.statistic:.1f} | {pval(u_obs.pvalue)} |" \
-        in secondary
+    assert (
+        f"| greedy | Floor vs No-GA | {u_obs.statistic:.1f} | {pval(u_obs.pvalue)} |" in secondary
+    )
     obs_model = a.interactions[DRONE_OBSTACLE]
     assert obs_model.estimate == stats.count_interaction(frame, DRONE_OBSTACLE).estimate
     assert "Secondary, not the paper's metric: on drone-obstacle violation-steps" in text

@@ -40,7 +40,8 @@ def test_fleet_and_spawn_ring(metropolis: Scenario) -> None:
     for i, agent in enumerate(metropolis.agents):
         angle = 2 * math.pi * i / 5
         assert agent.spawn_enu_m == pytest.approx(
-            (4.0 * math.cos(angle), 4.0 * math.sin(angle), 10.0 + 0.5 * i))
+            (4.0 * math.cos(angle), 4.0 * math.sin(angle), 10.0 + 0.5 * i)
+        )
         assert metropolis.agent_index(agent.agent_id) == i
     assert metropolis.agents[3].station_enu_m == (-30.0, 18.0, 16.0)
     assert metropolis.agents[4].station_enu_m == (30.0, -18.0, 16.0)
@@ -50,19 +51,28 @@ def test_fleet_and_spawn_ring(metropolis: Scenario) -> None:
 
 def test_targets_as_the_spec_lists_them(metropolis: Scenario) -> None:
     positions = [t.pos_enu_m for t in metropolis.targets]
-    assert positions == [(25.0, 25.0, 33.0), (-25.0, 25.0, 33.0), (25.0, -25.0, 33.0),
-                         (-25.0, -25.0, 33.0), (0.0, 35.0, 3.0), (35.0, 0.0, 3.0),
-                         (-35.0, 0.0, 3.0), (0.0, -35.0, 3.0)]
+    assert positions == [
+        (25.0, 25.0, 33.0),
+        (-25.0, 25.0, 33.0),
+        (25.0, -25.0, 33.0),
+        (-25.0, -25.0, 33.0),
+        (0.0, 35.0, 3.0),
+        (35.0, 0.0, 3.0),
+        (-35.0, 0.0, 3.0),
+        (0.0, -35.0, 3.0),
+    ]
     assert [t.urgency for t in metropolis.targets] == [9, 6, 8, 7, 10, 5, 8, 6]
     assert [t.target_type for t in metropolis.targets] == [TargetType.ROOFTOP] * 4 + [
-        TargetType.GROUND] * 4
+        TargetType.GROUND
+    ] * 4
     assert [t.jitter_m for t in metropolis.targets] == [0.0] * 4 + [2.0] * 4
 
 
 def test_world_thresholds_and_parameters(metropolis: Scenario) -> None:
     assert len(metropolis.obstacles) == 4
-    for box, (cx, cy) in zip(metropolis.obstacles, [(25, 25), (-25, 25), (25, -25), (-25, -25)],
-                             strict=True):
+    for box, (cx, cy) in zip(
+        metropolis.obstacles, [(25, 25), (-25, 25), (25, -25), (-25, -25)], strict=True
+    ):
         lo, hi = np.array(box.min_enu_m), np.array(box.max_enu_m)
         assert tuple(hi - lo) == (14.0, 14.0, 15.0)
         assert tuple((lo + hi)[:2] / 2) == (cx, cy)
@@ -71,13 +81,21 @@ def test_world_thresholds_and_parameters(metropolis: Scenario) -> None:
     assert metropolis.bounds.max_enu_m == (250.0, 250.0, 120.0)
     th = metropolis.thresholds
     assert (th.reach_3d_m, th.reach_horizontal_m, th.v_max_m_s, th.dt_s, th.max_steps) == (
-        5.0, 4.0, 15.0, 0.1, 1000)
+        5.0,
+        4.0,
+        15.0,
+        0.1,
+        1000,
+    )
     assert metropolis.avoidance == AvoidanceParams(d_safe_m=2.5, k_rep_m_s=3.0)
     assert metropolis.pso == PsoParams()
     assert metropolis.ga == GaParams()
     assert metropolis.cost == CostParams()
-    assert (metropolis.energy.p_hover_pct_s, metropolis.energy.c_drag,
-            metropolis.energy.c_mass) == (0.28, 7e-5, 0.05)
+    assert (
+        metropolis.energy.p_hover_pct_s,
+        metropolis.energy.c_drag,
+        metropolis.energy.c_mass,
+    ) == (0.28, 7e-5, 0.05)
     assert -90 < metropolis.origin.lat_deg < 90
 
 
@@ -110,8 +128,9 @@ def test_jitter_is_seeded(metropolis: Scenario) -> None:
 
 def test_jitter_covers_its_range(metropolis: Scenario) -> None:
     rng = np.random.default_rng(0)
-    offsets = np.array([[t.pos_enu_m[0] for t in metropolis.jittered_targets(rng)][4]
-                        for _ in range(400)])
+    offsets = np.array(
+        [[t.pos_enu_m[0] for t in metropolis.jittered_targets(rng)][4] for _ in range(400)]
+    )
     assert offsets.min() < -1.8 and offsets.max() > 1.8
 
 
@@ -124,8 +143,12 @@ def test_dump_round_trips(metropolis: Scenario, tmp_path: Path) -> None:
 
 
 def test_dump_round_trips_awkward_values(metropolis: Scenario, tmp_path: Path) -> None:
-    odd = replace(metropolis, name='odd "name" \\ é', description="line\nbreak",
-                  thresholds=replace(metropolis.thresholds, dt_s=1e-3, v_max_m_s=1 / 3))
+    odd = replace(
+        metropolis,
+        name='odd "name" \\ é',
+        description="line\nbreak",
+        thresholds=replace(metropolis.thresholds, dt_s=1e-3, v_max_m_s=1 / 3),
+    )
     path = tmp_path / "odd.toml"
     path.write_text(dump_scenario(odd), encoding="utf-8")
     assert replace(load_scenario(path), path=odd.path, sha256=odd.sha256) == odd

@@ -77,30 +77,60 @@ def test_not_utf8(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("old", "new", "field", "line_of", "message"),
     [
-        ('name = "metropolis"', 'name = "metropolis"\ncolour = "red"', "colour", "colour",
-         "unknown key"),
+        (
+            'name = "metropolis"',
+            'name = "metropolis"\ncolour = "red"',
+            "colour",
+            "colour",
+            "unknown key",
+        ),
         ("elites = 2", "elites = 2\nislands = 4", "ga.islands", "islands", "unknown key"),
         ("[energy]", "[weather]\nwind = 3.0\n\n[energy]", "weather", "[weather]", "unknown key"),
-        ("max_steps = 1000", "max_steps = 10.5", "thresholds.max_steps", "max_steps",
-         "not an integer"),
-        ("repulsion = true", "repulsion = 1", "avoidance.repulsion", "repulsion",
-         "not true or false"),
+        (
+            "max_steps = 1000",
+            "max_steps = 10.5",
+            "thresholds.max_steps",
+            "max_steps",
+            "not an integer",
+        ),
+        (
+            "repulsion = true",
+            "repulsion = 1",
+            "avoidance.repulsion",
+            "repulsion",
+            "not true or false",
+        ),
         ("radius_m = 4.0", "radius_m = true", "spawn_ring.radius_m", "radius_m", "not a number"),
         ("radius_m = 4.0", "radius_m = -1.0", "spawn_ring.radius_m", "radius_m", "below 0"),
         ("radius_m = 4.0", "radius_m = nan", "spawn_ring.radius_m", "radius_m", "not finite"),
         ('id = "UAV_1"', "id = 1", "agents[0].id", "id", "not a non-empty string"),
         ('role = "search"', 'role = "scout"', "agents[0].role", "role", "not one of"),
-        ("centre_enu_m = [0.0, 0.0]", "centre_enu_m = [0.0]", "spawn_ring.centre_enu_m",
-         "centre_enu_m", "not a list of 2 numbers"),
-        ("station_enu_m = [-30.0, 18.0, 16.0]", 'station_enu_m = [-30.0, "a", 16.0]',
-         "agents[3].station_enu_m", "station_enu_m", "not a list of 3 numbers"),
+        (
+            "centre_enu_m = [0.0, 0.0]",
+            "centre_enu_m = [0.0]",
+            "spawn_ring.centre_enu_m",
+            "centre_enu_m",
+            "not a list of 2 numbers",
+        ),
+        (
+            "station_enu_m = [-30.0, 18.0, 16.0]",
+            'station_enu_m = [-30.0, "a", 16.0]',
+            "agents[3].station_enu_m",
+            "station_enu_m",
+            "not a list of 3 numbers",
+        ),
         ("population = 40", "population = 1", "ga.population", "population", "must be >= 2"),
         ("dt_s = 0.1", "dt_s = 0.0", "thresholds.dt_s", "dt_s", "must be > 0"),
         ("lat_deg = 47.397742", "lat_deg = 95.0", "origin.lat_deg", "lat_deg", "outside"),
         ("c_drag = 7e-5", "c_drag = -7e-5", "energy.c_drag", "c_drag", ">= 0"),
         ("d_safe_m = 2.5", "d_safe_m = 0.0", "avoidance.d_safe_m", "d_safe_m", "> 0"),
-        ("max_enu_m = [32.0, 32.0, 15.0]", "max_enu_m = [32.0, 10.0, 15.0]",
-         "obstacles[0].min_enu_m", "min_enu_m", "below max_enu_m"),
+        (
+            "max_enu_m = [32.0, 32.0, 15.0]",
+            "max_enu_m = [32.0, 10.0, 15.0]",
+            "obstacles[0].min_enu_m",
+            "min_enu_m",
+            "below max_enu_m",
+        ),
     ],
 )
 def test_bad_value(  # noqa: PLR0917
@@ -156,24 +186,58 @@ def test_wrong_shapes_of_tables(tmp_path: Path) -> None:
     [
         (lambda t: t.replace('id = "UAV_2"', 'id = "UAV_1"'), "agents[1].id", "earlier agent"),
         (lambda t: t.replace('id = "T2"', 'id = "T1"'), "targets[1].id", "earlier target"),
-        (lambda t: t.replace("station_enu_m = [-30.0, 18.0, 16.0]\n", ""),
-         "agents[3].station_enu_m", "missing"),
-        (lambda t: t.replace('role = "search"', 'role = "search"\nstation_enu_m = [1.0, 1.0, 1.0]',
-                             1), "agents[0].station_enu_m", "only for relay"),
-        (lambda t: t.replace('role = "search"', 'role = "relay"\nstation_enu_m = [1.0, 1.0, 1.0]'),
-         "agents", "no search agent"),
-        (lambda t: t.replace('role = "search"', 'role = "search"\nspawn_enu_m = [1.0, 1.0, 1.0]',
-                             1), "agents[0].spawn_enu_m", "spawn_ring"),
-        (lambda t: t.replace("[spawn_ring]", "[ring_removed]").replace(
-            "[ring_removed]\ncentre_enu_m = [0.0, 0.0]\nradius_m = 4.0\nalt_base_m = 10.0\n"
-            "alt_step_m = 0.5\n", ""), "agents[0].spawn_enu_m", "no [spawn_ring]"),
-        (lambda t: t.replace("station_enu_m = [30.0, -18.0, 16.0]",
-                             "station_enu_m = [300.0, -18.0, 16.0]"), "agents[4].station_enu_m",
-         "outside the bounds"),
-        (lambda t: t.replace("radius_m = 4.0", "radius_m = 400.0"), "spawn_ring",
-         "outside the bounds"),
-        (lambda t: t.replace("pos_enu_m = [0.0, -35.0, 3.0]", "pos_enu_m = [0.0, -249.0, 3.0]"),
-         "targets[7].pos_enu_m", "outside the bounds"),
+        (
+            lambda t: t.replace("station_enu_m = [-30.0, 18.0, 16.0]\n", ""),
+            "agents[3].station_enu_m",
+            "missing",
+        ),
+        (
+            lambda t: t.replace(
+                'role = "search"', 'role = "search"\nstation_enu_m = [1.0, 1.0, 1.0]', 1
+            ),
+            "agents[0].station_enu_m",
+            "only for relay",
+        ),
+        (
+            lambda t: t.replace(
+                'role = "search"', 'role = "relay"\nstation_enu_m = [1.0, 1.0, 1.0]'
+            ),
+            "agents",
+            "no search agent",
+        ),
+        (
+            lambda t: t.replace(
+                'role = "search"', 'role = "search"\nspawn_enu_m = [1.0, 1.0, 1.0]', 1
+            ),
+            "agents[0].spawn_enu_m",
+            "spawn_ring",
+        ),
+        (
+            lambda t: t.replace("[spawn_ring]", "[ring_removed]").replace(
+                "[ring_removed]\ncentre_enu_m = [0.0, 0.0]\nradius_m = 4.0\nalt_base_m = 10.0\n"
+                "alt_step_m = 0.5\n",
+                "",
+            ),
+            "agents[0].spawn_enu_m",
+            "no [spawn_ring]",
+        ),
+        (
+            lambda t: t.replace(
+                "station_enu_m = [30.0, -18.0, 16.0]", "station_enu_m = [300.0, -18.0, 16.0]"
+            ),
+            "agents[4].station_enu_m",
+            "outside the bounds",
+        ),
+        (
+            lambda t: t.replace("radius_m = 4.0", "radius_m = 400.0"),
+            "spawn_ring",
+            "outside the bounds",
+        ),
+        (
+            lambda t: t.replace("pos_enu_m = [0.0, -35.0, 3.0]", "pos_enu_m = [0.0, -249.0, 3.0]"),
+            "targets[7].pos_enu_m",
+            "outside the bounds",
+        ),
     ],
 )
 def test_semantic_errors(

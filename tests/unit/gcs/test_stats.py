@@ -52,8 +52,10 @@ def test_welch_from_stats_reproduces_the_papers_table(metric: str, repulsion: st
     ga, greedy = ("Full", "No-GA") if repulsion == "on" else ("No-Repulsion", "Floor")
     a = getattr(paper.PAPER_TABLE[ga], field)
     b = getattr(paper.PAPER_TABLE[greedy], field)
-    w = stats.welch_from_stats(stats.Describe(30, a.mean, a.sd, math.nan, math.nan),
-                               stats.Describe(30, b.mean, b.sd, math.nan, math.nan))
+    w = stats.welch_from_stats(
+        stats.Describe(30, a.mean, a.sd, math.nan, math.nan),
+        stats.Describe(30, b.mean, b.sd, math.nan, math.nan),
+    )
     ref = paper.PAPER_WELCH[(metric, repulsion)]
     assert round(w.mean_diff, 2) == pytest.approx(ref.mean_diff)
     assert round(w.ci_low, 2) == pytest.approx(ref.ci_low, abs=0.011)
@@ -113,8 +115,9 @@ def test_fisher_against_hypergeometric_sum() -> None:
 
 
 def _frame(values: dict[tuple[str, str], list[float]], metric: str) -> pd.DataFrame:
-    rows = [{"allocator": a, "repulsion": r, metric: v}
-            for (a, r), vs in values.items() for v in vs]
+    rows = [
+        {"allocator": a, "repulsion": r, metric: v} for (a, r), vs in values.items() for v in vs
+    ]
     return pd.DataFrame(rows)
 
 
@@ -147,12 +150,17 @@ def test_ols_interaction_zero_variance_is_not_defined() -> None:
 
 
 def test_poisson_interaction_is_log_ratio_of_ratios() -> None:
-    counts = {("ga", "on"): [1, 2, 0, 1], ("greedy", "on"): [2, 1, 1, 2],
-              ("ga", "off"): [3, 2, 4, 3], ("greedy", "off"): [2, 3, 2, 3]}
+    counts = {
+        ("ga", "on"): [1, 2, 0, 1],
+        ("greedy", "on"): [2, 1, 1, 2],
+        ("ga", "off"): [3, 2, 4, 3],
+        ("greedy", "off"): [2, 3, 2, 3],
+    }
     frame = _frame({k: [float(x) for x in v] for k, v in counts.items()}, "v")
     tot = {k: sum(v) for k, v in counts.items()}
     est = math.log(tot["ga", "on"] / tot["greedy", "on"]) - math.log(
-        tot["ga", "off"] / tot["greedy", "off"])
+        tot["ga", "off"] / tot["greedy", "off"]
+    )
     se = math.sqrt(sum(1.0 / t for t in tot.values()))  # Wald SE of a saturated Poisson model
     res = stats.count_interaction(frame, "v")
     assert res.model == "Poisson GLM" and res.note == ""
@@ -161,8 +169,12 @@ def test_poisson_interaction_is_log_ratio_of_ratios() -> None:
 
 
 def test_overdispersed_counts_switch_to_negative_binomial() -> None:
-    counts = {("ga", "on"): [0, 9, 0, 12, 1], ("greedy", "on"): [14, 0, 1, 0, 10],
-              ("ga", "off"): [20, 0, 2, 0, 25], ("greedy", "off"): [0, 30, 1, 15, 0]}
+    counts = {
+        ("ga", "on"): [0, 9, 0, 12, 1],
+        ("greedy", "on"): [14, 0, 1, 0, 10],
+        ("ga", "off"): [20, 0, 2, 0, 25],
+        ("greedy", "off"): [0, 30, 1, 15, 0],
+    }
     frame = _frame({k: [float(x) for x in v] for k, v in counts.items()}, "v")
     res = stats.count_interaction(frame, "v")
     assert res.model.startswith("negative binomial") and "overdispersed" in res.note
@@ -170,9 +182,12 @@ def test_overdispersed_counts_switch_to_negative_binomial() -> None:
 
 
 def test_all_zero_cells_are_regularised_and_said_so() -> None:
-    counts = {("ga", "on"): [0.0] * 6, ("greedy", "on"): [0.0] * 6,
-              ("ga", "off"): [3.0, 1.0, 0.0, 2.0, 4.0, 1.0],
-              ("greedy", "off"): [3.0, 2.0, 4.0, 3.0, 2.0, 4.0]}
+    counts = {
+        ("ga", "on"): [0.0] * 6,
+        ("greedy", "on"): [0.0] * 6,
+        ("ga", "off"): [3.0, 1.0, 0.0, 2.0, 4.0, 1.0],
+        ("greedy", "off"): [3.0, 2.0, 4.0, 3.0, 2.0, 4.0],
+    }
     res = stats.count_interaction(_frame(counts, "v"), "v")
     assert "quasi-separation" in res.note and math.isfinite(res.estimate)
     assert math.isfinite(res.ci_low) and 0 <= res.p <= 1

@@ -112,8 +112,13 @@ def test_an_episode_losing_a_vehicle_is_rerun_on_a_fresh_fleet(tmp_path: Path) -
     job = study_jobs(3, 1)[0]
     (tmp_path / "episodes").mkdir()
     fleets = _FlakyFleets(scenario)
-    answer = run_job({"variant": job.variant, "index": 0, "seed": job.seed, "name": job.name},
-                     scenario, fleets, "kinematic", tmp_path)
+    answer = run_job(
+        {"variant": job.variant, "index": 0, "seed": job.seed, "name": job.name},
+        scenario,
+        fleets,
+        "kinematic",
+        tmp_path,
+    )
     assert answer["ok"] and answer["attempts"] == 2 and fleets.discarded == 1
     record = json.loads((tmp_path / "episodes" / job.name / "episode.json").read_text())
     assert all(v["lost_at_step"] is None for v in record["vehicles"].values())
