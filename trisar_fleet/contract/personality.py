@@ -27,6 +27,7 @@ class FlightMode(enum.Enum):
     HOLD = "hold"  # ArduCopter LOITER (BRAKE decodes here too), PX4 AUTO.LOITER
     LAND = "land"
     RTL = "rtl"
+    AUTO = "auto"  # flies the uploaded mission: ArduCopter AUTO, PX4 AUTO.MISSION
 
 
 class Personality(enum.Enum):
@@ -56,6 +57,7 @@ PX4_MAIN_AUTO = 4
 PX4_MAIN_OFFBOARD = 6
 PX4_AUTO_TAKEOFF = 2
 PX4_AUTO_LOITER = 3
+PX4_AUTO_MISSION = 4
 PX4_AUTO_RTL = 5
 PX4_AUTO_LAND = 6
 
@@ -90,13 +92,14 @@ ARDUCOPTER_MODES = ModeTable(
     # ArduCopter takes off in GUIDED: NAV_TAKEOFF does not change the reported mode.
     encode={
         FlightMode.MANUAL: 0,
+        FlightMode.AUTO: 3,
         FlightMode.GUIDED: 4,
         FlightMode.TAKEOFF: 4,
         FlightMode.HOLD: 5,
         FlightMode.RTL: 6,
         FlightMode.LAND: 9,
     },
-    names={0: "STABILIZE", 4: "GUIDED", 5: "LOITER", 6: "RTL", 9: "LAND", 17: "BRAKE"},
+    names={0: "STABILIZE", 3: "AUTO", 4: "GUIDED", 5: "LOITER", 6: "RTL", 9: "LAND", 17: "BRAKE"},
     aliases={17: FlightMode.HOLD, 16: FlightMode.HOLD},
 )
 
@@ -108,6 +111,7 @@ PX4_MODES = ModeTable(
         FlightMode.HOLD: px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_LOITER),
         FlightMode.RTL: px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_RTL),
         FlightMode.LAND: px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_LAND),
+        FlightMode.AUTO: px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_MISSION),
     },
     names={
         px4_custom_mode(PX4_MAIN_POSCTL): "POSCTL",
@@ -116,6 +120,7 @@ PX4_MODES = ModeTable(
         px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_LOITER): "LOITER",
         px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_RTL): "RTL",
         px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_LAND): "LAND",
+        px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_MISSION): "MISSION",
     },
     aliases={},
 )

@@ -5,8 +5,13 @@ battery charge, and returns the inner loops' setpoints (`AttitudeCommand`) or No
 stopped or idling on the ground. Commands (arm, modes, takeoff, setpoints) are checked by
 `trisar_fleet.vehicle.commands`, which drives the transitions defined here.
 
-Chain: mode -> velocity setpoint (ENU) -> PI -> acceleration -> roll, pitch, thrust; heading hold
-or yaw rate -> body yaw rate. Takeoff semantics: `takeoff()` reports TAKEOFF while climbing; at
+Chain: mode -> (position target -> shaped approach, `position`) -> velocity setpoint (ENU) -> PI
+-> acceleration -> roll, pitch, thrust; heading hold or yaw rate -> body yaw rate. Velocity
+setpoints fly the velocity loop directly, exactly as before position control existed; position
+targets (GUIDED), goto (HOLD with a reposition target), AUTO waypoints and RTL to a rally point
+go through the shaped approach. AUTO itself is `auto_flight.AutoFlight`.
+
+Takeoff semantics: `takeoff()` reports TAKEOFF while climbing; at
 the altitude the vehicle goes back to GUIDED (holding until a setpoint arrives) when it was
 GUIDED before, otherwise to HOLD (PX4's AUTO.TAKEOFF -> AUTO.LOITER).
 """
@@ -19,24 +24,31 @@ import math
 
 from trisar_fleet.contract.frames import wrap_pi
 from trisar_fleet.contract.personality import FlightMode
+from trisar_fleet.vehicle.auto import MissionState, SpeedOverride
+from trisar_fleet.vehicle.auto_flight import AutoFlight
 from trisar_fleet.vehicle.control import (
     AttitudeCommand,
     Gains,
     VelocityController,
     accel_to_attitude,
     clip,
+    limit_norm2,
     sqrt_speed,
     yaw_rate_to_hold,
 )
-from trisar_fleet.vehicle.failsafe import FailsafeMonitor, FailsafeTrigger
+from trisar_fleet.vehicle.failsafe import FailsafeMonitor, FailsafeTrigger, Fence
+from trisar_fleet.vehicle.fence import CombinedFence, FenceZone, zones_of
+from trisar_fleet.vehicle.mission import MissionType
 from trisar_fleet.vehicle.params import FailsafeAction, ParamTable
+from trisar_fleet.vehicle.position import ApproachLimits
 from trisar_fleet.vehicle.types import (
     FdmSample,
     Geofence,
+    GuidedSetpoint,
+    PositionTarget,
     Severity,
     Vec3,
     VehicleEvent,
-    VelocitySetpoint,
 )
 
 logger = logging.getLogger(__name__)
@@ -64,7 +76,7 @@ class RtlPhase(enum.Enum):
     LAND = "land"
 
 
-class Autopilot:
+class Autopilot(AutoFlight):
     """Mode state machine and navigation of one vehicle; mutable, owned by `Vehicle`."""
 
     def __init__(
@@ -81,6 +93,7 @@ class Autopilot:
         self.failsafes = FailsafeMonitor()
         self.events: list[VehicleEvent] = []
         self._vel_ctrl = VelocityController()
+        self._init_auto()
         self._gains_version = -1
         self.gains = self._read_gains()
         self.nav = FdmSample(
@@ -99,8 +112,16 @@ class Autopilot:
         self.home_enu_m: Vec3 = nav.pos_enu_m
         self.failsafes.reset()
         self._vel_ctrl.reset()
-        self._sp: VelocitySetpoint | None = None
+        self._sp: GuidedSetpoint | None = None
         self.last_sp_s = nav.sim_time_s
+        self.guided_speed = SpeedOverride()
+        self._goto: Vec3 | None = None  # HOLD flying to a reposition target
+        self._accel_ff: Vec3 | None = None
+        self._accel_vel: Vec3 | None = None  # acceleration-only targets, integrated
+        self._rtl_xy = (nav.pos_enu_m[0], nav.pos_enu_m[1])
+        self._zones: tuple[FenceZone, ...] = ()
+        self._zones_version = -1
+        self._boot_auto()
         self._guided_braking = False
         self._after_takeoff = FlightMode.HOLD
         self._takeoff_z = 0.0
@@ -137,13 +158,19 @@ class Autopilot:
         """Switch mode and set up its targets; no checks here."""
         if mode is self.mode and mode is not FlightMode.RTL:
             return
+        if self.mode is FlightMode.AUTO and self.cursor.state is MissionState.ACTIVE:
+            self.cursor.state = MissionState.PAUSED
         self.mode = mode
         self._latch_targets()
         self._guided_braking = False
+        self._goto = None
+        self._pos_ctrl.reset(self.nav.vel_enu_m_s)
         if mode is FlightMode.GUIDED:
             self._sp = None
         if mode is FlightMode.RTL:
             self._start_rtl()
+        if mode is FlightMode.AUTO:
+            self._enter_auto()
         self.emit(Severity.INFO, f"Mode {mode.name}" + (f" ({why})" if why else ""))
 
     def set_armed(self, armed: bool, why: str) -> None:
@@ -166,10 +193,13 @@ class Autopilot:
         self.enter_mode(FlightMode.TAKEOFF, f"to {alt_m:.1f} m")
         self._hold_xy = (self.nav.pos_enu_m[0], self.nav.pos_enu_m[1])
 
-    def accept_setpoint(self, sp: VelocitySetpoint) -> None:
+    def accept_setpoint(self, sp: GuidedSetpoint) -> None:
         """Take a checked GUIDED setpoint; it restarts the setpoint timeout."""
         if self._guided_braking:
             self.emit(Severity.INFO, "Guided: setpoints resumed")
+        if isinstance(sp, PositionTarget) and not isinstance(self._sp, PositionTarget):
+            self._pos_ctrl.reset(self.nav.vel_enu_m_s)
+            self._accel_vel = None
         self._sp = sp
         self.last_sp_s = self.nav.sim_time_s
         self._guided_braking = False
@@ -179,7 +209,67 @@ class Autopilot:
         if sp.yaw_enu_rad is not None:
             self._yaw_target = wrap_pi(math.pi / 2.0 - sp.yaw_enu_rad)
 
+    def hold_at(self, target_enu_m: Vec3, yaw_ned_rad: float | None) -> None:
+        """Fly to target_enu_m in HOLD and stay there (PX4's reposition); no checks here."""
+        if self.mode is not FlightMode.HOLD:
+            self.enter_mode(FlightMode.HOLD, "reposition")
+        self._goto = target_enu_m
+        if yaw_ned_rad is not None:
+            self._yaw_target = yaw_ned_rad
+
+    def set_yaw_target(self, yaw_ned_rad: float) -> None:
+        """Turn to a heading (CONDITION_YAW) and hold it."""
+        self._yaw_target = wrap_pi(yaw_ned_rad)
+
+    def speed_override(self) -> SpeedOverride:
+        """Return the speed overrides DO_CHANGE_SPEED changes in this mode."""
+        return self.cursor.speed if self.mode is FlightMode.AUTO else self.guided_speed
+
+    def approach_limits(self, speed: SpeedOverride) -> ApproachLimits:
+        """Return the shaped approach's limits: parameters, overridden by DO_CHANGE_SPEED."""
+        v = self.params.values
+        return ApproachLimits(
+            speed_xy_m_s=min(speed.xy_m_s or v["WP_SPEED"], v["SPD_MAX_XY"]),
+            speed_up_m_s=min(speed.up_m_s or v["WP_SPEED_UP"], v["SPD_MAX_UP"]),
+            speed_dn_m_s=min(speed.dn_m_s or v["WP_SPEED_DN"], v["SPD_MAX_DN"]),
+            accel_m_s2=v["WP_ACCEL"],
+            pos_xy_p=v["POS_XY_P"],
+            pos_z_p=v["POS_Z_P"],
+        )
+
+    def nav_target(self) -> Vec3 | None:
+        """Return the position the vehicle flies to now, if it flies to one."""
+        if self.mode is FlightMode.AUTO:
+            return self.auto_target
+        if self.mode is FlightMode.HOLD:
+            return self._goto
+        sp = self._sp
+        if self.mode is FlightMode.GUIDED and isinstance(sp, PositionTarget):
+            return sp.pos_enu_m
+        return None
+
+    def _rtl_destination(self) -> tuple[float, float]:
+        """Return home, or the nearest rally point (home too when RALLY_INCL_HOME)."""
+        home = (self.home_enu_m[0], self.home_enu_m[1])
+        rally = [i.xy_enu_m for i in self.missions.items(MissionType.RALLY) if i.xy_enu_m]
+        if not rally:
+            return home
+        if self.params.values["RALLY_INCL_HOME"]:
+            rally.append(home)
+        x, y = self.nav.pos_enu_m[0], self.nav.pos_enu_m[1]
+        return min(rally, key=lambda p: math.hypot(p[0] - x, p[1] - y))
+
+    def _fence(self) -> Fence | None:
+        """Return the mission box together with the uploaded fence zones, if there are any."""
+        if self._zones_version != self.missions.version:
+            self._zones = zones_of(self.missions.items(MissionType.FENCE))
+            self._zones_version = self.missions.version
+        if not self._zones:
+            return self.geofence
+        return CombinedFence(self.geofence, self._zones)
+
     def _start_rtl(self) -> None:
+        self._rtl_xy = self._rtl_destination()
         v = self.params.values
         z = max(self.home_enu_m[2] + v["RTL_ALT"], self.nav.pos_enu_m[2])
         if self.geofence is not None and v["FENCE_ENABLE"]:
@@ -202,19 +292,23 @@ class Autopilot:
             pos_enu_m=nav.pos_enu_m,
             battery_pct=battery_pct,
             airborne=not self.landed,
-            fence=self.geofence,
+            fence=self._fence(),
             params=self.params,
         ):
             self._apply_failsafe(trig)
         self._auto_disarm(dt_s)
         if not self.armed:
             return None
+        self._accel_ff = None
         demand = self._mode_velocity(dt_s)
         if demand is None:
             self._vel_ctrl.reset()
             return None
         vel_sp, yaw_rate = demand
         acc = self._vel_ctrl.update(dt_s, vel_sp, nav.vel_enu_m_s, self.gains)
+        ff = self._accel_ff
+        if ff is not None:  # only position targets carry one: the velocity path is unchanged
+            acc = (acc[0] + ff[0], acc[1] + ff[1], acc[2] + ff[2])
         roll, pitch, thrust = accel_to_attitude(
             acc, self.yaw_ned_rad, self.mass_kg, self.gains.tilt_max_rad, self.thrust_max_n
         )
@@ -261,7 +355,7 @@ class Autopilot:
             return True
         if self.mode is FlightMode.TAKEOFF:
             return False
-        if self.mode is FlightMode.RTL:
+        if self.mode is FlightMode.RTL or (self.mode is FlightMode.AUTO and self.auto_rtl):
             return self._rtl_phase is RtlPhase.LAND
         return self._z_target <= self.nav.pos_enu_m[2] + 0.1 or self.mode is FlightMode.LAND
 
@@ -271,7 +365,7 @@ class Autopilot:
             return
         self._ground_s += dt_s
         v = self.params.values
-        if self.mode in (FlightMode.LAND, FlightMode.RTL):
+        if self.mode in (FlightMode.LAND, FlightMode.RTL) or self.auto_landed_out():
             if self._ground_s >= v["LAND_DISARM_S"]:
                 self.set_armed(False, "landed")
         elif v["DISARM_DELAY"] > 0.0 and self._ground_s >= v["DISARM_DELAY"]:
@@ -282,6 +376,9 @@ class Autopilot:
         self.emit(trig.severity, f"{trig.text}: {trig.action.name}")
         if trig.action is FailsafeAction.NONE:
             return
+        if self._goto is not None:  # a reposition target does not outrank a failsafe
+            self._goto = None
+            self._latch_targets()
         if self.landed:  # not yet lifted off counts too: the takeoff is abandoned
             if self.mode is FlightMode.TAKEOFF:
                 self.enter_mode(self._after_takeoff, f"failsafe {trig.name}")
@@ -297,12 +394,16 @@ class Autopilot:
     def _mode_velocity(self, dt_s: float) -> tuple[Vec3, float] | None:
         """Return (velocity setpoint ENU, yaw rate NED) for the mode, None to idle on ground."""
         mode = self.mode
+        if mode is FlightMode.AUTO:
+            return self._auto_velocity(dt_s)  # takes off from the ground itself
         if self.landed and mode is not FlightMode.TAKEOFF:
             return None
         if mode is FlightMode.TAKEOFF:
             return self._takeoff_velocity()
         if mode is FlightMode.GUIDED:
             return self._guided_velocity(dt_s)
+        if mode is FlightMode.HOLD and self._goto is not None:
+            return self._fly_to(self._goto, dt_s, self.guided_speed)
         if mode is FlightMode.LAND:
             return self._land_velocity()
         if mode is FlightMode.RTL:
@@ -360,11 +461,18 @@ class Autopilot:
         if sp is None or self._guided_braking:
             return self._hold_velocity(0.0, dt_s)
         timeout = v["GUID_TIMEOUT"]
-        if timeout > 0.0 and self.nav.sim_time_s - self.last_sp_s > timeout:
+        holds_position = isinstance(sp, PositionTarget) and sp.pos_enu_m is not None
+        if (
+            timeout > 0.0
+            and self.nav.sim_time_s - self.last_sp_s > timeout
+            and not holds_position  # ArduCopter: position targets are held, velocities time out
+        ):
             self._guided_braking = True
             self._latch_targets()
             self.emit(Severity.WARNING, f"Guided: no setpoint for {timeout:.1f} s, braking")
             return self._hold_velocity(0.0, dt_s)
+        if isinstance(sp, PositionTarget):
+            return self._target_velocity(sp, dt_s)
         ve, vn, vu = sp.vel_enu_m_s
         lim = v["SPD_MAX_XY"]
         n = math.hypot(ve, vn)
@@ -376,6 +484,45 @@ class Autopilot:
             lim_r = self.gains.yaw_rate_max_rad_s
             return (ve, vn, vz), clip(-sp.yaw_rate_rad_s, -lim_r, lim_r)
         return (ve, vn, vz), self._yaw_rate()
+
+    def _fly_to(
+        self, target_enu_m: Vec3, dt_s: float, speed: SpeedOverride, track_from: Vec3 | None = None
+    ) -> tuple[Vec3, float]:
+        """Shaped approach to a position (and hold there), heading held."""
+        self._z_target = target_enu_m[2]
+        limits = self.approach_limits(speed)
+        pos = self.nav.pos_enu_m
+        vel = self._pos_ctrl.velocity(dt_s, pos, target_enu_m, limits, track_from_enu_m=track_from)
+        return vel, self._yaw_rate()
+
+    def _target_velocity(self, sp: PositionTarget, dt_s: float) -> tuple[Vec3, float]:
+        """GUIDED position / velocity / acceleration target (SET_POSITION_TARGET_*)."""
+        v = self.params.values
+        self._accel_ff = sp.accel_enu_m_s2
+        if sp.pos_enu_m is not None:
+            self._z_target = sp.pos_enu_m[2]
+            vel = self._pos_ctrl.velocity(
+                dt_s,
+                self.nav.pos_enu_m,
+                sp.pos_enu_m,
+                self.approach_limits(self.guided_speed),
+                vel_ff_enu_m_s=sp.vel_enu_m_s or (0.0, 0.0, 0.0),
+            )
+        else:
+            if sp.vel_enu_m_s is not None:
+                ve, vn, vu = sp.vel_enu_m_s
+            else:  # acceleration only: the velocity target integrates it
+                base = self._accel_vel or self.nav.vel_enu_m_s
+                acc = sp.accel_enu_m_s2 or (0.0, 0.0, 0.0)
+                ve, vn, vu = (base[i] + acc[i] * dt_s for i in range(3))
+                self._accel_vel = (ve, vn, vu)
+            ve, vn = limit_norm2(ve, vn, v["SPD_MAX_XY"])
+            vel = (ve, vn, self._z_velocity(clip(vu, -v["SPD_MAX_DN"], v["SPD_MAX_UP"]), dt_s))
+        if sp.yaw_rate_rad_s is not None and sp.yaw_enu_rad is None:
+            self._yaw_target = self.yaw_ned_rad
+            lim_r = self.gains.yaw_rate_max_rad_s
+            return vel, clip(-sp.yaw_rate_rad_s, -lim_r, lim_r)
+        return vel, self._yaw_rate()
 
     def _descent_speed(self) -> float:
         v = self.params.values
@@ -389,7 +536,7 @@ class Autopilot:
     def _rtl_velocity(self) -> tuple[Vec3, float]:
         v = self.params.values
         pos = self.nav.pos_enu_m
-        hx, hy = self.home_enu_m[0], self.home_enu_m[1]
+        hx, hy = self._rtl_xy
         if self._rtl_phase is RtlPhase.CLIMB:
             if pos[2] >= self._rtl_z - 0.5:
                 self._rtl_phase = RtlPhase.RETURN

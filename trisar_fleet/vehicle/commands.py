@@ -9,13 +9,31 @@ from __future__ import annotations
 
 import math
 
+from trisar_fleet.contract.frames import yaw_ned_to_enu
 from trisar_fleet.contract.personality import FlightMode
 from trisar_fleet.vehicle.autopilot import Autopilot
-from trisar_fleet.vehicle.types import Accepted, CommandOutcome, Refused, VelocitySetpoint
+from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionResult, MissionType
+from trisar_fleet.vehicle.types import (
+    Accepted,
+    CommandOutcome,
+    PositionTarget,
+    Refused,
+    Severity,
+    Vec3,
+    VelocitySetpoint,
+)
 
 ACCEPTED = Accepted()
 MAX_YAW_RATE_INPUT_RAD_S = 20.0
-ARMABLE_MODES = (FlightMode.MANUAL, FlightMode.GUIDED, FlightMode.HOLD, FlightMode.TAKEOFF)
+MAX_COORD_M = 1e6  # a local position farther than 1000 km is a corrupt message
+MAX_COMMAND_SPEED_M_S = 50.0
+ARMABLE_MODES = (
+    FlightMode.MANUAL,
+    FlightMode.GUIDED,
+    FlightMode.HOLD,
+    FlightMode.TAKEOFF,
+    FlightMode.AUTO,
+)
 
 
 def arm(ap: Autopilot, battery_pct: float, force: bool) -> CommandOutcome:
@@ -70,6 +88,8 @@ def set_mode(ap: Autopilot, mode: FlightMode) -> CommandOutcome:
         return takeoff(ap, ap.params.values["TKOFF_ALT"])
     if mode is FlightMode.RTL and not flying:
         return Refused("Mode RTL: not flying", temporary=True)
+    if mode is FlightMode.AUTO and not ap.cursor.has_nav():
+        return Refused("Mode AUTO: no mission to fly", temporary=True)
     ap.enter_mode(mode, "command")
     return ACCEPTED
 
@@ -118,3 +138,141 @@ def setpoint_failure(sp: VelocitySetpoint, absurd_m_s: float) -> Refused | None:
     if rate is not None and not (math.isfinite(rate) and abs(rate) <= MAX_YAW_RATE_INPUT_RAD_S):
         return Refused(f"Setpoint: yaw rate {rate} rad/s is not usable")
     return None
+
+
+def set_target(ap: Autopilot, target: PositionTarget) -> CommandOutcome:
+    """Take a GUIDED position / velocity / acceleration target after checking it is usable."""
+    bad = target_failure(target, ap.params.values["SP_ABSURD"])
+    if bad is not None:
+        return bad
+    if ap.mode is not FlightMode.GUIDED:
+        return Refused(f"Setpoint: not in GUIDED (mode {ap.mode.name})", temporary=True)
+    ap.accept_setpoint(target)
+    return ACCEPTED
+
+
+def target_failure(target: PositionTarget, absurd_m_s: float) -> Refused | None:
+    """Return why a position target is unusable (non-finite, absurd), or None."""
+    for name, vec in (("position", target.pos_enu_m), ("acceleration", target.accel_enu_m_s2)):
+        if vec is not None and not all(math.isfinite(c) and abs(c) < MAX_COORD_M for c in vec):
+            return Refused(f"Setpoint: {name} {vec} is not usable")
+    vel = target.vel_enu_m_s or (0.0, 0.0, 0.0)
+    sp = VelocitySetpoint(vel, target.yaw_enu_rad, target.yaw_rate_rad_s)
+    return setpoint_failure(sp, absurd_m_s)
+
+
+def _flying(ap: Autopilot, what: str) -> Refused | None:
+    if not ap.armed or ap.landed:
+        return Refused(f"{what}: not flying", temporary=True)
+    return None
+
+
+def _position_failure(pos_enu_m: Vec3, what: str) -> Refused | None:
+    if not all(math.isfinite(c) and abs(c) < MAX_COORD_M for c in pos_enu_m):
+        return Refused(f"{what}: position {pos_enu_m} is not usable")
+    return None
+
+
+def goto(ap: Autopilot, pos_enu_m: Vec3, yaw_ned_rad: float | None = None) -> CommandOutcome:
+    """Fly to a position in GUIDED and hold it (ArduCopter's guided goto)."""
+    bad = _position_failure(pos_enu_m, "Goto") or _flying(ap, "Goto")
+    if bad is not None:
+        return bad
+    if ap.mode is not FlightMode.GUIDED:
+        return Refused(f"Goto: not in GUIDED (mode {ap.mode.name})", temporary=True)
+    yaw_enu = None if yaw_ned_rad is None else yaw_ned_to_enu(yaw_ned_rad)
+    ap.accept_setpoint(PositionTarget(pos_enu_m=pos_enu_m, yaw_enu_rad=yaw_enu))
+    return ACCEPTED
+
+
+def hold_at(ap: Autopilot, pos_enu_m: Vec3, yaw_ned_rad: float | None = None) -> CommandOutcome:
+    """Fly to a position in HOLD and stay there (PX4's reposition)."""
+    bad = _position_failure(pos_enu_m, "Reposition") or _flying(ap, "Reposition")
+    if bad is not None:
+        return bad
+    ap.hold_at(pos_enu_m, yaw_ned_rad)
+    return ACCEPTED
+
+
+def change_speed(ap: Autopilot, speed_type: float, speed_m_s: float) -> CommandOutcome:
+    """Apply DO_CHANGE_SPEED to this mode's speeds (-1: no change, 0 or -2: the default)."""
+    if not math.isfinite(speed_m_s) or speed_m_s > MAX_COMMAND_SPEED_M_S or speed_m_s < -2.0:
+        return Refused(f"Speed: {speed_m_s} m/s is not usable")
+    ap.speed_override().apply(speed_type, speed_m_s)
+    return ACCEPTED
+
+
+def condition_yaw(
+    ap: Autopilot, angle_deg: float, direction: float, relative: bool
+) -> CommandOutcome:
+    """Turn to a heading (absolute, or relative in the given direction: 1 cw, -1 ccw)."""
+    if not math.isfinite(angle_deg) or not math.isfinite(direction):
+        return Refused(f"Yaw: angle {angle_deg} / direction {direction} is not usable")
+    bad = _flying(ap, "Yaw")
+    if bad is not None:
+        return bad
+    angle = math.radians(angle_deg)
+    if relative:
+        angle = ap.yaw_ned_rad + (-angle if direction < 0 else angle)
+    ap.set_yaw_target(angle)
+    return ACCEPTED
+
+
+def set_home(ap: Autopilot, pos_enu_m: Vec3 | None) -> CommandOutcome:
+    """Move home (RTL's destination, relative altitudes' zero); None: where the vehicle is."""
+    pos = ap.nav.pos_enu_m if pos_enu_m is None else pos_enu_m
+    bad = _position_failure(pos, "Home")
+    if bad is not None:
+        return bad
+    ap.home_enu_m = pos
+    ap.emit(Severity.INFO, f"Home set to ({pos[0]:.1f}, {pos[1]:.1f}, {pos[2]:.1f}) m")
+    return ACCEPTED
+
+
+def mission_changes_denied(ap: Autopilot, mission_type: MissionType) -> Refused | None:
+    """Return why the mission may not be replaced or cleared now (it flies), or None."""
+    flying_it = ap.mode is FlightMode.AUTO and ap.armed and not ap.landed
+    if mission_type is MissionType.MISSION and flying_it:
+        return Refused("Mission: flying it in AUTO; switch mode before changing it")
+    return None
+
+
+def store_mission(
+    ap: Autopilot, mission_type: MissionType, items: list[MissionItem]
+) -> MissionRefusal | None:
+    """Replace one stored list after its checks; a refusal leaves everything as it was."""
+    denied = mission_changes_denied(ap, mission_type)
+    if denied is not None:
+        return MissionRefusal(MissionResult.DENIED, denied.reason)
+    refusal = ap.missions.replace(mission_type, items)
+    if refusal is None and mission_type is MissionType.MISSION:
+        ap.load_mission()
+    return refusal
+
+
+def clear_mission(ap: Autopilot, mission_type: MissionType | None) -> MissionRefusal | None:
+    """Clear one stored list (None: all), unless the mission flies."""
+    for kind in MissionType if mission_type is None else (mission_type,):
+        denied = mission_changes_denied(ap, kind)
+        if denied is not None:
+            return MissionRefusal(MissionResult.DENIED, denied.reason)
+    ap.missions.clear(mission_type)
+    ap.load_mission()
+    return None
+
+
+def set_mission_current(ap: Autopilot, seq: int) -> CommandOutcome:
+    """Make item seq the current one (flown next in AUTO)."""
+    if not ap.cursor.set_current(seq):
+        return Refused(f"Mission: no item {seq} (of {len(ap.cursor.items)})")
+    ap.emit(Severity.INFO, f"Mission: current item {seq}")
+    return ACCEPTED
+
+
+def start_mission(ap: Autopilot, first_seq: int) -> CommandOutcome:
+    """MISSION_START: from first_seq (0: the first item, or where it was) in AUTO."""
+    if first_seq > 0:
+        outcome = set_mission_current(ap, first_seq)
+        if isinstance(outcome, Refused):
+            return outcome
+    return set_mode(ap, FlightMode.AUTO)

@@ -9,9 +9,18 @@ GUIDED mode itself and lives in the autopilot.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 from trisar_fleet.vehicle.params import FailsafeAction, ParamTable
-from trisar_fleet.vehicle.types import Geofence, Severity, Vec3
+from trisar_fleet.vehicle.types import Severity, Vec3
+
+
+class Fence(Protocol):
+    """What the geofence failsafe asks: the mission box, or it with the uploaded zones."""
+
+    def contains(self, pos_enu_m: Vec3) -> bool:
+        """Return True where the vehicle may fly."""
+        ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,7 +60,7 @@ class FailsafeMonitor:
         pos_enu_m: Vec3,
         battery_pct: float,
         airborne: bool,
-        fence: Geofence | None,
+        fence: Fence | None,
         params: ParamTable,
     ) -> list[FailsafeTrigger]:
         """Return the failsafes that fire at this instant (call only while armed)."""

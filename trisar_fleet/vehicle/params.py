@@ -90,6 +90,13 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("ACC_MAX_XY", float, 5.0, 0.5, 15.0, "m/s2", "horizontal acceleration limit"),
     ParamSpec("ACC_MAX_Z", float, 4.0, 0.5, 15.0, "m/s2", "vertical acceleration limit"),
     ParamSpec("YAW_RATE_MAX", float, 90.0, 5.0, 360.0, "deg/s", "yaw-rate limit"),
+    # Position control: goto, position targets, AUTO (ArduCopter WPNAV_*, PX4 MPC_*/NAV_ACC_RAD).
+    ParamSpec("WP_SPEED", float, 10.0, 0.5, 30.0, "m/s", "horizontal speed towards a position"),
+    ParamSpec("WP_SPEED_UP", float, 2.5, 0.1, 10.0, "m/s", "climb speed towards a position"),
+    ParamSpec("WP_SPEED_DN", float, 1.5, 0.1, 10.0, "m/s", "descent speed towards a position"),
+    ParamSpec("WP_ACCEL", float, 2.5, 0.2, 15.0, "m/s2", "acceleration of the shaped approach"),
+    ParamSpec("WP_RADIUS", float, 2.0, 0.1, 100.0, "m", "waypoint reached within this distance"),
+    ParamSpec("RALLY_INCL_HOME", int, 1, 0, 1, "bool", "RTL may pick home over rally points"),
     # Outer-loop gains (Python, at the control rate).
     ParamSpec("POS_XY_P", float, 1.0, 0.0, 10.0, "1/s", "horizontal position error to velocity"),
     ParamSpec(
@@ -125,7 +132,7 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("BATT_CRT_PCT", float, 10.0, 0.0, 100.0, "%", "critical-battery failsafe threshold"),
     ParamSpec("BATT_FS_LOW_ACT", int, 1, 0, 3, "enum", f"action on low battery: {_A}"),
     ParamSpec("BATT_FS_CRT_ACT", int, 2, 0, 3, "enum", f"action on critical battery: {_A}"),
-    ParamSpec("FENCE_ENABLE", int, 1, 0, 1, "bool", "geofence (mission bounds and ceiling) on"),
+    ParamSpec("FENCE_ENABLE", int, 1, 0, 1, "bool", "geofence (mission box, uploaded fences) on"),
     ParamSpec("FENCE_ACTION", int, 1, 0, 3, "enum", f"action on a geofence breach: {_A}"),
 )
 

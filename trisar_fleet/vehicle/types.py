@@ -22,6 +22,25 @@ class VelocitySetpoint:
 
 
 @dataclass(frozen=True, slots=True)
+class PositionTarget:
+    """A guided target beyond plain velocity: a position, with velocity / acceleration feed-forward.
+
+    Local ENU. With a position the vehicle flies the shaped approach to it and holds it (no
+    setpoint timeout, as ArduCopter); without one it flies the velocity (and, without velocity,
+    the acceleration integrated) under the guided timeout. Yaw (ENU) or yaw rate optional.
+    """
+
+    pos_enu_m: Vec3 | None = None
+    vel_enu_m_s: Vec3 | None = None
+    accel_enu_m_s2: Vec3 | None = None
+    yaw_enu_rad: float | None = None
+    yaw_rate_rad_s: float | None = None
+
+
+GuidedSetpoint = VelocitySetpoint | PositionTarget
+
+
+@dataclass(frozen=True, slots=True)
 class VehicleState:
     """Everything the vehicle knows of itself at one sim time (local ENU, SI units)."""
 
@@ -37,6 +56,21 @@ class VehicleState:
     landed: bool
     ready_to_arm: bool
     home_enu_m: Vec3
+
+
+@dataclass(frozen=True, slots=True)
+class NavStatus:
+    """Where the vehicle is navigating and how far the mission is (NAV_CONTROLLER_OUTPUT,
+    MISSION_CURRENT, POSITION_TARGET_*); positions local ENU.
+
+    mission_state is MAVLink's MISSION_STATE number (1 no mission ... 5 complete).
+    """
+
+    target_enu_m: Vec3 | None
+    leg_from_enu_m: Vec3 | None
+    mission_seq: int
+    mission_total: int
+    mission_state: int
 
 
 @dataclass(frozen=True, slots=True)

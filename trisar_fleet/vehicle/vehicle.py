@@ -21,11 +21,14 @@ from trisar_fleet.vehicle import commands
 from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.battery import Battery
 from trisar_fleet.vehicle.fdm import DEFAULT_PHYSICS_HZ, QuadFdm
+from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionType
 from trisar_fleet.vehicle.params import ParamTable
 from trisar_fleet.vehicle.types import (
     CommandOutcome,
     FdmSample,
     Geofence,
+    NavStatus,
+    PositionTarget,
     Severity,
     Vec3,
     VehicleEvent,
@@ -178,6 +181,79 @@ class Vehicle(Closing):
             self._last_sp_event_s = self.sim_time_s
             self.autopilot.emit(Severity.WARNING, bad.reason)
         return outcome
+
+    def set_target(self, target: PositionTarget) -> CommandOutcome:
+        """Take a GUIDED position / velocity / acceleration target (reported like set_velocity)."""
+        outcome = commands.set_target(self.autopilot, target)
+        bad = commands.target_failure(target, self.params.values["SP_ABSURD"])
+        if bad is not None and self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
+            self._last_sp_event_s = self.sim_time_s
+            self.autopilot.emit(Severity.WARNING, bad.reason)
+        return outcome
+
+    def goto(self, pos_enu_m: Vec3, yaw_ned_rad: float | None = None) -> CommandOutcome:
+        """Fly to a position in GUIDED and hold it there (ArduCopter's guided goto)."""
+        return commands.goto(self.autopilot, pos_enu_m, yaw_ned_rad)
+
+    def hold_at(self, pos_enu_m: Vec3, yaw_ned_rad: float | None = None) -> CommandOutcome:
+        """Fly to a position in HOLD and stay there (PX4's reposition)."""
+        return commands.hold_at(self.autopilot, pos_enu_m, yaw_ned_rad)
+
+    def change_speed(self, speed_type: float, speed_m_s: float) -> CommandOutcome:
+        """Change the speed of goto / AUTO (MAV_CMD_DO_CHANGE_SPEED)."""
+        return commands.change_speed(self.autopilot, speed_type, speed_m_s)
+
+    def condition_yaw(self, angle_deg: float, direction: float, relative: bool) -> CommandOutcome:
+        """Turn to a heading (MAV_CMD_CONDITION_YAW)."""
+        return commands.condition_yaw(self.autopilot, angle_deg, direction, relative)
+
+    def set_home(self, pos_enu_m: Vec3 | None) -> CommandOutcome:
+        """Move home; None: where the vehicle is (MAV_CMD_DO_SET_HOME)."""
+        return commands.set_home(self.autopilot, pos_enu_m)
+
+    def configure_missions(self, first_seq: int, end_in_hold: bool) -> None:
+        """Personality of the mission: first flown seq (1 where seq 0 is home), end in HOLD."""
+        self.autopilot.cursor.first_seq = first_seq
+        self.autopilot.end_in_hold = end_in_hold
+        self.autopilot.load_mission()
+
+    def mission_items(self, mission_type: MissionType) -> tuple[MissionItem, ...]:
+        """Return the stored items of one type."""
+        return self.autopilot.missions.items(mission_type)
+
+    def mission_change_denied(self, mission_type: MissionType) -> str | None:
+        """Return why a list may not be changed now (its mission flies), or None."""
+        refused = commands.mission_changes_denied(self.autopilot, mission_type)
+        return None if refused is None else refused.reason
+
+    def store_mission(
+        self, mission_type: MissionType, items: list[MissionItem]
+    ) -> MissionRefusal | None:
+        """Replace one stored list after its checks; a refusal leaves it as it was."""
+        return commands.store_mission(self.autopilot, mission_type, items)
+
+    def clear_mission(self, mission_type: MissionType | None) -> MissionRefusal | None:
+        """Clear one stored list, or all (None)."""
+        return commands.clear_mission(self.autopilot, mission_type)
+
+    def set_mission_current(self, seq: int) -> CommandOutcome:
+        """Make mission item seq the current one."""
+        return commands.set_mission_current(self.autopilot, seq)
+
+    def start_mission(self, first_seq: int = 0) -> CommandOutcome:
+        """Fly the mission in AUTO, from first_seq when > 0."""
+        return commands.start_mission(self.autopilot, first_seq)
+
+    def mission_reached(self) -> list[int]:
+        """Drain the mission items reached since the last call."""
+        return self.autopilot.cursor.drain_reached()
+
+    def nav_status(self) -> NavStatus:
+        """Return the navigation target and the mission's progress."""
+        ap = self.autopilot
+        cur = ap.cursor
+        leg = ap.auto_leg_from if ap.mode is FlightMode.AUTO else None
+        return NavStatus(ap.nav_target(), leg, cur.current, len(cur.items), int(cur.state))
 
     def set_geofence(self, geofence: Geofence | None) -> None:
         """Replace the geofence (the mission's bounds and ceiling); None removes it."""

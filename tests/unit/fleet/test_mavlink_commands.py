@@ -141,7 +141,7 @@ def test_mode_numbers_per_personality_and_bad_modes() -> None:
     cmd, v = _commander(Personality.PX4)
     assert cmd.set_mode(1, px4_custom_mode(4, 3), 0.0).result == c.ACCEPTED
     assert v.state().mode is FlightMode.HOLD
-    assert cmd.set_mode(1, px4_custom_mode(4, 4), 0.0).result == c.DENIED  # AUTO.MISSION
+    assert cmd.set_mode(1, px4_custom_mode(4, 8), 0.0).result == c.DENIED  # FOLLOW_TARGET
     assert cmd.set_mode(0, px4_custom_mode(4, 3), 0.0).result == c.DENIED  # no custom flag
     cmd, v = _commander(Personality.ARDUCOPTER)
     assert cmd.set_mode(1, 6, 0.0).result == c.ACCEPTED and v.state().mode is FlightMode.RTL
