@@ -5,6 +5,7 @@ TEMPORARILY_REJECTED or DENIED (mavlink-contract.md 2.4). Repeats are safe becau
 commands are idempotent. The personality decides mode numbering, how NAV_TAKEOFF's altitude is
 read (ArduCopter: param 7 above home; PX4: param 7 AMSL, NaN meaning MIS_TAKEOFF_ALT) and PX4's
 OFFBOARD gate. The endpoint sends the ACK, the STATUSTEXT and any message a command asked for.
+Goto and mission commands, which need COMMAND_INT's frame, are `goto.GotoCommands`.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Protocol, cast
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
@@ -20,6 +21,7 @@ from trisar_fleet.contract.errors import ContractError
 from trisar_fleet.contract.frames import GeodeticOrigin
 from trisar_fleet.contract.personality import FlightMode, ModeTable, Personality, px4_custom_mode
 from trisar_fleet.mavlink import schedule as ids
+from trisar_fleet.mavlink.goto import GotoCommands, GotoVehicle
 from trisar_fleet.mavlink.offboard import OffboardWatch
 from trisar_fleet.mavlink.schedule import TelemetrySchedule
 from trisar_fleet.vehicle.types import Accepted, CommandOutcome, Refused, VehicleState
@@ -90,6 +92,7 @@ class Commander:
     def __init__(self, vehicle: CommandedVehicle, ctx: CommandContext) -> None:
         self._vehicle = vehicle
         self._ctx = ctx
+        self._goto = GotoCommands(cast(GotoVehicle, vehicle), ctx.personality, ctx.origin)
         self._handlers: dict[int, Callable[[tuple[float, ...], float], Reply]] = {
             CMD_COMPONENT_ARM_DISARM: self._arm_disarm,
             CMD_DO_SET_MODE: self._do_set_mode,
@@ -103,12 +106,25 @@ class Commander:
             ),
         }
 
-    def command(self, command: int, params: tuple[float, ...], now_s: float) -> Reply:
-        """Handle one command with its seven params (COMMAND_INT x/y as floats, z as p7)."""
+    def command(
+        self, command: int, params: tuple[float, ...], now_s: float, frame: int | None = None
+    ) -> Reply:
+        """Handle one command with its seven params (COMMAND_INT x/y as floats, z as p7).
+
+        frame: COMMAND_INT's coordinate frame; None for COMMAND_LONG.
+        """
+        geo = self._goto.handlers.get(command)
+        if geo is not None:
+            return reply_of(geo(params, frame))
         handler = self._handlers.get(command)
         if handler is None:
             return Reply(UNSUPPORTED)
         return handler(params, now_s)
+
+    @property
+    def goto(self) -> GotoCommands:
+        """Return the goto handlers (the endpoint's guided goto converts positions with them)."""
+        return self._goto
 
     def set_mode(self, base_mode: int, custom_mode: int, now_s: float) -> Reply:
         """Handle a mode request (DO_SET_MODE or the SET_MODE message) by custom_mode."""

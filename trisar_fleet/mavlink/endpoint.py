@@ -2,9 +2,10 @@
 
 A thin adapter owned by the drone's one loop thread: `drain()` reads every waiting datagram
 without blocking and acts on it, `service(state)` sends what is due by sim time (heartbeat
-included) and runs PX4's offboard-loss rule. It sends to HOST:gcs_port (contract/ports.py) from
-an ephemeral port, where clients' replies come back. Bad input is counted (LinkCounters) and
-dropped; it never raises out of drain() and never changes the vehicle's state.
+included), runs PX4's offboard-loss rule and the mission protocol's retries (missions.py). It
+sends to HOST:gcs_port (contract/ports.py) from an ephemeral port, where clients' replies come
+back. Bad input is counted (LinkCounters) and dropped; it never raises out of drain() and never
+changes the vehicle's state.
 """
 
 from __future__ import annotations
@@ -40,7 +41,9 @@ from trisar_fleet.mavlink.commands import (
     Commander,
     Reply,
 )
+from trisar_fleet.mavlink.goto import GUIDED_ALTITUDE, GUIDED_GOTO
 from trisar_fleet.mavlink.messages import Identity, MessageBuilder
+from trisar_fleet.mavlink.missions import MissionServer
 from trisar_fleet.mavlink.offboard import DEFAULT_LOSS_TIMEOUT_S, LossAction, OffboardWatch
 from trisar_fleet.mavlink.params import (
     LocalParams,
@@ -49,10 +52,23 @@ from trisar_fleet.mavlink.params import (
     ParamRefused,
     ParamSource,
 )
-from trisar_fleet.mavlink.schedule import TelemetrySchedule
-from trisar_fleet.mavlink.setpoints import DecodedSetpoint, decode_velocity
+from trisar_fleet.mavlink.schedule import ARDUCOPTER_RATES_HZ, TelemetrySchedule
+from trisar_fleet.mavlink.setpoints import (
+    DecodedSetpoint,
+    SetpointMessage,
+    VehicleFrame,
+    decode_target,
+)
 from trisar_fleet.mavlink.tlog import TlogWriter
-from trisar_fleet.vehicle.types import Accepted, CommandOutcome, VehicleState, VelocitySetpoint
+from trisar_fleet.vehicle.mission import MissionResult
+from trisar_fleet.vehicle.types import (
+    Accepted,
+    CommandOutcome,
+    PositionTarget,
+    Refused,
+    VehicleState,
+    VelocitySetpoint,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -80,6 +96,11 @@ PX4_ALIASES = {  # PX4's names for vehicle parameters of the same unit and meani
     "MPC_Z_VEL_MAX_DN": "SPD_MAX_DN",
     "RTL_RETURN_ALT": "RTL_ALT",
     "COM_DL_LOSS_T": "FS_GCS_TIMEOUT",
+    "MPC_XY_CRUISE": "WP_SPEED",
+    "MPC_Z_V_AUTO_UP": "WP_SPEED_UP",
+    "MPC_Z_V_AUTO_DN": "WP_SPEED_DN",
+    "MPC_ACC_HOR": "WP_ACCEL",
+    "NAV_ACC_RAD": "WP_RADIUS",
 }
 
 
@@ -149,9 +170,9 @@ class MavlinkEndpoint(Closing):
         self._builder = MessageBuilder(
             self._mav, Identity(self._sysid, config.personality, modes, config.origin)
         )
-        self.schedule = TelemetrySchedule()
-        self.offboard = OffboardWatch()
         self._px4 = config.personality is Personality.PX4
+        self.schedule = TelemetrySchedule(None if self._px4 else ARDUCOPTER_RATES_HZ)
+        self.offboard = OffboardWatch()
         self._local = px4_offboard_params() if self._px4 else LocalParams({})
         self.params = ParamBridge(
             [*params, self._local], config.personality, PX4_ALIASES if self._px4 else None
@@ -171,6 +192,21 @@ class MavlinkEndpoint(Closing):
             ),
         )
         self._state = vehicle.state()
+        self._navigates = hasattr(vehicle, "nav_status")  # test doubles may fly velocity only
+        if self._navigates:
+            # ArduCopter keeps home at mission seq 0 and ends a mission loitering in AUTO;
+            # PX4 numbers from 0 and ends it in AUTO.LOITER.
+            vehicle.configure_missions(0 if self._px4 else 1, end_in_hold=self._px4)  # type: ignore[attr-defined]
+        self.missions = MissionServer(
+            vehicle,  # type: ignore[arg-type]
+            self._mav,
+            self._writer.send,
+            origin=config.origin,
+            home_at_zero=not self._px4,
+            counters=self.counters,
+            statustext=lambda text: self.statustext("warning", text),
+        )
+        self._mission_seq = -1
         self._latest: DecodedSetpoint | None = None
         self._last_heartbeat_wall_s = -math.inf
         self._beat_status = (self._state.mode, self._state.armed)
@@ -250,6 +286,9 @@ class MavlinkEndpoint(Closing):
         self._state = state
         if self._px4:
             self._offboard_loss(state)
+        self.missions.service()
+        if self._navigates:
+            self._mission_progress(state)
         due = self.schedule.due(state.sim_time_s)
         wall_due = wall_s - self._last_heartbeat_wall_s >= HEARTBEAT_WALL_PERIOD_S
         changed = (state.mode, state.armed) != self._beat_status  # mode changes show at once
@@ -260,6 +299,16 @@ class MavlinkEndpoint(Closing):
         for msg_id in due:
             if msg_id != ids.HEARTBEAT:
                 self._writer.send(self._builder.build(msg_id, state))
+
+    def _mission_progress(self, state: VehicleState) -> None:
+        """Hand the nav status to the builder; report reached items and a new current item."""
+        nav = self._vehicle.nav_status()  # type: ignore[attr-defined]
+        self._builder.nav = nav
+        for seq in self._vehicle.mission_reached():  # type: ignore[attr-defined]
+            self._writer.send(self._mav.mission_item_reached_encode(seq))
+        if nav.mission_seq != self._mission_seq:
+            self._mission_seq = nav.mission_seq
+            self._writer.send(self._builder.mission_current(state))
 
     def statustext(self, severity: int | str, text: str) -> None:
         """Send a STATUSTEXT, chunked into 50-character pieces as MAVLink 2 allows."""
@@ -292,7 +341,13 @@ class MavlinkEndpoint(Closing):
 
     def _on_guided(self) -> None:
         if self._latest is not None and self._px4:
-            self._vehicle.set_velocity(self._latest.setpoint)
+            self._fly_setpoint(self._latest)
+
+    def _fly_setpoint(self, decoded: DecodedSetpoint) -> CommandOutcome:
+        sp = decoded.setpoint
+        if isinstance(sp, PositionTarget):
+            return self._vehicle.set_target(sp)  # type: ignore[attr-defined]
+        return self._vehicle.set_velocity(sp)
 
     # ---- incoming ----------------------------------------------------------------------------
 
@@ -348,7 +403,8 @@ class MavlinkEndpoint(Closing):
         if msg.command == CMD_NAV_TAKEOFF:
             z = self._takeoff_z_as_long(msg.frame, z)
         params = (msg.param1, msg.param2, msg.param3, msg.param4, float(msg.x), float(msg.y), z)
-        reply = self._commander.command(msg.command, params, self._vehicle.state().sim_time_s)
+        now = self._vehicle.state().sim_time_s
+        reply = self._commander.command(msg.command, params, now, frame=msg.frame)
         self._ack(msg, msg.command, reply)
 
     def _takeoff_z_as_long(self, frame: int, z: float) -> float:
@@ -373,13 +429,24 @@ class MavlinkEndpoint(Closing):
     def _on_setpoint(self, msg: Message) -> None:
         self.last_setpoint_seq = msg.get_seq()
         self.setpoints_received += 1
-        decoded = decode_velocity(
-            msg.coordinate_frame,
-            msg.type_mask,
-            (msg.vx, msg.vy, msg.vz),
-            msg.yaw,
-            msg.yaw_rate,
-            self._state.attitude_rpy_rad[2],
+        is_global = msg.get_type() == "SET_POSITION_TARGET_GLOBAL_INT"
+        state = self._state
+        decoded = decode_target(
+            SetpointMessage(
+                frame=msg.coordinate_frame,
+                type_mask=msg.type_mask,
+                position=(msg.lat_int, msg.lon_int, msg.alt)
+                if is_global
+                else (msg.x, msg.y, msg.z),
+                vel=(msg.vx, msg.vy, msg.vz),
+                accel=(msg.afx, msg.afy, msg.afz),
+                yaw_rad=msg.yaw,
+                yaw_rate_rad_s=msg.yaw_rate,
+                is_global=is_global,
+            ),
+            VehicleFrame(
+                state.pos_enu_m, state.attitude_rpy_rad[2], state.home_enu_m, self.config.origin
+            ),
         )
         if not isinstance(decoded, DecodedSetpoint):
             if decoded.invalid:
@@ -391,7 +458,7 @@ class MavlinkEndpoint(Closing):
         self._latest = decoded
         self.offboard.setpoint(self._state.sim_time_s)
         if self._state.mode is FlightMode.GUIDED:
-            outcome = self._vehicle.set_velocity(decoded.setpoint)
+            outcome = self._fly_setpoint(decoded)
             if isinstance(outcome, Accepted):
                 self._builder.target_ned = (decoded.vel_ned_m_s, decoded.yaw_ned_rad)
 
@@ -399,12 +466,38 @@ class MavlinkEndpoint(Closing):
         now = self._state.sim_time_s
         self.schedule.set_stream(msg.req_stream_id, msg.req_message_rate, bool(msg.start_stop), now)
 
-    def _on_mission_request_list(self, msg: Message) -> None:
+    def _on_mission_item(self, msg: Message) -> None:
+        """An upload's item, or a guided goto (current = 2, or 3: altitude only)."""
+        scaled = msg.get_type() == "MISSION_ITEM_INT"
+        if msg.current in (GUIDED_GOTO, GUIDED_ALTITUDE) and msg.mission_type == 0:
+            self._guided_goto(msg, scaled)
+            return
+        self.missions.on_item(msg, scaled)
+
+    def _guided_goto(self, msg: Message, scaled: bool) -> None:
+        """ArduPilot's guided goto: fly to the item's position in GUIDED; one MISSION_ACK."""
+        p = (0.0, 0.0, 0.0, 0.0, float(msg.x), float(msg.y), msg.z)
+        here = self._vehicle.state().pos_enu_m
+        target = self._commander.goto.position(p, msg.frame, scaled=scaled, keep_missing=False)
+        outcome: CommandOutcome
+        if isinstance(target, Refused):
+            outcome = target
+        else:
+            if msg.current == GUIDED_ALTITUDE:
+                target = (here[0], here[1], target[2])
+            outcome = self._vehicle.goto(target)  # type: ignore[attr-defined]
+        result = MissionResult.ACCEPTED if isinstance(outcome, Accepted) else MissionResult.ERROR
         self._writer.send(
-            self._mav.mission_count_encode(
-                msg.get_srcSystem(), msg.get_srcComponent(), 0, msg.mission_type
+            self._mav.mission_ack_encode(
+                msg.get_srcSystem(), msg.get_srcComponent(), int(result), msg.mission_type
             )
         )
+        if isinstance(outcome, Refused):
+            self.statustext("warning", outcome.reason)
+
+    def _on_mission_set_current(self, msg: Message) -> None:
+        if self.missions.on_set_current(msg) and self._navigates:
+            self._mission_seq = -1  # MISSION_CURRENT goes out with the next pass
 
     def _send_param(self, entry: ParamEntry) -> None:
         self._writer.send(
@@ -455,7 +548,15 @@ class MavlinkEndpoint(Closing):
         "SET_POSITION_TARGET_LOCAL_NED": _on_setpoint,
         "SET_POSITION_TARGET_GLOBAL_INT": _on_setpoint,
         "REQUEST_DATA_STREAM": _on_request_data_stream,
-        "MISSION_REQUEST_LIST": _on_mission_request_list,
+        "MISSION_COUNT": lambda self, m: self.missions.on_count(m),
+        "MISSION_ITEM": _on_mission_item,
+        "MISSION_ITEM_INT": _on_mission_item,
+        "MISSION_REQUEST_LIST": lambda self, m: self.missions.on_request_list(m),
+        "MISSION_REQUEST": lambda self, m: self.missions.on_request(m, legacy=True),
+        "MISSION_REQUEST_INT": lambda self, m: self.missions.on_request(m, legacy=False),
+        "MISSION_CLEAR_ALL": lambda self, m: self.missions.on_clear_all(m),
+        "MISSION_SET_CURRENT": _on_mission_set_current,
+        "MISSION_ACK": lambda self, m: self.missions.on_ack(m),
         "PARAM_REQUEST_LIST": _on_param_request_list,
         "PARAM_REQUEST_READ": _on_param_request_read,
         "PARAM_SET": _on_param_set,

@@ -4,7 +4,10 @@ Local ENU about the mission origin inside, NED and WGS-84 on the wire, converted
 trisar_fleet.contract.frames. time_boot_ms is sim time. Sensor bits in SYS_STATUS are honest: the
 GPS and the attitude estimate report healthy from the first time the vehicle is ready to arm (its
 simulated settling time after boot or reset) and stay so; MAV_SYS_STATUS_PREARM_CHECK is set only
-while it is ready to arm.
+while it is ready to arm. EKF_STATUS_REPORT (ArduCopter) follows the same latch: attitude and
+constant-position mode before, every velocity and position flag (DroneKit's EKF_PRED_POS_HORIZ_ABS
+for is_armable) after. Navigation messages (NAV_CONTROLLER_OUTPUT, POSITION_TARGET_*,
+MISSION_CURRENT) read the NavStatus the endpoint hands over each pass.
 """
 
 from __future__ import annotations
@@ -17,7 +20,8 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 from trisar_fleet.contract.frames import GeodeticOrigin, enu_to_geodetic, enu_to_ned
 from trisar_fleet.contract.personality import FlightMode, ModeTable, Personality
 from trisar_fleet.mavlink import schedule as ids
-from trisar_fleet.vehicle.types import VehicleState
+from trisar_fleet.vehicle.position import cross_track_m
+from trisar_fleet.vehicle.types import NavStatus, VehicleState
 
 Message = mavlink2.MAVLink_message
 Vec3 = tuple[float, float, float]
@@ -45,8 +49,27 @@ CAPABILITIES_COMMON = (
     | mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
     | mavlink2.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
     | mavlink2.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+    | mavlink2.MAV_PROTOCOL_CAPABILITY_MISSION_INT
+    | mavlink2.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
+    | mavlink2.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
 )
 VELOCITY_ONLY_MASK = 0x0DC7  # ignore position, acceleration, yaw, yaw rate (ArduPilot doc: 3527)
+POSITION_ONLY_MASK = 0x0DF8  # ignore velocity, acceleration, yaw, yaw rate (ArduPilot doc: 3576)
+EKF_SETTLED_FLAGS = (
+    mavlink2.EKF_ATTITUDE
+    | mavlink2.EKF_VELOCITY_HORIZ
+    | mavlink2.EKF_VELOCITY_VERT
+    | mavlink2.EKF_POS_HORIZ_REL
+    | mavlink2.EKF_POS_HORIZ_ABS
+    | mavlink2.EKF_POS_VERT_ABS
+    | mavlink2.EKF_PRED_POS_HORIZ_REL
+    | mavlink2.EKF_PRED_POS_HORIZ_ABS
+)
+EKF_SETTLING_FLAGS = mavlink2.EKF_ATTITUDE | mavlink2.EKF_CONST_POS_MODE
+EKF_SETTLED_VARIANCE = 0.05
+NO_NAV = NavStatus(None, None, 0, 0, 1)
+MISSION_MODE_IN_MISSION = 1
+MISSION_MODE_SUSPENDED = 2
 
 BATTERY_FULL_V = 16.8  # 4S LiPo, the scale SYS_STATUS and BATTERY_STATUS report on
 BATTERY_EMPTY_V = 14.0
@@ -118,6 +141,7 @@ class MessageBuilder:
         self._mav = mav
         self._id = identity
         self.target_ned: tuple[Vec3, float] = NO_TARGET_NED
+        self.nav = NO_NAV
         self.settled = False  # GPS fix and attitude estimate converged (latched; reset clears)
         self._builders = {
             ids.HEARTBEAT: self.heartbeat,
@@ -133,6 +157,10 @@ class MessageBuilder:
             ids.VFR_HUD: self.vfr_hud,
             ids.POSITION_TARGET_LOCAL_NED: self.position_target_local_ned,
             ids.AUTOPILOT_VERSION: self.autopilot_version,
+            ids.POSITION_TARGET_GLOBAL_INT: self.position_target_global_int,
+            ids.MISSION_CURRENT: self.mission_current,
+            ids.EKF_STATUS_REPORT: self.ekf_status_report,
+            ids.NAV_CONTROLLER_OUTPUT: self.nav_controller_output,
         }
 
     def can_build(self, msg_id: int) -> bool:
@@ -143,6 +171,7 @@ class MessageBuilder:
         """Forget what the last episode latched (sensor settling, the flown target)."""
         self.settled = False
         self.target_ned = NO_TARGET_NED
+        self.nav = NO_NAV
 
     def build(self, msg_id: int, state: VehicleState) -> Message:
         """Return message `msg_id` describing `state`; raise KeyError for one it cannot build."""
@@ -278,7 +307,14 @@ class MessageBuilder:
         return self._mav.vfr_hud_encode(speed, speed, round(_heading_deg(state)) % 360, 0, alt, vu)
 
     def position_target_local_ned(self, state: VehicleState) -> Message:
-        """POSITION_TARGET_LOCAL_NED: the velocity target last accepted (echo for MAVSDK)."""
+        """POSITION_TARGET_LOCAL_NED: the position flown to, else the last velocity target."""
+        target = self.nav.target_enu_m
+        if target is not None:
+            x, y, z = enu_to_ned(target)
+            return self._mav.position_target_local_ned_encode(
+                _ms(state), mavlink2.MAV_FRAME_LOCAL_NED, POSITION_ONLY_MASK,
+                x, y, z, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            )  # fmt: skip
         (vx, vy, vz), yaw = self.target_ned
         mask = VELOCITY_ONLY_MASK if math.isnan(yaw) else VELOCITY_ONLY_MASK & ~1024
         return self._mav.position_target_local_ned_encode(
@@ -297,6 +333,55 @@ class MessageBuilder:
             0.0 if math.isnan(yaw) else yaw,
             0.0,
         )
+
+    def position_target_global_int(self, state: VehicleState) -> Message:
+        """POSITION_TARGET_GLOBAL_INT: the position flown to (AMSL), else the velocity target."""
+        target = self.nav.target_enu_m
+        if target is None:
+            (vx, vy, vz), _ = self.target_ned
+            return self._mav.position_target_global_int_encode(
+                _ms(state), mavlink2.MAV_FRAME_GLOBAL_INT, VELOCITY_ONLY_MASK,
+                0, 0, 0.0, vx, vy, vz, 0.0, 0.0, 0.0, 0.0, 0.0,
+            )  # fmt: skip
+        lat, lon, alt_mm = self._geodetic(target)
+        return self._mav.position_target_global_int_encode(
+            _ms(state), mavlink2.MAV_FRAME_GLOBAL_INT, POSITION_ONLY_MASK,
+            lat, lon, alt_mm / 1000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        )  # fmt: skip
+
+    def mission_current(self, state: VehicleState) -> Message:
+        """MISSION_CURRENT: the current item, the total (home excluded for ArduCopter), state."""
+        nav = self.nav
+        home_slot = 1 if self._id.personality is Personality.ARDUCOPTER else 0
+        total = nav.mission_total - home_slot if nav.mission_total > home_slot else _UINT16_MAX
+        seq = min(nav.mission_seq, max(nav.mission_total - 1, 0))
+        mode = MISSION_MODE_IN_MISSION if state.mode is FlightMode.AUTO else MISSION_MODE_SUSPENDED
+        return self._mav.mission_current_encode(seq, total, nav.mission_state, mode)
+
+    def ekf_status_report(self, state: VehicleState) -> Message:
+        """EKF_STATUS_REPORT: honest flags (module doc) and small variances once settled."""
+        settled = self._settled(state)
+        flags = EKF_SETTLED_FLAGS if settled else EKF_SETTLING_FLAGS
+        var = EKF_SETTLED_VARIANCE if settled else 1.0
+        return self._mav.ekf_status_report_encode(flags, var, var, var, var, 0.0)
+
+    def nav_controller_output(self, state: VehicleState) -> Message:
+        """NAV_CONTROLLER_OUTPUT: attitude, bearing and distance to the target, track error."""
+        roll, pitch, _ = state.attitude_rpy_rad
+        target, leg = self.nav.target_enu_m, self.nav.leg_from_enu_m
+        heading = round(_heading_deg(state))
+        bearing, dist, alt_err, xtrack = heading, 0.0, 0.0, 0.0
+        if target is not None:
+            de, dn = target[0] - state.pos_enu_m[0], target[1] - state.pos_enu_m[1]
+            dist = math.hypot(de, dn)
+            bearing = round(math.degrees(math.atan2(de, dn))) if dist > 0.1 else heading
+            alt_err = target[2] - state.pos_enu_m[2]
+            if leg is not None:
+                xtrack = cross_track_m(state.pos_enu_m, leg, target)
+        return self._mav.nav_controller_output_encode(
+            math.degrees(roll), math.degrees(pitch), bearing, bearing,
+            min(round(dist), _UINT16_MAX), alt_err, 0.0, xtrack,
+        )  # fmt: skip
 
     def autopilot_version(self, state: VehicleState) -> Message:
         """AUTOPILOT_VERSION: capability bits and a version in the personality's numbering."""

@@ -18,8 +18,12 @@ ATTITUDE = 30
 ATTITUDE_QUATERNION = 31
 LOCAL_POSITION_NED = 32
 GLOBAL_POSITION_INT = 33
+NAV_CONTROLLER_OUTPUT = 62
 VFR_HUD = 74
 POSITION_TARGET_LOCAL_NED = 85
+POSITION_TARGET_GLOBAL_INT = 87
+MISSION_CURRENT = 42
+EKF_STATUS_REPORT = 193
 BATTERY_STATUS = 147
 AUTOPILOT_VERSION = 148
 HOME_POSITION = 242
@@ -38,16 +42,31 @@ DEFAULT_RATES_HZ: dict[int, float] = {
     BATTERY_STATUS: 0.5,
     VFR_HUD: 2.0,
     POSITION_TARGET_LOCAL_NED: 2.0,
+    POSITION_TARGET_GLOBAL_INT: 2.0,
+    MISSION_CURRENT: 1.0,
 }
+ARDUCOPTER_RATES_HZ: dict[int, float] = {
+    **DEFAULT_RATES_HZ,
+    EKF_STATUS_REPORT: 1.0,  # DroneKit's is_armable and ekf_ok read it
+    NAV_CONTROLLER_OUTPUT: 2.0,
+}
+"""ArduCopter also streams its EKF and navigation-controller reports (PX4 has neither)."""
 MAX_RATE_HZ = 50.0
 
 STREAM_ALL = 0
 STREAM_GROUPS: dict[int, tuple[int, ...]] = {
-    2: (SYS_STATUS, GPS_RAW_INT, POSITION_TARGET_LOCAL_NED),  # EXTENDED_STATUS
+    2: (  # EXTENDED_STATUS
+        SYS_STATUS,
+        GPS_RAW_INT,
+        POSITION_TARGET_LOCAL_NED,
+        POSITION_TARGET_GLOBAL_INT,
+        MISSION_CURRENT,
+        NAV_CONTROLLER_OUTPUT,
+    ),
     6: (GLOBAL_POSITION_INT, LOCAL_POSITION_NED),  # POSITION
     10: (ATTITUDE, ATTITUDE_QUATERNION),  # EXTRA1
     11: (VFR_HUD,),  # EXTRA2
-    12: (BATTERY_STATUS, EXTENDED_SYS_STATE, HOME_POSITION),  # EXTRA3
+    12: (BATTERY_STATUS, EXTENDED_SYS_STATE, HOME_POSITION, EKF_STATUS_REPORT),  # EXTRA3
 }
 
 
@@ -104,6 +123,8 @@ class TelemetrySchedule:
         else:
             return False
         for msg_id in members:
+            if not self.supports(msg_id):  # a group member this personality does not send
+                continue
             if start and rate_hz > 0:
                 self._set_rate(msg_id, rate_hz, now_s)
             else:

@@ -209,6 +209,11 @@ class Autopilot(AutoFlight):
         if sp.yaw_enu_rad is not None:
             self._yaw_target = wrap_pi(math.pi / 2.0 - sp.yaw_enu_rad)
 
+    @property
+    def guided_take_off(self) -> bool:
+        """Return whether the current take-off goes back to GUIDED when done."""
+        return self.mode is FlightMode.TAKEOFF and self._after_takeoff is FlightMode.GUIDED
+
     def hold_at(self, target_enu_m: Vec3, yaw_ned_rad: float | None) -> None:
         """Fly to target_enu_m in HOLD and stay there (PX4's reposition); no checks here."""
         if self.mode is not FlightMode.HOLD:

@@ -145,10 +145,17 @@ def set_target(ap: Autopilot, target: PositionTarget) -> CommandOutcome:
     bad = target_failure(target, ap.params.values["SP_ABSURD"])
     if bad is not None:
         return bad
+    _end_guided_takeoff(ap)
     if ap.mode is not FlightMode.GUIDED:
         return Refused(f"Setpoint: not in GUIDED (mode {ap.mode.name})", temporary=True)
     ap.accept_setpoint(target)
     return ACCEPTED
+
+
+def _end_guided_takeoff(ap: Autopilot) -> None:
+    """A position target ends a guided take-off once airborne, as ArduCopter lets it."""
+    if ap.mode is FlightMode.TAKEOFF and ap.guided_take_off and not ap.landed:
+        ap.enter_mode(FlightMode.GUIDED, "position target during take-off")
 
 
 def target_failure(target: PositionTarget, absurd_m_s: float) -> Refused | None:
@@ -178,6 +185,7 @@ def goto(ap: Autopilot, pos_enu_m: Vec3, yaw_ned_rad: float | None = None) -> Co
     bad = _position_failure(pos_enu_m, "Goto") or _flying(ap, "Goto")
     if bad is not None:
         return bad
+    _end_guided_takeoff(ap)
     if ap.mode is not FlightMode.GUIDED:
         return Refused(f"Goto: not in GUIDED (mode {ap.mode.name})", temporary=True)
     yaw_enu = None if yaw_ned_rad is None else yaw_ned_to_enu(yaw_ned_rad)
@@ -244,7 +252,8 @@ def store_mission(
     denied = mission_changes_denied(ap, mission_type)
     if denied is not None:
         return MissionRefusal(MissionResult.DENIED, denied.reason)
-    refusal = ap.missions.replace(mission_type, items)
+    first = ap.cursor.first_seq if mission_type is MissionType.MISSION else 0
+    refusal = ap.missions.replace(mission_type, items, first)
     if refusal is None and mission_type is MissionType.MISSION:
         ap.load_mission()
     return refusal

@@ -190,8 +190,14 @@ def _check_params(item: MissionItem, count: int) -> MissionRefusal | None:
     return None
 
 
-def check_plan(mission_type: MissionType, items: list[MissionItem]) -> MissionRefusal | None:
-    """Return why a complete plan may not replace the stored one, or None (it may)."""
+def check_plan(
+    mission_type: MissionType, items: list[MissionItem], first_checked: int = 0
+) -> MissionRefusal | None:
+    """Return why a complete plan may not replace the stored one, or None (it may).
+
+    Items before first_checked are stored unchecked: ArduPilot's seq 0 is home, which the
+    vehicle reports itself, whatever a client uploads there.
+    """
     if len(items) > CAPACITY[mission_type]:
         return MissionRefusal(
             MissionResult.NO_SPACE, f"{len(items)} items > {CAPACITY[mission_type]}"
@@ -199,7 +205,7 @@ def check_plan(mission_type: MissionType, items: list[MissionItem]) -> MissionRe
     for seq, item in enumerate(items):
         if item.seq != seq or item.mission_type is not mission_type:
             return MissionRefusal(MissionResult.INVALID_SEQUENCE, f"item {seq} out of place", seq)
-        refusal = check_item(item, len(items))
+        refusal = None if seq < first_checked else check_item(item, len(items))
         if refusal is not None:
             return refusal
     if mission_type is MissionType.FENCE:
@@ -234,9 +240,11 @@ class MissionStore:
         """Return the stored items of one type, in sequence order."""
         return self._items[mission_type]
 
-    def replace(self, mission_type: MissionType, items: list[MissionItem]) -> MissionRefusal | None:
+    def replace(
+        self, mission_type: MissionType, items: list[MissionItem], first_checked: int = 0
+    ) -> MissionRefusal | None:
         """Store a checked plan in place of the old one; on a refusal nothing changes."""
-        refusal = check_plan(mission_type, items)
+        refusal = check_plan(mission_type, items, first_checked)
         if refusal is None:
             self._items[mission_type] = tuple(items)
             self.version += 1
