@@ -106,10 +106,11 @@ def decode_item(wire: WireItem, origin: GeodeticOrigin) -> MissionItem | Mission
         lat, lon = coords
         if (lat, lon) != (0, 0):
             xy = xy_enu_m(lat, lon, origin)
-    if not math.isfinite(wire.z):
+    if positional and not math.isfinite(wire.z):
         return _refuse(wire.seq, BadCoordinate("z", f"altitude {wire.z} is not a number"))
     above_home = wire.frame in RELATIVE_FRAMES
     alt = wire.z - origin.alt_m if wire.frame in AMSL_FRAMES else wire.z
+    alt = alt if math.isfinite(alt) else 0.0  # items without a position may leave z NaN
     return MissionItem(
         seq=wire.seq,
         command=wire.command,

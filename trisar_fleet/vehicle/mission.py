@@ -96,6 +96,7 @@ NEEDS_POSITION = frozenset(
     | POLYGON_COMMANDS
     | CIRCLE_COMMANDS
 )
+NEEDS_ALTITUDE = frozenset((NAV_COMMANDS - {Cmd.NAV_RETURN_TO_LAUNCH}) | {Cmd.NAV_RALLY_POINT})
 CAPACITY: dict[MissionType, int] = {
     MissionType.MISSION: 1000,
     MissionType.FENCE: 200,
@@ -151,7 +152,7 @@ def check_item(item: MissionItem, count: int) -> MissionRefusal | None:
                 f"{where}: param{i + 1} {value}",
                 item.seq,
             )
-    if not math.isfinite(item.z):
+    if item.command in NEEDS_ALTITUDE and not math.isfinite(item.z):
         return MissionRefusal(MissionResult.INVALID_PARAM7, f"{where}: z {item.z}", item.seq)
     if item.command in NEEDS_POSITION and item.xy_enu_m is None:
         return MissionRefusal(
