@@ -5,7 +5,6 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import os
-import shutil
 import signal
 import socket
 import subprocess
@@ -14,16 +13,15 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import find_free_port
+from tests.integration.console_scripts import console_script
 from tests.integration.mavsdk_flight import fly
 
-pytest.importorskip("MAVProxy")
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(150)]
 SPEEDUP = 2.0
 
 
 def test_mavsdk_flight_through_mavproxy(fleet, tmp_path: Path) -> None:
-    exe = shutil.which("mavproxy.py")
-    assert exe is not None, "mavproxy.py is not on PATH"
+    exe = console_script("mavproxy.py")  # README install: pip install --no-deps MAVProxy
     drone = fleet(count=1, speedup=SPEEDUP).drones[0]
     out_port = find_free_port(socket.SOCK_DGRAM)
     proxy = subprocess.Popen(

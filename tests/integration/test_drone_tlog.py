@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
 from pymavlink import mavutil
 
+from tests.integration.console_scripts import console_script
 from tests.integration.pymavlink_gcs import PymavlinkGcs
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(60)]
@@ -34,8 +34,7 @@ def test_tlog_is_read_by_mavlogdump(fleet, tmp_path: Path) -> None:
         log.close()
     assert types.get("HEARTBEAT", 0) >= 1 and types.get("COMMAND_ACK") == 1
     assert types.get("COMMAND_LONG") == 1  # received frames are recorded too
-    exe = shutil.which("mavlogdump.py")
-    assert exe is not None
+    exe = console_script("mavlogdump.py")
     out = subprocess.run(
         [exe, "--types", "COMMAND_ACK", str(path)],
         capture_output=True,
