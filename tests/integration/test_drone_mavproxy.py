@@ -14,7 +14,7 @@ import pytest
 
 from tests.conftest import find_free_port
 from tests.integration.console_scripts import console_script
-from tests.integration.mavsdk_flight import fly
+from tests.integration.mavsdk_flight import NORTH_LEG_M, NORTH_SPEED_M_S, fly
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(150)]
 SPEEDUP = 2.0
@@ -54,5 +54,6 @@ def test_mavsdk_flight_through_mavproxy(fleet, tmp_path: Path) -> None:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proxy.pid, signal.SIGKILL)  # any helper MAVProxy left in its group
     assert result.system_id == 1 and result.autopilot == "ARDUPILOT"
-    assert 15.0 <= result.north_moved_m <= 25.0
+    assert result.cruise_north_m_s == pytest.approx(NORTH_SPEED_M_S, abs=0.5)
+    assert result.north_moved_m >= NORTH_LEG_M and result.max_east_drift_m < 1.0
     assert result.landed and result.disarmed

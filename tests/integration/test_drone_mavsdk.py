@@ -6,7 +6,7 @@ import asyncio
 
 import pytest
 
-from tests.integration.mavsdk_flight import NORTH_SPEED_M_S, NORTH_TIME_S, TAKEOFF_ALT_M, fly
+from tests.integration.mavsdk_flight import NORTH_LEG_M, NORTH_SPEED_M_S, TAKEOFF_ALT_M, fly
 from trisar_fleet.contract.personality import Personality
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
@@ -22,8 +22,9 @@ def test_mavsdk_flies_guided_and_offboard_velocity(fleet, personality: Personali
     assert result.system_id == 1
     assert result.autopilot == ("PX4" if personality is Personality.PX4 else "ARDUPILOT")
     assert result.takeoff_alt_m == pytest.approx(TAKEOFF_ALT_M, abs=1.5)
-    expected = NORTH_SPEED_M_S * NORTH_TIME_S
-    assert 15.0 <= result.north_moved_m <= 25.0, f"moved {result.north_moved_m:.1f} m, ~{expected}"
+    assert result.cruise_north_m_s == pytest.approx(NORTH_SPEED_M_S, abs=0.5)
+    assert result.north_moved_m >= NORTH_LEG_M and result.max_east_drift_m < 1.0
+    assert result.max_alt_error_m < 1.0
     assert result.landed and result.disarmed
     if personality is Personality.PX4:
         assert result.mis_takeoff_alt == pytest.approx(TAKEOFF_ALT_M)

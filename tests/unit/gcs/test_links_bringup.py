@@ -18,7 +18,10 @@ START = np.array([4.0, 0.0, 10.0])
 
 
 class FakeLink:
-    """Records commands and params; refuses the first `refuse` commands as "not now"."""
+    """Records commands and params with the plan's time; refuses the first `refuse` as "not now".
+
+    `now_s` is set by `_fly` before each step, so every log entry carries the step it came in.
+    """
 
     def __init__(self, personality: Personality, refuse: int = 0) -> None:
         self.personality = personality
@@ -26,6 +29,8 @@ class FakeLink:
         self.prearm_ok = True
         self.log: list[tuple[str, Any]] = []
         self.refuse = refuse
+        self.now_s = 0.0
+        self.times_s: list[float] = []
 
     def command(self, spec: CommandSpec, timeout_s: float, *, retry_temporary: bool) -> None:
         assert retry_temporary is False  # lockstep: retry after ticking, not in place
@@ -33,9 +38,11 @@ class FakeLink:
             self.refuse -= 1
             raise CommandRejected(spec.name, "TEMPORARILY_REJECTED", "PreArm: settling")
         self.log.append((spec.name, spec.params))
+        self.times_s.append(self.now_s)
 
     def set_param(self, name: str, value: float) -> None:
         self.log.append(("PARAM", (name, value)))
+        self.times_s.append(self.now_s)
 
 
 def _state(z: float, speed: float = 0.0) -> VehicleTelemetry:
@@ -55,7 +62,11 @@ def _state(z: float, speed: float = 0.0) -> VehicleTelemetry:
 
 def _fly(plan: VehicleBringup, heights: list[float], t0_s: float = 0.0) -> list[Any]:
     """Step the plan at 10 Hz over the given heights; return what it streamed per step."""
-    return [plan.act(_state(z), t0_s + 0.1 * k) for k, z in enumerate(heights)]
+    streamed = []
+    for k, z in enumerate(heights):
+        plan.link.now_s = t0_s + 0.1 * k  # type: ignore[attr-defined]
+        streamed.append(plan.act(_state(z), plan.link.now_s))  # type: ignore[attr-defined]
+    return streamed
 
 
 def test_arducopter_guided_arm_takeoff_then_steer() -> None:
@@ -78,9 +89,14 @@ def test_px4_param_takeoff_then_stream_before_offboard() -> None:
     assert link.log[1][1] == ("MIS_TAKEOFF_ALT", pytest.approx(10.0))
     assert math.isnan(link.log[2][1][6])
     assert link.log[3][1][1:3] == (6.0, 0.0)  # OFFBOARD
+    # PX4 refuses OFFBOARD without more than a second of setpoints first: count the ones
+    # streamed (at 10 Hz, one per step) before the step that sent the mode switch.
     first_stream = next(k for k, v in enumerate(streamed) if v is not None)
-    offboard_step = first_stream + 13  # > 1.2 s of setpoints at 10 Hz before the mode switch
-    assert all(v == (0.0, 0.0, 0.0) for v in streamed[first_stream:offboard_step])
+    offboard_step = round(link.times_s[3] / 0.1)
+    assert streamed[first_stream:offboard_step] == [(0.0, 0.0, 0.0)] * (
+        offboard_step - first_stream
+    )
+    assert (offboard_step - first_stream) * 0.1 > 1.0 + 1e-9, "under a second of setpoints"
     assert plan.phase is Phase.AT_START
 
 
