@@ -4,6 +4,11 @@ Inputs (seeded): random bytes (some starting with a MAVLink magic), valid frames
 in payload or CRC (CRC-16 catches every 1-2 bit error), truncated frames, frames of unknown
 message ids, valid frames for another system id (force-disarm among them), valid NaN setpoints
 and out-of-range PARAM_SETs. The counters come from the drone's Zenoh stats key.
+
+What must hold: not one fuzzed frame is taken as a message (the count of clean frames grows by
+the valid frames sent and the GCS's own traffic, no more), every position report during the
+flood stays near the hover point, heartbeats keep mode and armed flag, the parameters the flood
+tries to set read back unchanged, and the drone still obeys a velocity setpoint afterwards.
 """
 
 from __future__ import annotations
@@ -25,6 +30,9 @@ pytestmark = [pytest.mark.integration, pytest.mark.timeout(150)]
 SEED = 20261213
 TOTAL = 100_000
 CHUNK = 1_000
+FUZZED_PARAMS = ("FENCE_ENABLE", "ANGLE_MAX", "FS_GCS_TIMEOUT")
+VELOCITY_ONLY = 3527  # POSITION_TARGET_TYPEMASK: ignore position, acceleration, yaw, yaw rate
+RANDOM_CLEAN_MAX = 20  # random bytes with a magic first byte that parse clean (CRC odds 1/65536)
 
 
 def _frames(sysid: int) -> dict[str, list[bytes]]:
@@ -36,7 +44,7 @@ def _frames(sysid: int) -> dict[str, list[bytes]]:
         pack(mav.command_long_encode(sysid, 1, 21, 0, 0, 0, 0, 0, 0, 0, 0)),
         pack(
             mav.set_position_target_local_ned_encode(
-                0, sysid, 1, 1, 3527, 0, 0, 0, 9.0, 9.0, -3.0, 0, 0, 0, 0, 0
+                0, sysid, 1, 1, VELOCITY_ONLY, 0, 0, 0, 9.0, 9.0, -3.0, 0, 0, 0, 0, 0
             )
         ),
         pack(mav.set_mode_encode(sysid, 1, 9)),
@@ -49,7 +57,7 @@ def _frames(sysid: int) -> dict[str, list[bytes]]:
     nan = [
         pack(
             mav.set_position_target_local_ned_encode(
-                0, sysid, 1, 1, 3527, 0, 0, 0, math.nan, 0.0, 0.0, 0, 0, 0, 0, 0
+                0, sysid, 1, 1, VELOCITY_ONLY, 0, 0, 0, math.nan, 0.0, 0.0, 0, 0, 0, 0, 0
             )
         )
     ]
@@ -157,9 +165,16 @@ def test_fuzz_does_not_change_a_hovering_drone(fleet, zenoh_router: str, fleet_n
         assert gcs.command(22, 0, 0, 0, 0, 0, 0, 10.0).result == mavlink2.MAV_RESULT_ACCEPTED
         gcs.wait("10 m", lambda: gcs.rel_alt_m() > 9.7, 30.0)
         t_up = gcs.last["LOCAL_POSITION_NED"].time_boot_ms
-        gcs.wait("settled", lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t_up + 5000, 10.0)
+        gcs.wait("settled", lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t_up + 5000, 30.0)
+        params_before = {name: _read_param(gcs, name) for name in FUZZED_PARAMS}
         before = gcs.last["LOCAL_POSITION_NED"]
-        mode_before, beats_before = gcs.mode(), len(gcs.seen)
+        mode_before = gcs.last["HEARTBEAT"].custom_mode
+        with lock:
+            latest.clear()
+        gcs.wait("a stats sample before the flood", lambda: bool(latest), 30.0)
+        with lock:
+            c0 = latest[-1].counters
+        gcs_sent0, seen_before = gcs.mav.total_packets_sent, len(gcs.seen)
 
         datagrams, counts = _datagrams(drone.sysid, np.random.default_rng(SEED))
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as tx:
@@ -182,23 +197,61 @@ def test_fuzz_does_not_change_a_hovering_drone(fleet, zenoh_router: str, fleet_n
         gcs.wait(
             "one more second",
             lambda: gcs.last["LOCAL_POSITION_NED"].time_boot_ms > t_end + 1000,
-            5.0,
+            30.0,
         )
-        after = gcs.last["LOCAL_POSITION_NED"]
         with lock:
             c = latest[-1].counters
+        gcs_sent = gcs.mav.total_packets_sent - gcs_sent0
+        during = gcs.seen[seen_before:]
+        _assert_counted({k: c[k] - c0[k] for k in c}, counts, gcs_sent)
+        params_after = {name: _read_param(gcs, name) for name in FUZZED_PARAMS}
+        north_m_s = _obeys_velocity_north(gcs, 3.0)
     finally:
         gcs.close()
         sub.undeclare()
         session.close()
-    beats = [m for m in gcs.seen[beats_before:] if m.get_type() == "HEARTBEAT"]
+    beats = [m for m in during if m.get_type() == "HEARTBEAT"]
     assert len(beats) >= 3 and all(m.base_mode & 128 for m in beats), "kept flying, armed"
-    assert gcs.mode() == mode_before
+    assert {m.custom_mode for m in beats} == {mode_before}, "mode changed during the flood"
+    track = [m for m in during if m.get_type() == "LOCAL_POSITION_NED"]
+    assert len(track) >= 10
+    assert max(abs(m.z - before.z) for m in track) < 0.5
+    assert max(math.hypot(m.x - before.x, m.y - before.y) for m in track) < 1.0
+    assert params_after == params_before
+    assert north_m_s > 2.5, "no longer obeys a velocity setpoint"
+
+
+def _assert_counted(d: dict[str, int], counts: dict[str, int], gcs_sent: int) -> None:
+    """Every fuzzed datagram was counted as dropped; none became a message."""
+    valid = counts["other"] + counts["nan"] + counts["bad_param"]
+    # Clean frames: the valid ones sent, the GCS's own (heartbeats, parameter requests), and a
+    # few of the random ones that happen to carry a right CRC; a fuzzed frame taken as a message
+    # would add thousands.
+    assert valid <= d["messages"] <= valid + gcs_sent + RANDOM_CLEAN_MAX
+    assert d["other_target"] >= counts["other"]
+    assert d["invalid_values"] >= counts["nan"] + counts["bad_param"]
+    assert d["unknown_ids"] >= counts["unknown"] * 0.9
     assert (
-        abs(after.z - before.z) < 0.5 and math.hypot(after.x - before.x, after.y - before.y) < 1.0
+        d["bad_frames"] + d["bad_prefix"] + d["truncated"] >= counts["mutated"] + counts["random"]
     )
-    assert c["other_target"] >= counts["other"]
-    assert c["invalid_values"] >= counts["nan"] + counts["bad_param"]
-    assert c["unknown_ids"] >= counts["unknown"] * 0.9
-    assert c["bad_frames"] + c["bad_prefix"] + c["truncated"] >= counts["mutated"] * 0.9
-    assert c["dropped"] >= counts["mutated"] + counts["other"] + counts["nan"]
+    assert d["dropped"] >= counts["mutated"] + counts["random"] + counts["other"] + counts["nan"]
+
+
+def _read_param(gcs: PymavlinkGcs, name: str) -> float:
+    """Return the value PARAM_REQUEST_READ by name gets back."""
+    k = len(gcs.seen)
+    gcs.mav.param_request_read_send(1, 1, name.encode(), -1)
+    return gcs.wait_msg("PARAM_VALUE", lambda m: m.param_id == name, 20.0, since=k).param_value
+
+
+def _obeys_velocity_north(gcs: PymavlinkGcs, speed_m_s: float) -> float:
+    """Stream a north velocity setpoint until the vehicle flies it; return the speed reached."""
+
+    def fast() -> bool:
+        gcs.mav.set_position_target_local_ned_send(
+            0, 1, 1, 1, VELOCITY_ONLY, 0, 0, 0, speed_m_s, 0.0, 0.0, 0, 0, 0, 0, 0
+        )
+        return gcs.last["LOCAL_POSITION_NED"].vx > speed_m_s - 0.5
+
+    gcs.wait("velocity setpoint flown", fast, 60.0)
+    return float(gcs.last["LOCAL_POSITION_NED"].vx)
