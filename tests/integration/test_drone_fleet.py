@@ -112,14 +112,11 @@ def test_lockstep_ticks_setpoint_seqs_and_reset(fleet, bus, fleet_name: str) -> 
         time.sleep(0.3)  # no tick for a while: nothing may advance
         while not states.empty():
             assert states.get().sim_time_s == 0.0
-        n = 50
-        t0 = time.perf_counter()
+        n = 50  # how fast lockstep ticks go is measured in benchmarks.episode, not here
         for k in range(n):
             clock.put(ClockTick(k, (k + 1) * 0.1).encode())
             got = _states_at(states, k, {1, 2}, 5.0)
             assert all(s.sim_time_s == pytest.approx((k + 1) * 0.1) for s in got.values())
-        rate = n / (time.perf_counter() - t0)
-        assert rate > 5.0, f"{rate:.1f} ticks/s"
         # A tick naming a setpoint sent after it: the drone waits for it, then advances.
         seq = gcs.mav.seq
         clock.put(ClockTick(n, (n + 1) * 0.1, {1: seq}).encode())

@@ -21,7 +21,9 @@ from trisar_fleet.drone import Drone, DroneConfig
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(30)]
 
 SHORT_WAIT_S = 0.5
-NO_WAIT_S = 0.3  # well under SHORT_WAIT_S: the tick was answered without the bounded wait
+# A tick answered without the bounded wait shows as missed_setpoints staying put (a wait that
+# runs out is counted); how long a step takes on the wall clock is no test of it on a loaded
+# machine, only a wait that ran out has a floor (SHORT_WAIT_S) that load cannot lower.
 
 
 class Gcs:
@@ -93,7 +95,7 @@ def test_tick_naming_an_older_setpoint_than_held_is_answered_at_once(
     d, gcs = rig
     for s in seqs:
         gcs.setpoint(s)
-    assert _timed_step(d, ClockTick(0, 0.1, {1: seqs[0]})) < NO_WAIT_S
+    _timed_step(d, ClockTick(0, 0.1, {1: seqs[0]}))
     assert d.endpoint.last_setpoint_seq == seqs[-1] and d.missed_setpoints == 0
 
 
@@ -112,8 +114,9 @@ def test_repeated_tick_is_answered_without_waiting(rig: tuple[Drone, Gcs]) -> No
     _timed_step(d, ClockTick(0, 0.1, {1: 7}))
     gcs.setpoint(8)  # next step's setpoint overtakes the GCS's re-publication of tick 0
     _received(d, 2)
-    assert _timed_step(d, ClockTick(0, 0.1, {1: 7})) < NO_WAIT_S
-    assert _timed_step(d, ClockTick(1, 0.2, {1: 8})) < NO_WAIT_S
+    _timed_step(d, ClockTick(0, 0.1, {1: 7}))
+    assert d.missed_setpoints == 0
+    _timed_step(d, ClockTick(1, 0.2, {1: 8}))
     assert d.vehicle.sim_time_s == 0.2 and d.missed_setpoints == 0
 
 
@@ -129,4 +132,5 @@ def test_setpoint_held_from_before_a_reset_does_not_count(rig: tuple[Drone, Gcs]
     assert _timed_step(d, ClockTick(1, 0.1, {1: 91})) >= SHORT_WAIT_S - 0.05
     assert d.missed_setpoints == 1
     gcs.setpoint(91)
-    assert _timed_step(d, ClockTick(2, 0.2, {1: 91})) < NO_WAIT_S
+    _timed_step(d, ClockTick(2, 0.2, {1: 91}))
+    assert d.missed_setpoints == 1

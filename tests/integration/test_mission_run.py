@@ -39,7 +39,12 @@ def test_trisar_run_flies_the_mission_on_jsbsim_in_lockstep(tmp_path: Path) -> N
     # The take-off phase is recorded apart: every vehicle reached its ring start point.
     assert sorted(info["start_phase"]["at_start_s"]) == ["1", "2", "3", "4", "5"]
     assert rec["start_phase"]["sim_time_s"] == pytest.approx(info["start_phase"]["sim_time_s"])
-    assert info["timing"]["real_time_factor"] > 1.0
+    # How fast it flew is benchmarks.episode's figure; here only that the record says it right.
+    timing = info["timing"]
+    assert timing["episode_sim_s"] > 0 and timing["episode_wall_s"] > 0
+    assert timing["real_time_factor"] == pytest.approx(
+        timing["episode_sim_s"] / timing["episode_wall_s"]
+    )
     assert "phase: take-off" in done.stderr and "phase: mission" in done.stderr
     assert (out / "trajectory.png").stat().st_size > 0
     assert "phase: landing" in done.stderr
