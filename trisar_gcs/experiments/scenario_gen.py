@@ -15,7 +15,15 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from trisar_fleet.contract.frames import Vec3
-from trisar_gcs.mission.scenario import AgentSpec, Box, Role, Scenario, TargetSpec, TargetType
+from trisar_gcs.mission.scenario import (
+    AgentSpec,
+    Box,
+    Role,
+    Scenario,
+    TargetSpec,
+    TargetType,
+    obstacle_conflict,
+)
 
 BUILDING_HALF_WIDTH_M = 7.0
 BUILDING_HEIGHT_M = 15.0
@@ -25,7 +33,7 @@ GROUND_JITTER_M = 2.0
 TARGET_SPACING_M = 20.0  # minimum horizontal distance between two targets (buildings apart)
 SPAWN_SPACING_M = 5.0  # distance between neighbouring spawns, twice d_safe
 SPAWN_CLEARANCE_M = 15.0  # no target or building closer than this to the spawn ring
-RELAY_ALT_M = 16.0
+RELAY_ALT_M = 19.0  # the metropolis' decision: 1.5 m above a building's d_safe-inflated roof
 BOUNDS_MARGIN_M = 50.0
 MIN_TARGET_RADIUS_M = 35.0
 MAX_DRAWS = 10_000
@@ -173,7 +181,11 @@ def _agents(spec: GenerateSpec, station_radius_m: float) -> tuple[AgentSpec, ...
 def generate_scenario(
     base: Scenario, spec: GenerateSpec, rng: np.random.Generator, name: str | None = None
 ) -> Scenario:
-    """Return a scenario of spec's size and layout with every other figure taken from base."""
+    """Return a scenario of spec's size and layout with every other figure taken from base.
+
+    Raises:
+        ValueError: the layout put a spawn, station or target inside a d_safe-inflated building.
+    """
     if spec.layout is Layout.RING:
         xy = _ring_xy(
             spec.targets,
@@ -194,7 +206,7 @@ def generate_scenario(
         (half, half, base.bounds.max_enu_m[2]),
     )
     label = name or f"generated-{spec.layout.value}-{spec.agents}a-{spec.targets}t"
-    return replace(
+    scenario = replace(
         base,
         name=label,
         path="",
@@ -206,3 +218,7 @@ def generate_scenario(
         obstacles=buildings,
         bounds=bounds,
     )
+    conflict = obstacle_conflict(scenario)
+    if conflict is not None:  # never write a mission whose points sit in an inflated box
+        raise ValueError(f"{conflict[0]}: {conflict[1]}")
+    return scenario

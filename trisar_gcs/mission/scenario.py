@@ -214,6 +214,7 @@ def _build(root: Table, path: str, sha256: str) -> Scenario:
     )
     root.finish()
     _check_inside_bounds(root, scenario)
+    _check_clear_of_obstacles(root, scenario)
     return scenario
 
 
@@ -307,6 +308,62 @@ def _check_inside_bounds(root: Table, s: Scenario) -> None:
             )
 
 
+def _inflated_box_holding(s: Scenario, lo: Vec3, hi: Vec3) -> tuple[Box, Box] | None:
+    """Return (obstacle, its d_safe-inflated box) of the first obstacle meeting [lo, hi], if any."""
+    m = s.avoidance.d_safe_m
+    for b in s.obstacles:
+        grown = Box(
+            b.name,
+            (b.min_enu_m[0] - m, b.min_enu_m[1] - m, b.min_enu_m[2] - m),
+            (b.max_enu_m[0] + m, b.max_enu_m[1] + m, b.max_enu_m[2] + m),
+        )
+        if all(
+            g0 <= p1 and p0 <= g1
+            for p0, p1, g0, g1 in zip(lo, hi, grown.min_enu_m, grown.max_enu_m, strict=True)
+        ):
+            return b, grown
+    return None
+
+
+def obstacle_conflict(s: Scenario, *, spawn_ring: bool = False) -> tuple[str, str] | None:
+    """Return (field, message) for the first spawn, station or target in an inflated obstacle.
+
+    Each obstacle is inflated by d_safe on every side; a ground target counts with its full
+    jitter square. A point there counts drone-obstacle violation-steps for as long as a vehicle
+    flies to it or holds at it, which measures the mission file rather than the controller.
+    ``spawn_ring`` names the ring as the field of a spawn (the loader's file had one).
+    """
+    items: list[tuple[str, str, Vec3, float]] = []
+    for i, a in enumerate(s.agents):
+        spawn_field = "spawn_ring" if spawn_ring else f"agents[{i}].spawn_enu_m"
+        items.append((spawn_field, f"the spawn of {a.agent_id}", a.spawn_enu_m, 0.0))
+        if a.station_enu_m is not None:
+            station_field = f"agents[{i}].station_enu_m"
+            items.append((station_field, f"the station of {a.agent_id}", a.station_enu_m, 0.0))
+    for i, t in enumerate(s.targets):
+        what = f"target {t.target_id} (+- jitter)"
+        items.append((f"targets[{i}].pos_enu_m", what, t.pos_enu_m, t.jitter_m))
+    for field, what, (x, y, z), j in items:
+        hit = _inflated_box_holding(s, (x - j, y - j, z), (x + j, y + j, z))
+        if hit is not None:
+            b, g = hit
+            extent = ", ".join(
+                f"{axis} [{lo:g}, {hi:g}]"
+                for axis, lo, hi in zip("xyz", g.min_enu_m, g.max_enu_m, strict=True)
+            )
+            return field, (
+                f"{what} at {(x, y, z)} is inside obstacle {b.name!r} inflated by d_safe_m = "
+                f"{s.avoidance.d_safe_m:g} m ({extent}); move it out of that box"
+            )
+    return None
+
+
+def _check_clear_of_obstacles(root: Table, s: Scenario) -> None:
+    conflict = obstacle_conflict(s, spawn_ring=root.has("spawn_ring"))
+    if conflict is not None:
+        raise root.source.error(*conflict)
+
+
 def dump_scenario(s: Scenario) -> str:
     """Return TOML text that load_scenario reads back into an equal scenario.
 
@@ -387,4 +444,5 @@ __all__ = [
     "default_scenario_path",
     "dump_scenario",
     "load_scenario",
+    "obstacle_conflict",
 ]

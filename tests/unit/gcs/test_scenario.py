@@ -43,8 +43,8 @@ def test_fleet_and_spawn_ring(metropolis: Scenario) -> None:
             (4.0 * math.cos(angle), 4.0 * math.sin(angle), 10.0 + 0.5 * i)
         )
         assert metropolis.agent_index(agent.agent_id) == i
-    assert metropolis.agents[3].station_enu_m == (-30.0, 18.0, 16.0)
-    assert metropolis.agents[4].station_enu_m == (30.0, -18.0, 16.0)
+    assert metropolis.agents[3].station_enu_m == (-30.0, 18.0, 19.0)
+    assert metropolis.agents[4].station_enu_m == (30.0, -18.0, 19.0)
     assert all(a.station_enu_m is None for a in metropolis.search_agents())
     assert all(a.role is Role.RELAY for a in metropolis.relay_agents())
 

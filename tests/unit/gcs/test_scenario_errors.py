@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from trisar_gcs.errors import ScenarioError
-from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
+from trisar_gcs.mission.scenario import default_scenario_path, load_scenario, obstacle_conflict
 
 BASE = default_scenario_path().read_text(encoding="utf-8")
 
@@ -113,8 +113,8 @@ def test_not_utf8(tmp_path: Path) -> None:
             "not a list of 2 numbers",
         ),
         (
-            "station_enu_m = [-30.0, 18.0, 16.0]",
-            'station_enu_m = [-30.0, "a", 16.0]',
+            "station_enu_m = [-30.0, 18.0, 19.0]",
+            'station_enu_m = [-30.0, "a", 19.0]',
             "agents[3].station_enu_m",
             "station_enu_m",
             "not a list of 3 numbers",
@@ -187,7 +187,7 @@ def test_wrong_shapes_of_tables(tmp_path: Path) -> None:
         (lambda t: t.replace('id = "UAV_2"', 'id = "UAV_1"'), "agents[1].id", "earlier agent"),
         (lambda t: t.replace('id = "T2"', 'id = "T1"'), "targets[1].id", "earlier target"),
         (
-            lambda t: t.replace("station_enu_m = [-30.0, 18.0, 16.0]\n", ""),
+            lambda t: t.replace("station_enu_m = [-30.0, 18.0, 19.0]\n", ""),
             "agents[3].station_enu_m",
             "missing",
         ),
@@ -223,7 +223,7 @@ def test_wrong_shapes_of_tables(tmp_path: Path) -> None:
         ),
         (
             lambda t: t.replace(
-                "station_enu_m = [30.0, -18.0, 16.0]", "station_enu_m = [300.0, -18.0, 16.0]"
+                "station_enu_m = [30.0, -18.0, 19.0]", "station_enu_m = [300.0, -18.0, 19.0]"
             ),
             "agents[4].station_enu_m",
             "outside the bounds",
@@ -267,3 +267,55 @@ def test_target_type_must_be_known(tmp_path: Path) -> None:
     err = _load_error(tmp_path, _edit_target(4, 'type = "ground"', 'type = "sky"'))
     assert err.field == "targets[4].type"
     assert "'rooftop', 'ground'" in str(err)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "field", "line_of", "names"),
+    [
+        (  # the old decision: 1 m above office_nw's roof, inside its inflated box
+            "station_enu_m = [-30.0, 18.0, 19.0]",
+            "station_enu_m = [-30.0, 18.0, 16.0]",
+            "agents[3].station_enu_m",
+            ("station_enu_m", 0),
+            ("station of UAV_4", "'office_nw'", "z [-2.5, 17.5]"),
+        ),
+        (  # a ground target whose jitter square reaches 1 m into office_se's inflated side
+            "pos_enu_m = [35.0, 0.0, 3.0]",
+            "pos_enu_m = [25.0, -14.5, 3.0]",
+            "targets[5].pos_enu_m",
+            ("pos_enu_m", 5),
+            ("target T6 (+- jitter)", "'office_se'", "y [-34.5, -15.5]"),
+        ),
+        (  # a spawn ring that puts agents beside office_ne
+            "centre_enu_m = [0.0, 0.0]",
+            "centre_enu_m = [14.0, 20.0]",
+            "spawn_ring",
+            ("[spawn_ring]", 0),
+            ("spawn of UAV_1", "'office_ne'"),
+        ),
+    ],
+)
+def test_a_point_inside_an_inflated_obstacle_is_refused_naming_item_and_obstacle(
+    tmp_path: Path,
+    *,
+    old: str,
+    new: str,
+    field: str,
+    line_of: tuple[str, int],
+    names: tuple[str, ...],
+) -> None:
+    assert old in BASE
+    text = BASE.replace(old, new, 1)
+    err = _load_error(tmp_path, text)
+    assert err.field == field
+    assert err.line == _nth_line(text, *line_of)
+    for name in names:
+        assert name in str(err)
+    assert "d_safe_m = 2.5 m" in str(err)
+
+
+def test_the_shipped_metropolis_is_clear_of_every_inflated_obstacle() -> None:
+    s = load_scenario(default_scenario_path())
+    assert obstacle_conflict(s) is None
+    stations = {a.station_enu_m for a in s.relay_agents()}
+    assert stations == {(-30.0, 18.0, 19.0), (30.0, -18.0, 19.0)}
