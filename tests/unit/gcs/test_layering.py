@@ -45,6 +45,11 @@ GCS_CORES = (
     "trisar_gcs.experiments.fmt",
     "trisar_gcs.experiments.summary",
     "trisar_gcs.experiments.scenario_gen",
+    "trisar_gcs.plans",
+    "trisar_gcs.plans.items",
+    "trisar_gcs.plans.wpl",
+    "trisar_gcs.plans.qgc_plan",
+    "trisar_gcs.plans.files",
     "trisar_gcs.links.mavframe",
     "trisar_gcs.links.bridge",
     # Not listed: experiments.stats (and analysis, reading through it) import scipy.stats, which
