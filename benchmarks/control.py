@@ -24,7 +24,6 @@ from benchmarks._common import emit, parser, print_table, stats_ms, time_ns
 from trisar_gcs.control.config import ControlConfig
 from trisar_gcs.control.step import control_step
 from trisar_gcs.episode.loop import control_config
-from trisar_gcs.episode.variants import Variant
 from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
 HALF_SIDE_M = 40.0
@@ -107,7 +106,7 @@ def _time(fn: Any) -> tuple[list[int], list[int], float]:
 
 def bench(sizes: list[int]) -> list[dict[str, Any]]:
     """Time both implementations for each fleet size."""
-    cfg = control_config(load_scenario(default_scenario_path()), Variant.FULL)
+    cfg = control_config(load_scenario(default_scenario_path()))
     rows = []
     for n in sizes:
         pos, tgt = _state(n, np.random.default_rng(n))

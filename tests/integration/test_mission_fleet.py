@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from trisar_gcs.episode.loop import EpisodeResult, run_episode
-from trisar_gcs.episode.variants import Variant
+from trisar_gcs.episode.variants import PAPER_VARIANTS, Variant
 from trisar_gcs.mission.scenario import Scenario, TargetType, default_scenario_path, load_scenario
 from trisar_gcs.stack.stack import FleetStack, StackConfig
 
@@ -21,7 +21,7 @@ EPISODES = (
     ("a", 5, Variant.FULL),
     ("b", 5, Variant.FULL),
     ("c", 6, Variant.FULL),
-    *((v.value, 3, v) for v in (Variant.NO_GA, Variant.NO_REPULSION, Variant.FLOOR)),
+    *((v.name, 3, v) for v in (Variant.NO_GA, Variant.NO_REPULSION, Variant.FLOOR)),
     ("wind", 5, Variant.FULL),
 )
 WIND_ENU_M_S = (4.0, -2.0, 0.0)
@@ -58,13 +58,13 @@ def test_fleet_is_reset_not_restarted(flights: tuple) -> None:
     assert len(pids[0]) == 5 and all(p == pids[0] for p in pids)
 
 
-@pytest.mark.parametrize("variant", list(Variant))
+@pytest.mark.parametrize("variant", PAPER_VARIANTS.values(), ids=list(PAPER_VARIANTS))
 def test_every_variant_completes(flights: tuple, variant: Variant) -> None:
     _, results, _, _ = flights
-    name = "a" if variant is Variant.FULL else variant.value
+    name = "a" if variant is Variant.FULL else variant.name
     rec = results[name].record
-    assert rec.variant == variant.value and rec.completed and 0 < rec.steps < 1000
-    assert rec.allocation.allocator == variant.allocator_name
+    assert rec.variant == variant.name and rec.completed and 0 < rec.steps < 1000
+    assert rec.allocation.allocator == variant.allocator
     assert rec.start_phase.sim_time_s > 0.0
 
 

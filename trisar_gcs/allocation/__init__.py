@@ -1,4 +1,5 @@
-"""Task allocation: the paper's cost function, the GA and the greedy baseline behind one interface.
+"""Task allocation: the paper's cost function, the allocators behind one interface
+and one registry (`registry.py`, which says how to add one).
 
 Pure and seeded: imports no socket, zenoh, jsbsim, pymavlink or clock except perf_counter for the
 reported wall time.
@@ -12,28 +13,14 @@ from trisar_gcs.allocation.ga import GaAllocator
 from trisar_gcs.allocation.greedy import GreedyAllocator, urgency_order
 from trisar_gcs.allocation.params import CostParams, GaParams
 from trisar_gcs.allocation.problem import AllocationProblem, cost_matrix
-
-ALLOCATORS = ("ga", "greedy")
-
-
-def make_allocator(name: str, ga: GaParams | None = None) -> Allocator:
-    """Return the allocator called ``name`` ("ga" or "greedy"); ``ga`` configures the GA.
-
-    Raises:
-        ValueError: for an unknown name.
-    """
-    if name == "ga":
-        return GaAllocator(ga)
-    if name == "greedy":
-        return GreedyAllocator()
-    raise ValueError(f"allocator {name!r} is not one of {', '.join(ALLOCATORS)}")
-
+from trisar_gcs.allocation.registry import ALLOCATORS, AllocatorEntry, make_allocator
 
 __all__ = [
     "ALLOCATORS",
     "Allocation",
     "AllocationProblem",
     "Allocator",
+    "AllocatorEntry",
     "CostParams",
     "GaAllocator",
     "GaParams",

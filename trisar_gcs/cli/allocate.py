@@ -12,11 +12,11 @@ import json
 from pathlib import Path
 from typing import Any
 
-ALLOCATOR_CHOICES = ("ga", "greedy")
-
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
+    from trisar_gcs.allocation.registry import ALLOCATORS
+
     parser = sub.add_parser(
         "allocate",
         help="allocate a mission's targets to its search agents (GA or greedy)",
@@ -32,9 +32,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--allocator",
-        choices=ALLOCATOR_CHOICES,
+        choices=sorted(ALLOCATORS),
         default="ga",
-        help="allocator (default %(default)s)",
+        help="; ".join(f"{a.name}: {a.help}" for a in ALLOCATORS.values())
+        + " (default %(default)s)",
     )
     parser.add_argument(
         "--seed", type=int, default=0, help="seed of the jitter and the GA (default %(default)s)"

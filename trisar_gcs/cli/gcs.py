@@ -18,6 +18,8 @@ DEFAULT_SEED = 1
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
+    from trisar_gcs.episode.variants import DEFAULT_VARIANT, variant_names
+
     parser = sub.add_parser(
         "gcs",
         help="fly the mission with running vehicles given their MAVLink URLs",
@@ -43,9 +45,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--variant",
-        choices=("full", "no-ga", "no-repulsion", "floor"),
-        default="full",
-        help="ablation cell (default %(default)s)",
+        choices=variant_names(),
+        default=DEFAULT_VARIANT,
+        help="ablation cell or ALLOCATOR+AVOIDANCE (default %(default)s)",
     )
     parser.add_argument(
         "--seed", type=int, default=DEFAULT_SEED, help="episode seed (default %(default)s)"
@@ -129,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
         )
         result = run_episode(
             scenario,
-            Variant(args.variant),
+            Variant.parse(args.variant),
             args.seed,
             fleet,
             backend=f"mavlink-{args.clock}",

@@ -66,11 +66,12 @@ BACKENDS: dict[str, Backend] = {
     )
 }
 DEFAULT_BACKEND = "jsbsim"  # five drone processes, lockstep; kinematic for quick checks
-VARIANTS = ("full", "no-ga", "no-repulsion", "floor")  # episode.variants.Variant values
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand and every backend's options."""
+    from trisar_gcs.episode.variants import DEFAULT_VARIANT, variant_names
+
     parser = sub.add_parser(
         "run",
         help="fly one episode and write its record",
@@ -93,9 +94,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--variant",
-        choices=VARIANTS,
-        default="full",
-        help="ablation cell: allocator ga/greedy x avoidance on/off (default %(default)s)",
+        choices=variant_names(),
+        default=DEFAULT_VARIANT,
+        help="the paper's ablation cell (full, no-ga, no-repulsion, floor) or any registered "
+        "ALLOCATOR+AVOIDANCE (default %(default)s)",
     )
     parser.add_argument(
         "--seed",
@@ -140,8 +142,8 @@ def run(args: argparse.Namespace) -> int:
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
     scenario = load_scenario(args.scenario or default_scenario_path())
-    variant = Variant(args.variant)
-    out = args.out or DEFAULT_OUT_ROOT / f"{scenario.name}-{variant.value}-s{args.seed}"
+    variant = Variant.parse(args.variant)
+    out = args.out or DEFAULT_OUT_ROOT / f"{scenario.name}-{variant.name}-s{args.seed}"
     args.out_dir = out  # backends may write beside the record (tlogs)
     backend = BACKENDS[args.backend]
     progress = _progress(getattr(args, "quiet", False))

@@ -1,14 +1,18 @@
 """One control step of the whole fleet: PSO output plus repulsion, clamped to v_max.
 
-The episode loop and the control benchmark both call `control_step`, so what is measured is what
-flies. Pure core: numpy only.
+The paper's two avoidance levels, `repulsion` and `off`, are this step with avoidance as the
+scenario writes it or switched off; the episode loop reaches them through the controller
+registry (`trisar_gcs.control.registry`), the control benchmark calls `control_step` directly,
+so what is measured is what flies. Pure core: numpy only.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from trisar_gcs.control.config import ControlConfig
+from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import clamp_speed, close_pairs
 from trisar_gcs.control.pso import penalty_reach_m, pso_velocities
 from trisar_gcs.control.repulsion import repulsion_velocities
@@ -35,3 +39,23 @@ def control_step(
         push = repulsion_velocities(pos_enu_m, config.boxes, avoid, near)
         vel = clamp_speed(vel + push, config.v_max_m_s)
     return vel
+
+
+def repulsion_step(
+    state: ControlInput, config: ControlConfig, rng: np.random.Generator
+) -> np.ndarray:
+    """The paper's level: PSO with penalties plus the linear repulsion term, as configured.
+
+    The scenario's AvoidanceParams are flown as written, so a mission file can switch the
+    repulsion term or the PSO penalties off alone.
+    """
+    return control_step(state.pos_enu_m, state.target_enu_m, state.has_target, config, rng)
+
+
+def off_step(state: ControlInput, config: ControlConfig, rng: np.random.Generator) -> np.ndarray:
+    """No collision avoidance: the PSO towards the target, without penalties or repulsion."""
+    if config.avoidance.repulsion or config.avoidance.pso_penalties:
+        config = replace(
+            config, avoidance=replace(config.avoidance, repulsion=False, pso_penalties=False)
+        )
+    return control_step(state.pos_enu_m, state.target_enu_m, state.has_target, config, rng)

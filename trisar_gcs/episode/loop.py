@@ -3,7 +3,9 @@
 Written against `fleet.Fleet` only, so the kinematic fleet and the MAVLink/Zenoh fleet of JSBSim
 drones run the same code. All randomness (ground-target jitter, allocation, PSO) comes from one
 `np.random.Generator` made from the seed, in that order, so a seed fixes the episode. The inner
-per-step work is one `control_step` call, one fleet step and a few array operations.
+per-step work is one call of the variant's controller (control/registry.py), one fleet step and
+a few array operations; the allocator and the controller are looked up by the variant's names,
+so the loop knows neither.
 """
 
 from __future__ import annotations
@@ -17,12 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from trisar_gcs.allocation import make_allocator
 from trisar_gcs.allocation.base import Allocation, Allocator
 from trisar_gcs.allocation.problem import AllocationProblem
-from trisar_gcs.control.config import ControlConfig
+from trisar_gcs.allocation.registry import make_allocator
+from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import BoxArrays
-from trisar_gcs.control.step import control_step
+from trisar_gcs.control.registry import controller
 from trisar_gcs.episode.blackboard import Blackboard
 from trisar_gcs.episode.fleet import Fleet, FleetSnapshot
 from trisar_gcs.episode.metrics import EpisodeMetrics, MetricsAccumulator
@@ -59,14 +61,14 @@ class EpisodeResult:
     scenario: Scenario
 
 
-def control_config(scenario: Scenario, variant: Variant) -> ControlConfig:
-    """Return the controller settings of a scenario flown as a variant."""
+def control_config(scenario: Scenario) -> ControlConfig:
+    """Return the controller settings of a scenario (avoidance as the scenario writes it)."""
     boxes = BoxArrays.from_corners((b.min_enu_m, b.max_enu_m) for b in scenario.obstacles)
     return ControlConfig(
         v_max_m_s=scenario.thresholds.v_max_m_s,
         dt_s=scenario.thresholds.dt_s,
         pso=scenario.pso,
-        avoidance=variant.avoidance(scenario.avoidance),
+        avoidance=scenario.avoidance,
         boxes=boxes,
     )
 
@@ -85,8 +87,9 @@ class _Episode:
             raise ValueError(f"fleet vehicles {fleet.vehicle_ids} != scenario agents {self.ids}")
         self.rng = np.random.default_rng(seed)
         self.targets = scenario.jittered_targets(self.rng)
-        self.allocator: Allocator = make_allocator(variant.allocator_name, scenario.ga)
-        self.config = control_config(scenario, variant)
+        self.allocator: Allocator = make_allocator(variant.allocator, scenario.ga)
+        self.controller = controller(variant.avoidance)
+        self.config = control_config(scenario)
         self.board = Blackboard(self.targets, self.ids)
         self.search = np.array([a.role is Role.SEARCH for a in scenario.agents])
         self.station = np.array([a.station_enu_m or (0.0, 0.0, 0.0) for a in scenario.agents])
@@ -121,13 +124,14 @@ class _Episode:
     def command(self, snap: FleetSnapshot) -> np.ndarray:
         """Return the velocity (N, 3) of every vehicle; lost ones get zero and count for no one."""
         target, has = self.setpoint_targets()
+        step = self.controller.step
         if snap.alive.all():
-            return control_step(snap.pos_enu_m, target, has, self.config, self.rng)
+            state = ControlInput(snap.pos_enu_m, snap.vel_enu_m_s, target, has)
+            return step(state, self.config, self.rng)
         vel = np.zeros((snap.count, 3))
         live = snap.alive
-        vel[live] = control_step(
-            snap.pos_enu_m[live], target[live], has[live], self.config, self.rng
-        )
+        state = ControlInput(snap.pos_enu_m[live], snap.vel_enu_m_s[live], target[live], has[live])
+        vel[live] = step(state, self.config, self.rng)
         return vel
 
     def handle_losses(self, before: np.ndarray, snap: FleetSnapshot, step: int) -> None:
@@ -233,7 +237,7 @@ def run_episode(
     logger.info(
         "seed %d %s: %s in %d steps",
         seed,
-        variant.value,
+        variant.name,
         "completed" if record.completed else "not completed",
         record.steps,
     )
@@ -278,7 +282,7 @@ def _record(
     }
     return EpisodeRecord(
         seed=ep.seed,
-        variant=ep.variant.value,
+        variant=ep.variant.name,
         backend=backend,
         scenario=ScenarioRef(s.name, s.path, s.sha256),
         completed=ep.board.all_reached,

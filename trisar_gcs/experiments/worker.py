@@ -113,7 +113,7 @@ def _attempt(
     shutil.rmtree(tmp, ignore_errors=True)
     with fleets.episode_fleet() as fleet:
         result = run_episode(
-            scenario, Variant(job["variant"]), int(job["seed"]), fleet, backend=backend
+            scenario, Variant.parse(job["variant"]), int(job["seed"]), fleet, backend=backend
         )
     lost = [v for v, rec in result.record.vehicles.items() if rec.lost_at_step is not None]
     if lost:  # the study's vehicles never fail on purpose: a loss is a stalled or dead process

@@ -12,7 +12,7 @@ import pytest
 from trisar_gcs.episode.kinematic import KinematicFleet
 from trisar_gcs.episode.loop import EpisodeResult, run_episode, write_episode
 from trisar_gcs.episode.record import TRAJECTORY_KEYS
-from trisar_gcs.episode.variants import Variant
+from trisar_gcs.episode.variants import PAPER_VARIANTS, Variant
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 REQUIRED = {
@@ -40,13 +40,13 @@ def _fly(s: Scenario, variant: Variant, seed: int, **fleet_kw: object) -> Episod
         return run_episode(s, variant, seed, fleet)
 
 
-@pytest.mark.parametrize("variant", list(Variant))
+@pytest.mark.parametrize("variant", PAPER_VARIANTS.values(), ids=list(PAPER_VARIANTS))
 def test_every_variant_completes_on_the_metropolis(metropolis: Scenario, variant: Variant) -> None:
     rec = _fly(metropolis, variant, 11).record
     assert rec.completed and 0 < rec.steps < metropolis.thresholds.max_steps
     assert set(rec.targets) == {t.target_id for t in metropolis.targets}
     assert all(t.reached_step is not None for t in rec.targets.values())
-    assert rec.allocation.allocator == variant.allocator_name
+    assert rec.allocation.allocator == variant.allocator
     assert sorted(sum(rec.allocation.assignment.values(), ())) == sorted(rec.targets)
     assert rec.path_length_m == pytest.approx(sum(v.path_length_m for v in rec.vehicles.values()))
     assert rec.energy_pct == pytest.approx(
@@ -134,11 +134,20 @@ def test_written_episode_has_record_trajectories_and_plot(
     ]
 
 
-def test_variants_map_to_the_paper_s_two_by_two(metropolis: Scenario) -> None:
-    table = {v: (v.allocator_name, v.avoidance(metropolis.avoidance)) for v in Variant}
-    assert table[Variant.FULL][0] == "ga" and table[Variant.NO_GA][0] == "greedy"
-    assert table[Variant.NO_REPULSION][0] == "ga" and table[Variant.FLOOR][0] == "greedy"
-    for v in (Variant.FULL, Variant.NO_GA):
-        assert table[v][1].repulsion and table[v][1].pso_penalties
-    for v in (Variant.NO_REPULSION, Variant.FLOOR):
-        assert not table[v][1].repulsion and not table[v][1].pso_penalties
+def test_variants_map_to_the_paper_s_two_by_two() -> None:
+    table = {name: (v.allocator, v.avoidance) for name, v in PAPER_VARIANTS.items()}
+    assert table == {
+        "full": ("ga", "repulsion"),
+        "no-ga": ("greedy", "repulsion"),
+        "no-repulsion": ("ga", "off"),
+        "floor": ("greedy", "off"),
+    }
+    assert all(Variant.parse(name).name == name for name in PAPER_VARIANTS)
+
+
+def test_any_registered_pair_is_a_variant_and_an_unknown_one_is_refused() -> None:
+    assert Variant.parse("greedy+repulsion") == Variant.NO_GA
+    assert Variant.parse("ga+off").name == "no-repulsion"
+    for bad in ("ga+warp", "aco+off", "fast"):
+        with pytest.raises(ValueError, match="is not one of"):
+            Variant.parse(bad)

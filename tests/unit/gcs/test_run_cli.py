@@ -10,6 +10,7 @@ import pytest
 from trisar_gcs.cli import run as run_cli
 from trisar_gcs.cli.main import EXIT_OK, EXIT_USAGE, main
 from trisar_gcs.episode.record import strip_wall_time
+from trisar_gcs.episode.variants import PAPER_VARIANTS
 
 
 def _run(tmp: Path, *extra: str) -> dict:
@@ -18,7 +19,7 @@ def _run(tmp: Path, *extra: str) -> dict:
     return json.loads((tmp / "episode.json").read_text())
 
 
-@pytest.mark.parametrize("variant", run_cli.VARIANTS)
+@pytest.mark.parametrize("variant", PAPER_VARIANTS)
 def test_every_variant_runs_to_completion(
     variant: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
