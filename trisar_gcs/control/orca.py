@@ -25,7 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import BoxArrays, norms
+from trisar_gcs.control.step import off_step
 
 # Measured on the JSBSim quadcopter (docs/avoidance.md): it holds ACC_MAX_XY = 5 m/s^2.
 DEFAULT_ACCEL_LIMIT_M_S2 = 5.0
@@ -428,3 +430,20 @@ def solve_velocity(hard: list[Plane], soft: list[Plane], pref: V3, v_max: float)
             return _lp4(planes, len(hard), len(hard), v_max, result)
         result = _lp4(planes, len(hard), failed, v_max, result)
     return result
+
+
+def orca_step(state: ControlInput, config: ControlConfig, rng: np.random.Generator) -> np.ndarray:
+    """The `orca` level: the PSO towards the target (no penalties, no repulsion) is each agent's
+    preferred velocity; ORCA keeps agents and boxes apart around it, within v_max."""
+    pref = off_step(state, config, rng)
+    return orca_velocities(
+        state.pos_enu_m,
+        state.vel_enu_m_s,
+        pref,
+        boxes=config.boxes,
+        d_safe_m=config.avoidance.d_safe_m,
+        v_max_m_s=config.v_max_m_s,
+        dt_s=config.dt_s,
+        params=OrcaParams(),
+        rng=rng,
+    )

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from trisar_gcs.control.config import ControlConfig, ControlInput
+from trisar_gcs.control.orca import orca_step
+from trisar_gcs.control.repulsion_code import repulsion_code_step
 from trisar_gcs.control.step import off_step, repulsion_step
 
 ControlStep = Callable[[ControlInput, ControlConfig, np.random.Generator], np.ndarray]
@@ -49,6 +51,17 @@ CONTROLLERS: dict[str, Controller] = {
             "repulsion",
             "the paper's: PSO with collision penalties plus linear repulsion",
             repulsion_step,
+        ),
+        Controller(
+            "repulsion-code",
+            "the paper's public code: PSO with penalties plus its horizontal peer push and zone "
+            "escape",
+            repulsion_code_step,
+        ),
+        Controller(
+            "orca",
+            "PSO towards the target as preference, 3-D ORCA against agents and boxes",
+            orca_step,
         ),
     )
 }
