@@ -1,9 +1,9 @@
 """A fleet reset between episodes flies like a fresh fleet: same inputs, identical trajectories.
 
 The study runner resets one long-lived fleet per worker (sim/reset) where `trisar run` starts a
-fresh one; ARCHITECTURE says a seed fixes the episode, so both must fly it bit for bit. Regression
-of the reset start differing from a fresh start in the last bits (JSBSim IC rounding), which the
-episode then amplified (161 steps fresh, 162 and 144 after resets, on the same seed).
+fresh one; docs/architecture.md#time says a seed fixes the episode, so both must fly it bit for bit.
+Regression of the reset start differing from a fresh start in the last bits (JSBSim IC rounding),
+which the episode then amplified (161 steps fresh, 162 and 144 after resets, on the same seed).
 """
 
 from __future__ import annotations

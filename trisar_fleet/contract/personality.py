@@ -3,7 +3,7 @@
 A vehicle presents itself either ArduCopter-like (HEARTBEAT.autopilot = 3, plain custom_mode
 integers) or PX4-like (autopilot = 12, custom_mode = main_mode << 16 | sub_mode << 24); the ground
 station reads which from the heartbeat. Numbers are those of ArduCopter's mode enum and PX4's
-px4_custom_mode.h (see shared/reference/mavlink-contract.md section 2.7); a unit test checks them
+px4_custom_mode.h (see docs/vehicle-mavlink.md#modes); a unit test checks them
 against pymavlink's own tables.
 """
 

@@ -1,11 +1,11 @@
 """Simulation-control messages on trisar/<fleet>/sim/: the lockstep clock, resets, wind.
 
-Lockstep, per 10 Hz control step k (ARCHITECTURE.md, Time): the ground station sends each vehicle
-its setpoint over MAVLink, then publishes ClockTick k naming, per vehicle id, the MAVLink header
-sequence number (0-255) of the last SET_POSITION_TARGET_* it sent that vehicle, or nothing for a
-vehicle it sent none; the vehicle waits (bounded) until it holds that setpoint, advances its physics
-to `t_next_s`, and publishes its state with `tick = k`. A real autopilot has none of this, and no
-vehicle-control path may depend on it.
+Lockstep, per 10 Hz control step k (docs/architecture.md#time): the ground station sends each
+vehicle its setpoint over MAVLink, then publishes ClockTick k naming, per vehicle id, the MAVLink
+header sequence number (0-255) of the last SET_POSITION_TARGET_* it sent that vehicle, or nothing
+for a vehicle it sent none; the vehicle waits (bounded) until it holds that setpoint, advances its
+physics to `t_next_s`, and publishes its state with `tick = k`. A real autopilot has none of this,
+and no vehicle-control path may depend on it.
 """
 
 from __future__ import annotations

@@ -1,10 +1,11 @@
 """COMMAND_LONG / COMMAND_INT and SET_MODE: one MAV_RESULT per command, and why if refused.
 
 Each handler asks the vehicle and turns its Accepted / Refused outcome into MAV_RESULT ACCEPTED,
-TEMPORARILY_REJECTED or DENIED (mavlink-contract.md 2.4). Repeats are safe because the vehicle's
-commands are idempotent. The personality decides mode numbering, how NAV_TAKEOFF's altitude is
-read (ArduCopter: param 7 above home; PX4: param 7 AMSL, NaN meaning MIS_TAKEOFF_ALT) and PX4's
-OFFBOARD gate. The endpoint sends the ACK, the STATUSTEXT and any message a command asked for.
+TEMPORARILY_REJECTED or DENIED (docs/vehicle-mavlink.md#commands). Repeats are safe because the
+vehicle's commands are idempotent. The personality decides mode numbering, how NAV_TAKEOFF's
+altitude is read (ArduCopter: param 7 above home; PX4: param 7 AMSL, NaN meaning MIS_TAKEOFF_ALT)
+and PX4's OFFBOARD gate. The endpoint sends the ACK, the STATUSTEXT and any message a command asked
+for.
 """
 
 from __future__ import annotations

@@ -84,7 +84,7 @@ PX4_ALIASES = {  # PX4's names for vehicle parameters of the same unit and meani
 
 
 class EndpointVehicle(CommandedVehicle, Protocol):
-    """The Vehicle as the endpoint drives it (see interfaces.md, Vehicle)."""
+    """The Vehicle as the endpoint drives it (trisar_fleet/vehicle/vehicle.py: Vehicle)."""
 
     def set_velocity(self, sp: VelocitySetpoint) -> CommandOutcome: ...
     def gcs_heartbeat(self) -> None: ...

@@ -1,8 +1,9 @@
 """PX4's offboard rules, by sim time: the setpoint stream as proof of life, and the loss failsafe.
 
 PX4 accepts OFFBOARD only once setpoints have streamed at more than 2 Hz for more than 1 s
-(mavlink-contract.md 2.6), and leaves OFFBOARD when no setpoint came for COM_OF_LOSS_T seconds,
-running COM_OBL_RC_ACT. Pure: fed setpoint arrival times, asked questions at a sim time.
+(docs/vehicle-mavlink.md#velocity-setpoints), and leaves OFFBOARD when no setpoint came for
+COM_OF_LOSS_T seconds, running COM_OBL_RC_ACT. Pure: fed setpoint arrival times, asked questions at
+a sim time.
 """
 
 from __future__ import annotations

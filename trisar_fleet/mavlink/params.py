@@ -2,8 +2,8 @@
 
 PARAM_VALUE carries a float. ArduPilot casts integer parameters to float (C cast); PX4 copies the
 int32's bytes into the float (bytewise); MAVSDK picks by HEARTBEAT.autopilot, so each personality
-encodes consistently (mavlink-contract.md 2.8). Sources are anything with `ParamSource`'s four
-methods: the vehicle's own table (through an adapter) and the endpoint's own PX4 offboard
+encodes consistently (docs/vehicle-mavlink.md#parameters). Sources are anything with `ParamSource`'s
+four methods: the vehicle's own table (through an adapter) and the endpoint's own PX4 offboard
 parameters. Aliases give a personality's wire name to a source parameter (PX4 MIS_TAKEOFF_ALT).
 """
 

@@ -1,8 +1,8 @@
 """Which telemetry message is due when, by sim time; changed by SET_MESSAGE_INTERVAL and streams.
 
 Pure: message ids are plain integers (MAVLink message ids), times are sim seconds. Rates follow
-PX4's GCS-link defaults (mavlink-contract.md 2.9) scaled so a hovering drone costs little CPU.
-REQUEST_DATA_STREAM groups follow ArduPilot's stream groups (GCS_MAVLink streams).
+PX4's GCS-link defaults (docs/vehicle-mavlink.md#telemetry-streams) scaled so a hovering drone costs
+little CPU. REQUEST_DATA_STREAM groups follow ArduPilot's stream groups (GCS_MAVLink streams).
 """
 
 from __future__ import annotations

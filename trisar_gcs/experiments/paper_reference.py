@@ -1,6 +1,6 @@
 """The TriSAR paper's published figures, kept in one place for the report to set beside ours.
 
-Source: ../shared/reference/trisar-spec.md and the paper's Tables "ablation" and "anova" and its
+Source: docs/study.md#the-papers-results and the paper's Tables "ablation" and "anova" and its
 Computational Cost section (n = 30 per variant; allocation timed on n = 5 only). Pure data.
 """
 

@@ -199,7 +199,7 @@ def _header(meta: ReportMeta) -> list[str]:
 
 
 _PRIMARY_NOTE = (
-    'Violation-steps are the paper\'s metric (trisar-spec.md, "Metrics of one episode"): for '
+    "Violation-steps are the paper's metric (docs/study.md#metrics): for "
     "every control step, every pair of drones closer than d_safe counts one violation-step, and "
     "an episode with at least one counts in the last column. Drone-obstacle violations are not "
     "in this table; they have their own section below."

@@ -1,7 +1,7 @@
 """One MAVLink 2 link to one vehicle: the only ground-side importer of pymavlink.
 
 Written against the MAVLink protocol as ArduPilot Copter and PX4 speak it (see
-shared/reference/mavlink-contract.md), never against the project's own vehicles: the personality
+docs/vehicle-mavlink.md), never against the project's own vehicles: the personality
 comes from HEARTBEAT.autopilot, modes go through the contract's mode tables, take-off follows
 each stack's own recipe (ArduCopter: GUIDED, arm, NAV_TAKEOFF p7 = relative altitude; PX4: arm,
 MIS_TAKEOFF_ALT, NAV_TAKEOFF with p7 NaN, then stream setpoints before OFFBOARD), and velocity
