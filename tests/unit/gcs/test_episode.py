@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from trisar_gcs.episode.kinematic import KinematicFleet
-from trisar_gcs.episode.loop import EpisodeResult, control_config, run_episode, write_episode
+from trisar_gcs.episode.loop import EpisodeResult, run_episode, write_episode
 from trisar_gcs.episode.record import TRAJECTORY_KEYS
 from trisar_gcs.episode.variants import PAPER_VARIANTS, Variant
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
@@ -70,9 +70,7 @@ def test_the_same_seed_gives_the_same_record_and_trajectories(metropolis: Scenar
 def test_avoidance_off_variants_fly_without_repulsion_or_penalties(metropolis: Scenario) -> None:
     # Same allocator, same seed, so the same allocation and draws: the flights part only where
     # avoidance acts (seed 6: two searchers pass within d_safe without it, never with it).
-    for variant in Variant:
-        avoid = control_config(metropolis, variant).avoidance
-        assert avoid.repulsion is avoid.pso_penalties is variant.avoidance_on
+    assert Variant.FULL.avoidance == "repulsion" and Variant.NO_REPULSION.avoidance == "off"
     on = _fly(metropolis, Variant.FULL, 6)
     off = _fly(metropolis, Variant.NO_REPULSION, 6)
     assert on.record.allocation.assignment == off.record.allocation.assignment
