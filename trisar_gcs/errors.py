@@ -8,7 +8,10 @@ Tree::
         ├── LinkError                          a MAVLink vehicle link failed
         │   ├── ConnectTimeout                 no heartbeat in time
         │   ├── CommandTimeout                 no COMMAND_ACK / PARAM_VALUE in time
-        │   └── CommandRejected(command, result, reason)
+        │   ├── CommandRejected(command, result, reason)
+        │   ├── MissionTimeout                 a mission-protocol transfer went unanswered
+        │   ├── MissionRejected(operation, result)   MISSION_ACK with an error
+        │   └── NavigationTimeout              a goto or a mission did not get there in time
         └── ClockStalled(tick, missing_ids)    lockstep vehicles did not answer a tick
 """
 
@@ -53,6 +56,23 @@ class CommandRejected(LinkError):
         self.command = command
         self.result = result
         self.reason = reason
+
+
+class MissionTimeout(LinkError):
+    """A mission-protocol transfer (upload, download, clear) got no answer after its retries."""
+
+
+class MissionRejected(LinkError):
+    """The vehicle ended a mission-protocol transfer with a MISSION_ACK other than ACCEPTED."""
+
+    def __init__(self, operation: str, result: str) -> None:
+        super().__init__(f"{operation} refused by the vehicle: {result}")
+        self.operation = operation
+        self.result = result
+
+
+class NavigationTimeout(LinkError):
+    """A goto, a mission item or a mission's end was not reached within the wait."""
 
 
 class ClockStalled(GcsError):

@@ -92,11 +92,17 @@ class Heartbeat:
 
 @dataclass(frozen=True, slots=True)
 class CommandSpec:
-    """One COMMAND_LONG to send: its id, a name for messages, and its seven parameters."""
+    """One command to send: its id, a name for messages, and its seven parameters.
+
+    With `int_frame` set it goes as COMMAND_INT in that MAV_FRAME, params 5 and 6 being
+    latitude and longitude in degrees (sent as degE7, exact to a centimetre where COMMAND_LONG's
+    float32 would round to a metre); otherwise as COMMAND_LONG.
+    """
 
     name: str
     command_id: int
     params: tuple[float, float, float, float, float, float, float]
+    int_frame: int | None = None
 
 
 def _spec(name: str, command_id: int, *params: float) -> CommandSpec:
@@ -118,8 +124,12 @@ def disarm_command(force: bool = False) -> CommandSpec:
 def mode_command(personality: Personality, mode: FlightMode) -> CommandSpec:
     """MAV_CMD_DO_SET_MODE: p1 custom-mode flag, p2 custom (ArduCopter) or main mode, p3 PX4 sub."""
     custom = mode_table(personality).custom_mode(mode)
+    return custom_mode_command(personality, custom, f"SET_MODE {mode.name}")
+
+
+def custom_mode_command(personality: Personality, custom: int, name: str) -> CommandSpec:
+    """MAV_CMD_DO_SET_MODE of a raw custom_mode (for modes FlightMode does not name, like AUTO)."""
     flag = float(mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED)
-    name = f"SET_MODE {mode.name}"
     if personality is Personality.PX4:
         return _spec(name, mavlink2.MAV_CMD_DO_SET_MODE, flag, (custom >> 16) & 0xFF, custom >> 24)
     return _spec(name, mavlink2.MAV_CMD_DO_SET_MODE, flag, float(custom))
@@ -270,6 +280,7 @@ class MavlinkLink(Closing):
         self._mav = mavlink2.MAVLink(_Writer(self), GCS_SYSTEM_ID, GCS_COMPONENT_ID)
         self._mav.robust_parsing = True
         self._tlog: BinaryIO | None = open(tlog_path, "wb") if tlog_path else None  # noqa: SIM115
+        self._extra_msg_ids = extra_msg_ids
         self._decoded = _DECODED_IDS | extra_msg_ids
         self._on_message = on_message
         self._residual = b""
@@ -287,6 +298,8 @@ class MavlinkLink(Closing):
         self.target_echo: tuple[float, float, float, float] | None = None
         self.frames_in = 0
         self.frames_bad = 0
+        self._listeners: dict[int, list[Callable[[Any], None]]] = {}
+        self._next_heartbeat_s = -math.inf
 
     # -- receiving -------------------------------------------------------------------------
 
@@ -357,6 +370,31 @@ class MavlinkLink(Closing):
             self.params[name] = float(msg.param_value)
         if self._on_message is not None:
             self._on_message(msg)
+        for listener in self._listeners.get(msg_id, ()):
+            listener(msg)
+
+    def subscribe(
+        self, msg_ids: frozenset[int], listener: Callable[[Any], None]
+    ) -> Callable[[], None]:
+        """Decode these message ids too and hand each to listener; return the unsubscriber.
+
+        For calls that need telemetry only while they run (mission transfers, goto waits), so
+        a link that streams setpoints decodes no more than it did.
+        """
+        for msg_id in msg_ids:
+            self._listeners.setdefault(msg_id, []).append(listener)
+        self._decoded = self._decoded | msg_ids
+
+        def unsubscribe() -> None:
+            for msg_id in msg_ids:
+                listeners = self._listeners.get(msg_id, [])
+                if listener in listeners:
+                    listeners.remove(listener)
+                if not listeners:
+                    self._listeners.pop(msg_id, None)
+            self._decoded = _DECODED_IDS | self._extra_msg_ids | frozenset(self._listeners)
+
+        return unsubscribe
 
     def _on_heartbeat(self, msg: Any, now_s: float) -> None:
         if msg.type == mavlink2.MAV_TYPE_GCS or msg.get_srcComponent() != AUTOPILOT_COMPONENT_ID:
@@ -440,10 +478,37 @@ class MavlinkLink(Closing):
             mavlink2.MAV_TYPE_GCS, mavlink2.MAV_AUTOPILOT_INVALID, 0, 0, mavlink2.MAV_STATE_ACTIVE
         )
 
+    def keep_alive(self) -> None:
+        """Send the GCS heartbeat if a second has passed since the last (for blocking calls)."""
+        now_s = time.monotonic()
+        if now_s >= self._next_heartbeat_s:
+            self.send_heartbeat()
+            self._next_heartbeat_s = now_s + 1.0
+
+    @property
+    def mav(self) -> Any:
+        """Return the pymavlink encoder whose *_send methods go out (and to the tlog) here."""
+        return self._mav
+
     def send_command(self, spec: CommandSpec, confirmation: int = 0) -> None:
-        """Send one COMMAND_LONG (no wait); `begin` is what waits for its ACK."""
-        self._mav.command_long_send(
-            self._target(), AUTOPILOT_COMPONENT_ID, spec.command_id, confirmation, *spec.params
+        """Send one COMMAND_LONG or COMMAND_INT (no wait); `begin` is what waits for its ACK."""
+        if spec.int_frame is None:
+            self._mav.command_long_send(
+                self._target(), AUTOPILOT_COMPONENT_ID, spec.command_id, confirmation, *spec.params
+            )
+            return
+        p = spec.params
+        self._mav.command_int_send(
+            self._target(),
+            AUTOPILOT_COMPONENT_ID,
+            spec.int_frame,
+            spec.command_id,
+            0,  # current: unused
+            0,  # autocontinue: unused
+            *p[:4],
+            round(p[4] * 1e7) if math.isfinite(p[4]) else 0,
+            round(p[5] * 1e7) if math.isfinite(p[5]) else 0,
+            p[6],
         )
 
     def send_velocity(self, vel_enu_m_s: Vec3, time_boot_ms: int = 0) -> int:
