@@ -70,6 +70,7 @@ def test_the_same_seed_gives_the_same_record_and_trajectories(metropolis: Scenar
 def test_avoidance_off_variants_fly_without_repulsion_or_penalties(metropolis: Scenario) -> None:
     # Same allocator, same seed, so the same allocation and draws: the flights part only where
     # avoidance acts (seed 6: two searchers pass within d_safe without it, never with it).
+    assert Variant.FULL.avoidance == "repulsion" and Variant.NO_REPULSION.avoidance == "off"
     on = _fly(metropolis, Variant.FULL, 6)
     off = _fly(metropolis, Variant.NO_REPULSION, 6)
     assert on.record.allocation.assignment == off.record.allocation.assignment
