@@ -15,11 +15,12 @@ import time
 from typing import Any
 
 from benchmarks._common import emit, parser, print_table, stats_ms
+from trisar_gcs.backends import EpisodeFleets
+from trisar_gcs.episode.kinematic import KinematicFleets
 from trisar_gcs.episode.loop import run_episode
 from trisar_gcs.episode.variants import Variant
 from trisar_gcs.experiments.jsbsim_fleets import JsbsimFleets
 from trisar_gcs.experiments.runner import free_port_block
-from trisar_gcs.experiments.worker import EpisodeFleets, KinematicFleets
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 STUDY_EPISODES = 120  # 4 variants x 30

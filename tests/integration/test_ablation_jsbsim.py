@@ -40,6 +40,14 @@ def test_jsbsim_study_runs_on_reused_fleets_and_repeats_exactly(tmp_path: Path) 
     records = [json.loads(p.read_text()) for p in (tmp_path / "a" / "episodes").glob("*/*.json")]
     assert {r["backend"] for r in records} == {"jsbsim"}
     assert all(r["start_phase"]["sim_time_s"] > 0 for r in records)  # took off to the ring
+    for r in records:  # the worker's records carry their backend's info, as `trisar run`'s do
+        info = r["backend_info"]
+        assert (info["clock"], info["personality"], info["losses"]) == (
+            "lockstep",
+            "arducopter",
+            [],
+        )
+        assert info["start_phase"]["steps"] > 0 and info["timing"]["episode_sim_s"] > 0
     second = _study(tmp_path / "b")
     drop = "alloc_time_ms"  # wall time, the only figure allowed to differ
     assert [{k: v for k, v in r.items() if k != drop} for r in second] == [

@@ -12,7 +12,7 @@ import shlex
 import sys
 from pathlib import Path
 
-DEFAULT_BACKEND = "jsbsim"  # the real stack: drone processes over MAVLink + Zenoh
+from trisar_gcs.backends import DEFAULT_BACKEND, study_backends
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -31,9 +31,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--backend",
-        choices=("jsbsim", "kinematic"),
+        choices=sorted(study_backends()),
         default=DEFAULT_BACKEND,
-        help="fleet backend (default %(default)s)",
+        help="; ".join(f"{b.name}: {b.help}" for b in study_backends().values())
+        + " (default %(default)s)",
     )
     parser.add_argument(
         "--scenario", type=Path, default=None, help="mission file (default: the paper's metropolis)"

@@ -10,7 +10,6 @@ ones are. Writes DIR/episode.json like `trisar run`.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 DEFAULT_SEED = 1
@@ -94,50 +93,22 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Attach to the vehicles, fly one episode, write its record."""
-    from dataclasses import replace
-
-    from trisar_fleet.contract.zenoh_config import DEFAULT_ZENOH_ENDPOINT
+    from trisar_gcs.backends import BACKENDS
     from trisar_gcs.cli.run import _progress, summary_line
     from trisar_gcs.episode.loop import run_episode, write_episode
     from trisar_gcs.episode.variants import Variant
-    from trisar_gcs.errors import ScenarioError
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
-    from trisar_gcs.stack.stack import FleetStack, StackConfig
 
     scenario = load_scenario(args.scenario or default_scenario_path())
-    if len(args.mavlink) != len(scenario.agents):
-        raise ScenarioError(
-            str(scenario.path),
-            "agents",
-            f"{len(scenario.agents)} agents but {len(args.mavlink)} --mavlink URLs",
-        )
-    config = StackConfig(
-        fleet=args.fleet,
-        spawns_enu_m=(),
-        origin=scenario.origin,
-        lockstep=args.clock == "lockstep",
-        dt_s=scenario.thresholds.dt_s,
-        zenoh_connect=args.zenoh_connect,
-        zenoh_listen=None if args.zenoh_connect else (args.zenoh_listen or DEFAULT_ZENOH_ENDPOINT),
-        mavlink_urls=tuple(args.mavlink),
-        tlog_dir=args.out / "tlogs",
-    )
-    quiet = getattr(args, "quiet", False)
-    with FleetStack(config) as stack:
-        fleet = stack.episode_fleet(
-            [a.agent_id for a in scenario.agents],
-            land_at_finish=not args.no_land,
-            on_phase=None if quiet else lambda p: print(f"phase: {p}", file=sys.stderr),
-        )
+    with BACKENDS["mavlink"].open_fleet(args, scenario) as fleet:
         result = run_episode(
             scenario,
             Variant.parse(args.variant),
             args.seed,
             fleet,
             backend=f"mavlink-{args.clock}",
-            progress=_progress(quiet),
+            progress=_progress(getattr(args, "quiet", False)),
         )
-        result = replace(result, record=replace(result.record, backend_info=fleet.record_info()))
     path = write_episode(result, args.out, plot=not args.no_plot)
     print(summary_line(result.record.to_dict(), path))
     return 0

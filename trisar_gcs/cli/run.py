@@ -1,9 +1,8 @@
 """`trisar run`: fly one episode of a scenario as one ablation variant and write its record.
 
 Writes DIR/episode.json (the record), DIR/trajectories.npz and DIR/trajectory.png, prints a
-one-line summary on stdout and progress on stderr. Backends are entries of `BACKENDS`: each
-names how to open a fleet for a scenario and which extra options it takes, so a new backend is
-one entry (its options appear under its own argument group).
+one-line summary on stdout and progress on stderr. Backends come from the one registry,
+`trisar_gcs.backends` (each backend's options appear under its own argument group).
 """
 
 from __future__ import annotations
@@ -11,61 +10,15 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-if TYPE_CHECKING:
-    from trisar_gcs.mission.scenario import Scenario
+from trisar_gcs.backends import BACKENDS, DEFAULT_BACKEND, launching_backends
 
 TTY_EVERY_STEPS = 10
 LOG_EVERY_STEPS = 100
 DEFAULT_SEED = 1
 DEFAULT_OUT_ROOT = Path("runs")
-
-
-@dataclass(frozen=True, slots=True)
-class Backend:
-    """A way to fly episodes.
-
-    `open_fleet(args, scenario)` returns a context manager yielding an `episode.fleet.Fleet`;
-    `add_arguments(group)` registers the backend's own options (imports stay inside both).
-    """
-
-    name: str
-    help: str
-    open_fleet: Callable[[argparse.Namespace, Scenario], Any]
-    add_arguments: Callable[[argparse._ArgumentGroup], None] | None = None
-
-
-def _open_kinematic(args: argparse.Namespace, scenario: Scenario) -> Any:
-    from trisar_gcs.episode.kinematic import KinematicFleet
-
-    return KinematicFleet.for_scenario(scenario)
-
-
-def _open_jsbsim(args: argparse.Namespace, scenario: Scenario) -> Any:
-    from trisar_gcs.cli._jsbsim_backend import open_fleet
-
-    return open_fleet(args, scenario)
-
-
-def _jsbsim_arguments(group: argparse._ArgumentGroup) -> None:
-    from trisar_gcs.cli._jsbsim_backend import add_arguments
-
-    add_arguments(group)
-
-
-BACKENDS: dict[str, Backend] = {
-    b.name: b
-    for b in (
-        Backend("kinematic", "point masses, p += v dt (the paper's setup)", _open_kinematic),
-        Backend(
-            "jsbsim", "JSBSim drone processes over MAVLink + Zenoh", _open_jsbsim, _jsbsim_arguments
-        ),
-    )
-}
-DEFAULT_BACKEND = "jsbsim"  # five drone processes, lockstep; kinematic for quick checks
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -79,11 +32,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="example: trisar run --backend kinematic --variant no-ga --seed 7 --out runs/s7",
     )
+    backends = launching_backends()
     parser.add_argument(
         "--backend",
-        choices=sorted(BACKENDS),
+        choices=sorted(backends),
         default=DEFAULT_BACKEND,
-        help="; ".join(f"{b.name}: {b.help}" for b in BACKENDS.values()) + " (default %(default)s)",
+        help="; ".join(f"{b.name}: {b.help}" for b in backends.values()) + " (default %(default)s)",
     )
     parser.add_argument(
         "--scenario",
@@ -113,7 +67,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help=f"output directory (default {DEFAULT_OUT_ROOT}/SCENARIO-VARIANT-sSEED)",
     )
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG (default: draw it)")
-    for b in BACKENDS.values():
+    for b in backends.values():
         if b.add_arguments is not None:
             b.add_arguments(parser.add_argument_group(f"{b.name} backend"))
     parser.set_defaults(run=run)
@@ -155,9 +109,6 @@ def run(args: argparse.Namespace) -> int:
         finally:
             if progress is not None and sys.stderr.isatty():
                 print(file=sys.stderr)
-        info = getattr(fleet, "record_info", None)  # optional backend hook
-        if info is not None:
-            result = replace(result, record=replace(result.record, backend_info=info()))
     path = write_episode(result, out, plot=not args.no_plot)
     print(summary_line(result.record.to_dict(), path))
     return 0

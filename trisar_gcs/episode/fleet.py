@@ -10,6 +10,7 @@ one episode is::
         fleet.send_setpoints(v)      # (N, 3) ENU m/s; rows of dead vehicles are ignored
         snap = fleet.step()          # advance one control step dt, return states at t(k+1)
     fleet.finish()                   # land / hold; the fleet stays open
+    fleet.record_info()              # what the record keeps about the backend (backend_info)
     fleet.close()                    # the owner closes (context manager)
 
 Vehicle i of the fleet is agent i of the scenario (MAVLink system id i + 1); `vehicle_ids` must
@@ -20,7 +21,7 @@ equal the scenario's agent ids in order. A vehicle that is lost (link or battery
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -102,4 +103,12 @@ class Fleet(Protocol):
 
     def finish(self) -> None:
         """End the mission: land (MAVLink) or stop (kinematic); bounded in time."""
+        ...
+
+    def record_info(self) -> dict[str, Any]:
+        """Return what the episode's record keeps about this backend (its `backend_info`).
+
+        JSON-able; wall-clock figures go under a "timing" key (the determinism check drops
+        those), everything else must follow from the seed. Called once, after `finish`.
+        """
         ...

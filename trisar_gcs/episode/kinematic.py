@@ -8,9 +8,10 @@ at a scheduled step (`failures`, for tests and failure studies). Pure: numpy onl
 
 from __future__ import annotations
 
+import contextlib
 import logging
-from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Iterator, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -140,5 +141,28 @@ class KinematicFleet(Closing):
         self._cmd[:] = 0.0
         self._vel[:] = 0.0
 
+    def record_info(self) -> dict[str, Any]:
+        """Nothing to add: a point mass has no clock, autopilot or start phase to report."""
+        return {}
+
     def close(self) -> None:
         """Nothing to release; present so every fleet is closed the same way."""
+
+
+class KinematicFleets:
+    """A study worker's fleets: a fresh point-mass fleet per episode, at the spawn ring."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self._scenario = scenario
+
+    @contextlib.contextmanager
+    def episode_fleet(self) -> Iterator[KinematicFleet]:
+        """Yield a new KinematicFleet of the scenario's agents."""
+        with KinematicFleet.for_scenario(self._scenario) as fleet:
+            yield fleet
+
+    def discard(self) -> None:
+        """Nothing to drop: every episode has its own fleet."""
+
+    def close(self) -> None:
+        """Nothing outlives an episode."""

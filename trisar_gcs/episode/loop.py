@@ -16,6 +16,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -229,10 +230,18 @@ def run_episode(
     ep.board.mark_reached(snap.pos_enu_m, snap.alive, 0, th.reach_3d_m, th.reach_horizontal_m)
     snap, history, control_ns, step_ns = ep.fly(snap, metrics, progress)
     fleet.finish()
+    backend_info = fleet.record_info()
     result = metrics.result()
     timing = _timing(wall0, alloc_ms + ep.realloc_ms, control_ns, step_ns)
     record = _record(
-        ep, backend=backend, m=result, allocation=allocation, start=start, last=snap, timing=timing
+        ep,
+        backend=backend,
+        backend_info=backend_info,
+        m=result,
+        allocation=allocation,
+        start=start,
+        last=snap,
+        timing=timing,
     )
     logger.info(
         "seed %d %s: %s in %d steps",
@@ -261,6 +270,7 @@ def _record(
     ep: _Episode,
     *,
     backend: str,
+    backend_info: dict[str, Any],
     m: EpisodeMetrics,
     allocation: Allocation,
     start: StartPhaseRecord,
@@ -301,6 +311,7 @@ def _record(
         targets=targets,
         start_phase=start,
         timing=timing,
+        backend_info=backend_info,
     )
 
 

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import IO, Any, TextIO
 
 from trisar_gcs.atomic_files import atomic_write_text
+from trisar_gcs.backends import BACKENDS
 from trisar_gcs.episode.record import RECORD_NAME, read_record
 from trisar_gcs.experiments.errors import StudyError, StudyMismatch
 from trisar_gcs.experiments.progress import ProgressBar
@@ -37,8 +38,6 @@ logger = logging.getLogger(__name__)
 
 MANIFEST = "study.json"
 SUMMARY = "summary.csv"
-READY_TIMEOUT_S = {"kinematic": 60.0, "jsbsim": 180.0}
-EPISODE_TIMEOUT_S = {"kinematic": 120.0, "jsbsim": 900.0}
 SHUTDOWN_TIMEOUT_S = 20.0
 PORT_STRIDE = 10  # ArduCopter's instance stride
 MAX_RESPAWNS = 3
@@ -294,8 +293,8 @@ class _Pool:
 
     def _check_timeouts(self) -> None:
         now = time.monotonic()
-        ready_s = READY_TIMEOUT_S[self._config.backend]
-        episode_s = EPISODE_TIMEOUT_S[self._config.backend]
+        backend = BACKENDS[self._config.backend]
+        ready_s, episode_s = backend.ready_timeout_s, backend.episode_timeout_s
         for w in list(self._workers):
             if not w.ready and now - w.since > ready_s:
                 self._retire(w, f"not ready after {ready_s:.0f} s")

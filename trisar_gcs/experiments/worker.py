@@ -7,8 +7,9 @@ fleet. Each episode is written into DIR/episodes/.tmp-NAME-PID/ and renamed to D
 when complete, so a killed worker leaves no half record where the runner looks. The worker dies
 with the runner (PR_SET_PDEATHSIG on Linux). Logs go to stderr; stdout carries only answers.
 
-Backends: `kinematic` builds a fresh point-mass fleet per episode (costs nothing); `jsbsim` keeps
-one fleet of drone processes for the worker's life and resets it between episodes.
+Backends come from the one registry (`trisar_gcs.backends`): `kinematic` builds a fresh
+point-mass fleet per episode (costs nothing); `jsbsim` keeps one fleet of drone processes for
+the worker's life and resets it between episodes.
 """
 
 from __future__ import annotations
@@ -23,12 +24,10 @@ import shutil
 import signal
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
-from trisar_gcs.episode.fleet import Fleet
-from trisar_gcs.episode.kinematic import KinematicFleet
+from trisar_gcs.backends import BACKENDS, EpisodeFleets, StudySlot, study_backends
 from trisar_gcs.episode.loop import run_episode, write_episode
 from trisar_gcs.episode.variants import Variant
 from trisar_gcs.mission.scenario import Scenario, load_scenario
@@ -41,60 +40,8 @@ ATTEMPTS = 2  # an episode that fails or loses a vehicle is run again once, on a
 _PR_SET_PDEATHSIG = 1
 
 
-class EpisodeFleets(Protocol):
-    """Hands out a fleet ready for the next episode; owns whatever outlives one episode."""
-
-    def episode_fleet(self) -> contextlib.AbstractContextManager[Fleet]:
-        """Return a context manager yielding a fleet in its pre-episode state."""
-        ...
-
-    def discard(self) -> None:
-        """Drop the current fleet (it misbehaved); the next episode gets a fresh one."""
-        ...
-
-    def close(self) -> None:
-        """Release every resource (drone processes, sessions)."""
-        ...
-
-
 class EpisodeUnusable(Exception):
     """An episode ran but lost a vehicle to the infrastructure; the study does not keep it."""
-
-
-class KinematicFleets:
-    """A fresh point-mass fleet per episode, at the spawn ring."""
-
-    def __init__(self, scenario: Scenario) -> None:
-        self._scenario = scenario
-
-    @contextlib.contextmanager
-    def episode_fleet(self) -> Iterator[Fleet]:
-        """Yield a new KinematicFleet of the scenario's agents."""
-        with KinematicFleet.for_scenario(self._scenario) as fleet:
-            yield fleet
-
-    def discard(self) -> None:
-        """Nothing to drop: every episode has its own fleet."""
-
-    def close(self) -> None:
-        """Nothing outlives an episode."""
-
-
-def make_fleets(
-    backend: str,
-    scenario: Scenario,
-    fleet_name: str,
-    port_base: int,
-    log_dir: Path,
-    *,
-    cpu_offset: int = 0,
-) -> EpisodeFleets:
-    """Build the backend's fleet provider for one worker."""
-    if backend == "kinematic":
-        return KinematicFleets(scenario)
-    from trisar_gcs.experiments.jsbsim_fleets import JsbsimFleets
-
-    return JsbsimFleets(scenario, fleet_name, port_base, log_dir, cpu_offset=cpu_offset)
 
 
 def die_with_parent(parent_pid: int) -> None:
@@ -165,14 +112,10 @@ def _answer(message: dict[str, Any]) -> None:
 def serve(args: argparse.Namespace) -> int:
     """Answer jobs from stdin until EOF."""
     scenario = load_scenario(args.scenario)
-    fleets = make_fleets(
-        args.backend,
-        scenario,
-        args.fleet,
-        args.port_base,
-        args.out / "logs",
-        cpu_offset=args.cpu_offset,
-    )
+    study_fleets = BACKENDS[args.backend].study_fleets
+    assert study_fleets is not None  # the parser offers study backends only
+    slot = StudySlot(args.fleet, args.port_base, args.out / "logs", args.cpu_offset)
+    fleets = study_fleets(scenario, slot)
     try:
         _answer({"ready": True})
         for line in sys.stdin:
@@ -190,7 +133,7 @@ def _terminate(signum: int, _frame: object) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of `python -m trisar_gcs.experiments.worker`."""
     parser = argparse.ArgumentParser(prog="trisar-study-worker")
-    parser.add_argument("--backend", choices=("kinematic", "jsbsim"), required=True)
+    parser.add_argument("--backend", choices=sorted(study_backends()), required=True)
     parser.add_argument("--scenario", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--fleet", required=True)

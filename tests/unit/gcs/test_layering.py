@@ -16,6 +16,7 @@ ADAPTER_LIBRARIES = ("socket", "zenoh", "jsbsim", "pymavlink")
 
 GCS_CORES = (
     "trisar_gcs.errors",
+    "trisar_gcs.backends",
     "trisar_gcs.mission.scenario",
     "trisar_gcs.allocation",
     "trisar_gcs.allocation.params",

@@ -7,7 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from trisar_gcs.cli import run as run_cli
+from trisar_gcs.backends import (
+    BACKENDS,
+    DEFAULT_BACKEND,
+    backend,
+    launching_backends,
+    study_backends,
+)
 from trisar_gcs.cli.main import EXIT_OK, EXIT_USAGE, main
 from trisar_gcs.episode.record import strip_wall_time
 from trisar_gcs.episode.variants import PAPER_VARIANTS
@@ -58,6 +64,13 @@ def test_a_bad_scenario_file_is_a_usage_error(
     assert not (tmp_path / "o").exists()
 
 
-def test_the_backend_registry_holds_the_default_and_the_kinematic_backend() -> None:
-    assert run_cli.DEFAULT_BACKEND in run_cli.BACKENDS
-    assert "kinematic" in run_cli.BACKENDS
+def test_one_backend_registry_serves_run_gcs_and_the_study() -> None:
+    assert DEFAULT_BACKEND in launching_backends() and DEFAULT_BACKEND in study_backends()
+    assert set(launching_backends()) == {"kinematic", "jsbsim"} == set(study_backends())
+    assert [b.name for b in BACKENDS.values() if b.attaches] == ["mavlink"]
+    with pytest.raises(ValueError, match="'gazebo' is not one of jsbsim, kinematic, mavlink"):
+        backend("gazebo")
+
+
+def test_a_kinematic_record_carries_its_backend_s_info(tmp_path: Path) -> None:
+    assert _run(tmp_path, "--no-plot")["backend_info"] == {}
