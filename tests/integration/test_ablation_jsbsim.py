@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import csv
 import json
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+from tests.records import assert_same_study, summary_rows
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(300)]
 
@@ -30,8 +31,7 @@ def _study(out: Path) -> list[dict[str, str]]:
     ]  # default backend: jsbsim
     done = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=240)
     assert done.returncode == 0, done.stderr[-2000:]
-    with (out / "summary.csv").open(newline="") as f:
-        return list(csv.DictReader(f))
+    return summary_rows(out)
 
 
 def test_jsbsim_study_runs_on_reused_fleets_and_repeats_exactly(tmp_path: Path) -> None:
@@ -49,7 +49,5 @@ def test_jsbsim_study_runs_on_reused_fleets_and_repeats_exactly(tmp_path: Path) 
         )
         assert info["start_phase"]["steps"] > 0 and info["timing"]["episode_sim_s"] > 0
     second = _study(tmp_path / "b")
-    drop = "alloc_time_ms"  # wall time, the only figure allowed to differ
-    assert [{k: v for k, v in r.items() if k != drop} for r in second] == [
-        {k: v for k, v in r.items() if k != drop} for r in first
-    ]
+    assert second == first  # less its wall-clock column, as every record below
+    assert_same_study(tmp_path / "a", tmp_path / "b")

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.records import assert_same_study
 from trisar_gcs.experiments.seeds import study_jobs
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
@@ -50,10 +51,6 @@ def _summary(out: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
-def _deterministic(rows: list[dict[str, str]]) -> list[dict[str, str]]:
-    return [{k: v for k, v in r.items() if k != "alloc_time_ms"} for r in rows]
-
-
 def test_small_study_writes_report_and_figures_and_repeats_exactly(tmp_path: Path) -> None:
     a, b = tmp_path / "a", tmp_path / "b"
     for out in (a, b):
@@ -69,7 +66,7 @@ def test_small_study_writes_report_and_figures_and_repeats_exactly(tmp_path: Pat
     }
     planned = {(j.variant, str(j.seed)) for j in study_jobs(SEED, 2)}
     assert {(r["variant"], r["seed"]) for r in rows} == planned
-    assert _deterministic(_summary(b)) == _deterministic(rows)  # same command, same numbers
+    assert_same_study(a, b)  # same command: same summary, records and trajectories
     report = (a / "report.md").read_text()
     for needle in (
         "## Four-variant table",

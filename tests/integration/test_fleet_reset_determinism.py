@@ -9,11 +9,14 @@ which the episode then amplified (161 steps fresh, 162 and 144 after resets, on 
 from __future__ import annotations
 
 import uuid
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
 
 from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.telemetry import VehicleTelemetry
+from trisar_gcs.episode.fleet import FleetSnapshot
 from trisar_gcs.stack.stack import FleetStack, StackConfig
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
@@ -28,18 +31,34 @@ MISSION_STEPS = 30
 VEL_ENU_M_S = np.array([(1.5, -0.7, 0.3), (-0.4, 1.1, -0.2)])
 
 
-def _episode(stack: FleetStack) -> list[np.ndarray]:
-    """Take off to the start, fly fixed velocities; return each step's positions, velocities."""
+Step = tuple[dict[str, np.ndarray], tuple[VehicleTelemetry, ...]]
+
+
+def _episode(stack: FleetStack) -> list[Step]:
+    """Take off to the start, fly fixed velocities; return every step's snapshot and telemetry.
+
+    The snapshot's every array (positions, velocities, accelerations, battery, alive) and sim
+    time, and each vehicle's whole telemetry record (attitude, battery, mode, armed, landed as
+    well), less the lockstep tick number, which counts on across resets by design.
+    """
+    assert stack.view is not None
     fleet = stack.episode_fleet(("UAV_1", "UAV_2"), land_at_finish=False)
-    snaps = [fleet.snapshot(), fleet.bring_to_start(START_ENU_M)]
+    steps: list[Step] = []
+
+    def keep(snap: FleetSnapshot) -> None:
+        arrays = {f.name: np.asarray(getattr(snap, f.name)) for f in fields(snap)}
+        latest = stack.view.latest()  # type: ignore[union-attr]
+        states = tuple(replace(latest[sysid], tick=-1) for sysid in sorted(latest))
+        steps.append((arrays, states))
+
+    keep(fleet.snapshot())
+    keep(fleet.bring_to_start(START_ENU_M))
     for _ in range(MISSION_STEPS):
         fleet.send_setpoints(VEL_ENU_M_S)
-        snaps.append(fleet.step())
+        keep(fleet.step())
     assert fleet.start_report is not None and fleet.start_report.steps > 10
-    assert snaps[-1].alive.all()
-    return [
-        np.concatenate([s.pos_enu_m, s.vel_enu_m_s, [[s.sim_time_s]] * 2], axis=1) for s in snaps
-    ]
+    assert steps[-1][0]["alive"].all()
+    return steps
 
 
 def test_episode_after_a_reset_is_bit_identical_to_a_fresh_fleets() -> None:
@@ -54,6 +73,11 @@ def test_episode_after_a_reset_is_bit_identical_to_a_fresh_fleets() -> None:
             stack.reset(episode)
             again = _episode(stack)
             assert len(again) == len(fresh)
-            for k, (a, b) in enumerate(zip(fresh, again, strict=True)):
-                assert np.array_equal(a, b), f"{episode} episode differs at step {k}: {a - b}"
-    assert np.linalg.norm(fresh[-1][:, :3] - START_ENU_M) > 3.0  # it really flew
+            for k, ((a, sa), (b, sb)) in enumerate(zip(fresh, again, strict=True)):
+                assert a.keys() == b.keys()
+                for name in a:
+                    assert np.array_equal(a[name], b[name]), f"{episode}: {name} at step {k}"
+                assert sa == sb, f"{episode} episode's telemetry differs at step {k}"
+    assert np.linalg.norm(fresh[-1][0]["pos_enu_m"] - START_ENU_M) > 3.0  # it really flew
+    modes = {s.mode for _, states in fresh for s in states}
+    assert len(modes) >= 2 and all(s.armed for s in fresh[-1][1])  # took off: modes changed

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.records import assert_same_episode
 from trisar_gcs.backends import (
     BACKENDS,
     DEFAULT_BACKEND,
@@ -15,7 +16,6 @@ from trisar_gcs.backends import (
     study_backends,
 )
 from trisar_gcs.cli.main import EXIT_OK, EXIT_USAGE, main
-from trisar_gcs.episode.record import strip_wall_time
 from trisar_gcs.episode.variants import PAPER_VARIANTS
 
 
@@ -39,8 +39,8 @@ def test_every_variant_runs_to_completion(
 def test_two_runs_of_one_seed_write_identical_records(tmp_path: Path) -> None:
     first = _run(tmp_path / "a", "--seed", "9", "--variant", "no-ga")
     second = _run(tmp_path / "b", "--seed", "9", "--variant", "no-ga", "--no-plot")
-    first["files"].pop("plot")
-    assert strip_wall_time(first) == strip_wall_time(second)
+    assert first["files"].pop("plot") and second["files"] == first["files"]
+    assert_same_episode(tmp_path / "a", tmp_path / "b", drop_files=("plot",))
     assert (tmp_path / "a" / "trajectory.png").stat().st_size > 10_000
 
 
