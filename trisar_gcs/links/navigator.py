@@ -33,10 +33,13 @@ from trisar_fleet.contract.personality import (
 from trisar_gcs.errors import MissionRejected, MissionTimeout, NavigationTimeout
 from trisar_gcs.links.mavlink_link import (
     AUTOPILOT_COMPONENT_ID,
+    PX4_TAKEOFF_ALT_PARAM,
     CommandSpec,
     MavlinkLink,
+    arm_command,
     custom_mode_command,
     mode_command,
+    takeoff_command,
 )
 from trisar_gcs.links.mission_transfer import MissionTransfer, result_name
 from trisar_gcs.plans.items import HomePosition, MissionType, Plan
@@ -175,7 +178,27 @@ class Navigator(Closing):
         assert self.home is not None
         return self.home
 
-    # -- goto ------------------------------------------------------------------------------
+    # -- take-off and goto ------------------------------------------------------------------
+
+    def arm_and_takeoff(self, alt_m: float, timeout_s: float = 60.0) -> None:
+        """Wait for pre-arm, arm and climb to alt_m above home, each stack's way.
+
+        ArduCopter: GUIDED, arm, NAV_TAKEOFF p7 = alt_m. PX4: MIS_TAKEOFF_ALT = alt_m, arm,
+        NAV_TAKEOFF (it then holds in AUTO.LOITER). Returns once within 0.5 m of alt_m.
+        """
+        link = self.link
+        self.wait_for("pre-arm checks", lambda: link.prearm_ok, timeout_s)
+        if self.personality is Personality.PX4:
+            link.set_param(PX4_TAKEOFF_ALT_PARAM, alt_m)
+        else:
+            link.command(mode_command(Personality.ARDUCOPTER, FlightMode.GUIDED))
+        link.command(arm_command())
+        link.command(takeoff_command(self.personality, alt_m))
+        self.wait_for(
+            f"take-off to {alt_m} m",
+            lambda: self.position is not None and self.position.relative_alt_m >= alt_m - 0.5,
+            timeout_s,
+        )
 
     def set_speed(self, speed_m_s: float, timeout_s: float = 5.0) -> None:
         """Set the ground speed of goto and mission legs (MAV_CMD_DO_CHANGE_SPEED)."""
