@@ -31,6 +31,14 @@ SCANNED_DIRS = (
 )
 SCANNED_ROOT_FILES = ("README.md", "pyproject.toml")
 TEXT_SUFFIXES = frozenset({".py", ".md", ".toml", ".yaml", ".yml", ".xml", ".txt", ".cfg", ""})
+PAGES = (
+    "index.md",
+    "architecture.md",
+    "vehicle-mavlink.md",
+    "study.md",
+    "avoidance.md",
+    "extending.md",
+)
 WRITTEN_BY_THE_CODE = frozenset({"report.md"})  # outputs named in code, not files of the repo
 
 DOCS_CITATION = re.compile(r"docs/([\w.-]+\.md)(?:#([\w-]+))?")
@@ -87,8 +95,7 @@ def _where(path: Path, text: str, pos: int) -> str:
 
 def test_the_docs_pages_exist() -> None:
     pages = {p.name for p in (ROOT / "docs").glob("*.md")}
-    expected = {"index.md", "architecture.md", "vehicle-mavlink.md", "study.md", "extending.md"}
-    assert expected <= pages
+    assert set(PAGES) <= pages
 
 
 def test_every_cited_docs_page_and_section_exists() -> None:
