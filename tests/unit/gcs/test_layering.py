@@ -16,6 +16,7 @@ ADAPTER_LIBRARIES = ("socket", "zenoh", "jsbsim", "pymavlink")
 
 GCS_CORES = (
     "trisar_gcs.errors",
+    "trisar_gcs.backends",
     "trisar_gcs.mission.scenario",
     "trisar_gcs.allocation",
     "trisar_gcs.allocation.params",
@@ -33,6 +34,9 @@ GCS_CORES = (
     "trisar_gcs.control.repulsion",
     "trisar_gcs.control.step",
     "trisar_gcs.control.registry",
+    "trisar_gcs.control.orca",
+    "trisar_gcs.control.repulsion_code",
+    "trisar_gcs.experiments.diagnose",
     "trisar_gcs.episode.fleet",
     "trisar_gcs.episode.kinematic",
     "trisar_gcs.episode.blackboard",
