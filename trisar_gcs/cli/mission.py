@@ -4,7 +4,7 @@ Files are QGroundControl `.plan` (JSON: mission, geofence, rally points) or `QGC
 (what MAVProxy's `wp save`, `fence save` and `rally save` write), chosen by content on upload and
 by suffix on download. The transfer is the mavlink.io mission protocol, resent on timeouts;
 ArduPilot vehicles get home as mission item 0 as ArduPilot keeps it. Exit codes: 0 done, 1 the
-vehicle refused or did not answer, 2 a bad file or bad usage.
+vehicle refused or did not answer, 2 a bad file or bad usage. See docs/missions.md.
 """
 
 from __future__ import annotations

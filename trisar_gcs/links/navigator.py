@@ -9,7 +9,8 @@ Both: MAV_CMD_DO_CHANGE_SPEED, and progress from MISSION_CURRENT and MISSION_ITE
 
 Telemetry is decoded only while a Navigator is open (it subscribes on the link), so a link that
 streams the study's velocity setpoints costs what it did. Mission seqs here are the vehicle's
-(ArduCopter: home is 0, the plan's first item 1; PX4: the plan's first item is 0).
+(ArduCopter: home is 0, the plan's first item 1; PX4: the plan's first item is 0). See
+docs/missions.md#scripting-goto-and-missions-in-python.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """Flight plans: mission, fence and rally items, read from and written to plan files.
 
 QGroundControl `.plan` (JSON) and `QGC WPL 110` text (MAVProxy's `wp save`). Pure: no sockets,
-no pymavlink; `trisar_gcs.links.mission_transfer` carries plans to and from a vehicle.
+no pymavlink; `trisar_gcs.links.mission_transfer` carries plans to and from a vehicle. Users' guide:
+docs/missions.md.
 """
 
 from trisar_gcs.plans.files import is_plan_path, load_plan, save_plan
