@@ -5,7 +5,6 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import os
-import shutil
 import signal
 import socket
 import subprocess
@@ -14,16 +13,15 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import find_free_port
-from tests.integration.mavsdk_flight import fly
+from tests.integration.console_scripts import console_script
+from tests.integration.mavsdk_flight import NORTH_LEG_M, NORTH_SPEED_M_S, fly
 
-pytest.importorskip("MAVProxy")
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(150)]
 SPEEDUP = 2.0
 
 
 def test_mavsdk_flight_through_mavproxy(fleet, tmp_path: Path) -> None:
-    exe = shutil.which("mavproxy.py")
-    assert exe is not None, "mavproxy.py is not on PATH"
+    exe = console_script("mavproxy.py")  # README install: pip install --no-deps MAVProxy
     drone = fleet(count=1, speedup=SPEEDUP).drones[0]
     out_port = find_free_port(socket.SOCK_DGRAM)
     proxy = subprocess.Popen(
@@ -56,5 +54,6 @@ def test_mavsdk_flight_through_mavproxy(fleet, tmp_path: Path) -> None:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proxy.pid, signal.SIGKILL)  # any helper MAVProxy left in its group
     assert result.system_id == 1 and result.autopilot == "ARDUPILOT"
-    assert 15.0 <= result.north_moved_m <= 25.0
+    assert result.cruise_north_m_s == pytest.approx(NORTH_SPEED_M_S, abs=0.5)
+    assert result.north_moved_m >= NORTH_LEG_M and result.max_east_drift_m < 1.0
     assert result.landed and result.disarmed

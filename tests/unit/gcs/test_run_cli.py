@@ -7,9 +7,16 @@ from pathlib import Path
 
 import pytest
 
-from trisar_gcs.cli import run as run_cli
+from tests.records import assert_same_episode
+from trisar_gcs.backends import (
+    BACKENDS,
+    DEFAULT_BACKEND,
+    backend,
+    launching_backends,
+    study_backends,
+)
 from trisar_gcs.cli.main import EXIT_OK, EXIT_USAGE, main
-from trisar_gcs.episode.record import strip_wall_time
+from trisar_gcs.episode.variants import PAPER_VARIANTS
 
 
 def _run(tmp: Path, *extra: str) -> dict:
@@ -18,7 +25,7 @@ def _run(tmp: Path, *extra: str) -> dict:
     return json.loads((tmp / "episode.json").read_text())
 
 
-@pytest.mark.parametrize("variant", run_cli.VARIANTS)
+@pytest.mark.parametrize("variant", PAPER_VARIANTS)
 def test_every_variant_runs_to_completion(
     variant: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -32,8 +39,8 @@ def test_every_variant_runs_to_completion(
 def test_two_runs_of_one_seed_write_identical_records(tmp_path: Path) -> None:
     first = _run(tmp_path / "a", "--seed", "9", "--variant", "no-ga")
     second = _run(tmp_path / "b", "--seed", "9", "--variant", "no-ga", "--no-plot")
-    first["files"].pop("plot")
-    assert strip_wall_time(first) == strip_wall_time(second)
+    assert first["files"].pop("plot") and second["files"] == first["files"]
+    assert_same_episode(tmp_path / "a", tmp_path / "b", drop_files=("plot",))
     assert (tmp_path / "a" / "trajectory.png").stat().st_size > 10_000
 
 
@@ -57,6 +64,13 @@ def test_a_bad_scenario_file_is_a_usage_error(
     assert not (tmp_path / "o").exists()
 
 
-def test_the_backend_registry_holds_the_default_and_the_kinematic_backend() -> None:
-    assert run_cli.DEFAULT_BACKEND in run_cli.BACKENDS
-    assert "kinematic" in run_cli.BACKENDS
+def test_one_backend_registry_serves_run_gcs_and_the_study() -> None:
+    assert DEFAULT_BACKEND in launching_backends() and DEFAULT_BACKEND in study_backends()
+    assert set(launching_backends()) == {"kinematic", "jsbsim"} == set(study_backends())
+    assert [b.name for b in BACKENDS.values() if b.attaches] == ["mavlink"]
+    with pytest.raises(ValueError, match="'gazebo' is not one of jsbsim, kinematic, mavlink"):
+        backend("gazebo")
+
+
+def test_a_kinematic_record_carries_its_backend_s_info(tmp_path: Path) -> None:
+    assert _run(tmp_path, "--no-plot")["backend_info"] == {}
