@@ -498,6 +498,7 @@ class Autopilot(AutoFlight):
         limits = self.approach_limits(speed)
         pos = self.nav.pos_enu_m
         vel = self._pos_ctrl.velocity(dt_s, pos, target_enu_m, limits, track_from_enu_m=track_from)
+        self._accel_ff = self._pos_ctrl.accel_ff_enu_m_s2
         return vel, self._yaw_rate()
 
     def _target_velocity(self, sp: PositionTarget, dt_s: float) -> tuple[Vec3, float]:
@@ -513,6 +514,9 @@ class Autopilot(AutoFlight):
                 self.approach_limits(self.guided_speed),
                 vel_ff_enu_m_s=sp.vel_enu_m_s or (0.0, 0.0, 0.0),
             )
+            shaped = self._pos_ctrl.accel_ff_enu_m_s2
+            ff = sp.accel_enu_m_s2 or (0.0, 0.0, 0.0)
+            self._accel_ff = (shaped[0] + ff[0], shaped[1] + ff[1], shaped[2] + ff[2])
         else:
             if sp.vel_enu_m_s is not None:
                 ve, vn, vu = sp.vel_enu_m_s

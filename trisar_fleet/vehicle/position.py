@@ -6,7 +6,8 @@ PX4's auto position control shape it: horizontal speed from the sqrt braking cur
 speeds, and the commanded velocity slewed at the approach acceleration, so a far goto starts
 smoothly and arrives without overshoot. Along a leg (AUTO) the speed runs along the track and a
 P term pulls the vehicle back onto it. Velocity feed-forward is added to the shaped command;
-acceleration feed-forward goes to the velocity loop's output (see `Autopilot`).
+the command's own rate of change (`accel_ff_enu_m_s2`) and a target's acceleration feed-forward
+go to the velocity loop's output (see `Autopilot`), so the loop does not lag the shaped curve.
 """
 
 from __future__ import annotations
@@ -38,10 +39,12 @@ class PositionController:
 
     def __init__(self) -> None:
         self._last_cmd: Vec3 | None = None
+        self.accel_ff_enu_m_s2: Vec3 = (0.0, 0.0, 0.0)
 
     def reset(self, vel_enu_m_s: Vec3 | None = None) -> None:
         """Start the slew from vel_enu_m_s (the vehicle's velocity), or afresh when None."""
         self._last_cmd = vel_enu_m_s
+        self.accel_ff_enu_m_s2 = (0.0, 0.0, 0.0)
 
     def velocity(
         self,
@@ -59,6 +62,9 @@ class PositionController:
         vx, vy = limit_norm2(vx + vel_ff_enu_m_s[0], vy + vel_ff_enu_m_s[1], limits.speed_xy_m_s)
         vz = clip(vz + vel_ff_enu_m_s[2], -limits.speed_dn_m_s, limits.speed_up_m_s)
         cmd = self._slew((vx, vy, vz), limits.accel_m_s2 * dt_s)
+        last = self._last_cmd
+        if last is not None and dt_s > 0.0:  # the shaped command's own acceleration
+            self.accel_ff_enu_m_s2 = tuple((c - p) / dt_s for c, p in zip(cmd, last, strict=True))  # type: ignore[assignment]
         self._last_cmd = cmd
         return cmd
 
