@@ -9,11 +9,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from trisar_gcs.episode.fleet import FleetSnapshot
 from trisar_gcs.episode.kinematic import KinematicFleet
 from trisar_gcs.episode.loop import EpisodeResult, run_episode, write_episode
 from trisar_gcs.episode.record import TRAJECTORY_KEYS
 from trisar_gcs.episode.variants import PAPER_VARIANTS, Variant
-from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
+from trisar_gcs.mission.scenario import (
+    Scenario,
+    TargetSpec,
+    TargetType,
+    default_scenario_path,
+    load_scenario,
+)
 
 REQUIRED = {
     "seed",
@@ -152,3 +159,89 @@ def test_any_registered_pair_is_a_variant_and_an_unknown_one_is_refused() -> Non
     for bad in ("ga+warp", "aco+off", "fast"):
         with pytest.raises(ValueError, match="is not one of"):
             Variant.parse(bad)
+
+
+class ScriptedFleet:
+    """A fleet whose vehicles go where a script says, step by step; setpoints are ignored.
+
+    Vehicles without a script, and scripted ones past their script's end, hold their place.
+    """
+
+    def __init__(self, s: Scenario, scripts: dict[int, list[tuple[float, float, float]]]) -> None:
+        self.vehicle_ids = tuple(a.agent_id for a in s.agents)
+        self._dt_s = s.thresholds.dt_s
+        self._scripts = scripts
+        self._k, self._t_s = 0, 0.0
+        self._pos = np.array([a.spawn_enu_m for a in s.agents], dtype=float)
+
+    def snapshot(self) -> FleetSnapshot:
+        n = len(self.vehicle_ids)
+        zeros = np.zeros((n, 3))
+        return FleetSnapshot(
+            self._t_s, self._pos.copy(), zeros, zeros.copy(), np.full(n, 100.0), np.ones(n, bool)
+        )
+
+    def bring_to_start(self, start_enu_m: np.ndarray) -> FleetSnapshot:
+        self._pos = np.array(start_enu_m, dtype=float)
+        return self.snapshot()
+
+    def send_setpoints(self, vel_enu_m_s: np.ndarray) -> None:
+        pass
+
+    def step(self) -> FleetSnapshot:
+        self._k += 1
+        self._t_s += self._dt_s
+        for i, script in self._scripts.items():
+            self._pos[i] = script[min(self._k, len(script)) - 1]
+        return self.snapshot()
+
+    def finish(self) -> None:
+        pass
+
+    def record_info(self) -> dict[str, object]:
+        return {}
+
+
+def test_each_reach_rule_reaches_on_its_own_in_flight(metropolis: Scenario) -> None:
+    """In flight, a target counts as reached at 5.0 m in 3-D or 4.0 m horizontally, not wider.
+
+    UAV_1 closes on T from 5.05 m 3-D (4.5 m horizontally: not yet) to 4.92 m (the 3-D rule);
+    UAV_2 passes 30 m under U at 4.1 m (not yet), then 3.9 m horizontally (the horizontal rule).
+    """
+    t, u = np.array([30.0, 0.0, 12.0]), np.array([-30.0, 0.0, 12.0])
+    rooftop = TargetType.ROOFTOP  # no jitter: the positions are exact
+    scenario = replace(
+        metropolis,
+        targets=(
+            TargetSpec("T", tuple(t), rooftop, 5.0, 0.0),
+            TargetSpec("U", tuple(u), rooftop, 5.0, 0.0),
+        ),
+    )
+    scripts = {
+        0: [tuple(t + d) for d in ((-4.5, 0.0, -2.3), (-4.5, 0.0, -2.0))],
+        1: [tuple(u + d) for d in ((4.1, 0.0, -30.0), (3.9, 0.0, -30.0))],
+    }
+    fleet = ScriptedFleet(scenario, scripts)
+    rec = run_episode(scenario, Variant.FULL, 1, fleet).record
+    assert rec.completed
+    assert (rec.targets["T"].reached_step, rec.targets["T"].reached_by) == (2, "UAV_1")
+    assert (rec.targets["U"].reached_step, rec.targets["U"].reached_by) == (2, "UAV_2")
+
+
+def test_reach_rules_apply_apart_at_the_start(metropolis: Scenario) -> None:
+    """Either rule alone reaches a target: 5.0 m in 3-D, or 4.0 m horizontally at any height.
+
+    Targets placed about UAV_1's spawn (4, 0, 10): A 4.5 m away horizontally and 2.0 m up
+    (4.92 m 3-D, reached by the 3-D rule only), B 4.5 m and 2.3 m (5.05 m: neither rule, nor
+    for any other agent), C 3.9 m horizontally and 30 m up (the horizontal rule only).
+    """
+    rooftop = TargetType.ROOFTOP  # no jitter: the positions are exact
+    targets = (
+        TargetSpec("A", (6.25, 3.897114317029974, 12.0), rooftop, 5.0, 0.0),
+        TargetSpec("B", (6.25, -3.897114317029974, 12.3), rooftop, 5.0, 0.0),
+        TargetSpec("C", (7.9, 0.0, 40.0), rooftop, 5.0, 0.0),
+    )
+    rec = _fly(replace(metropolis, targets=targets), Variant.FULL, 1).record
+    assert rec.targets["A"].reached_step == 0 and rec.targets["A"].reached_by == "UAV_1"
+    assert rec.targets["C"].reached_step == 0 and rec.targets["C"].reached_by == "UAV_1"
+    assert rec.targets["B"].reached_step is not None and rec.targets["B"].reached_step > 0

@@ -39,6 +39,21 @@ def test_reached_within_5_m_3d_or_4_m_horizontal_and_removed_from_the_queue() ->
     np.testing.assert_array_equal(heads[1], [-50.0, 0.0, 3.0])
 
 
+@pytest.mark.parametrize(
+    ("agent", "reached"),
+    [
+        ((4.5, 0.0, 32.0), True),  # 4.5 m horizontally (over 4), 4.92 m 3-D: the 3-D rule alone
+        ((4.5, 0.0, 32.3), False),  # 4.5 m horizontally, 5.05 m 3-D: neither rule
+        ((0.0, 3.0, 26.0), True),  # exactly 5.0 m 3-D (3-4-5), 3 m horizontally
+        ((0.0, 3.9, 70.0), True),  # 3.9 m horizontally, 40 m below: the horizontal rule alone
+        ((0.0, 4.0, 36.0), True),  # exactly 4.0 m horizontally, 7.2 m 3-D
+        ((0.0, 4.1, 33.5), False),  # 4.1 m horizontally, 5.39 m 3-D: neither rule
+    ],
+)
+def test_each_reach_rule_holds_on_its_own(agent: tuple[float, ...], reached: bool) -> None:
+    assert _reach(_board(), agent, (100.0, 100.0, 0.0)) == (("T1",) if reached else ())
+
+
 def test_any_live_agent_reaches_and_is_credited_and_lost_agents_do_not() -> None:
     board = _board()
     pos = np.array([[-50.0, 1.0, 3.0], [-50.0, 0.5, 3.0]])
