@@ -1,4 +1,4 @@
-"""GA allocation: time beside the same GA in DEAP, and quality against brute force.
+"""Allocation: GA time beside DEAP, quality against brute force, every allocator by size.
 
 (1) Time: the project's GA, the same GA written with DEAP (selTournament 3, cxPartialyMatched 0.85,
 mutShuffleIndexes 0.15 on every child, elitism 2, population 40, <= 100 generations, stop after 15
@@ -7,8 +7,12 @@ over the seeds, mean costs. Targets: GA median <= 5 ms, >= 10x faster than DEAP 
 mean cost.
 (2) Quality: share of random 3-agent x 8-task instances where the GA's cost equals the optimum of
 the decoder over all 8! orders (target >= 95 %), with DEAP's and greedy's shares beside it.
+(3) Sizes: every registered allocator (greedy, the baseline, in the same run) on random
+instances of 3 x 8, 10 x 30 and 30 x 100 agents x tasks: median and p95 wall time, and the mean
+tour cost (travel between tasks counted) and paper cost (each task from the agent's start) of
+its queues, so the allocators are compared on one objective each.
 
-    python -m benchmarks.allocation [--seeds 200] [--instances 200] [--json]
+    python -m benchmarks.allocation [--seeds 200] [--instances 200] [--sizes-reps 10] [--json]
 """
 
 from __future__ import annotations
@@ -23,6 +27,8 @@ from trisar_gcs.allocation import AllocationProblem, CostParams, GaParams, cost_
 from trisar_gcs.allocation.exhaustive import all_orders, optimum
 from trisar_gcs.allocation.ga import GaAllocator
 from trisar_gcs.allocation.greedy import GreedyAllocator
+from trisar_gcs.allocation.registry import ALLOCATORS, make_allocator
+from trisar_gcs.allocation.tour import tour_cost
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 WARMUP = 10
@@ -31,6 +37,7 @@ AREA_HALF_M = 100.0
 ALT_MAX_M = 40.0
 BATTERY_MIN_PCT = 20.0
 N_AGENTS, N_TASKS = 3, 8
+SIZES = ((3, 8), (10, 30), (30, 100))
 
 
 def _decode_python(costs: list[list[float]], order: list[int], penalty: float) -> float:
@@ -141,8 +148,10 @@ def _cost_gens(allocation: Any) -> tuple[float, int]:
     return allocation.cost, allocation.generations
 
 
-def random_instance(rng: np.random.Generator) -> AllocationProblem:
-    """Return a random 3 x 8 instance: positions, batteries, urgencies and types all drawn."""
+def random_instance(
+    rng: np.random.Generator, n_agents: int = N_AGENTS, n_tasks: int = N_TASKS
+) -> AllocationProblem:
+    """Return a random instance (3 x 8 by default): positions, batteries, urgencies, types."""
 
     def positions(n: int) -> np.ndarray:
         xy = rng.uniform(-AREA_HALF_M, AREA_HALF_M, size=(n, 2))
@@ -150,13 +159,13 @@ def random_instance(rng: np.random.Generator) -> AllocationProblem:
 
     cost = CostParams()
     return AllocationProblem(
-        agent_ids=tuple(f"A{i}" for i in range(N_AGENTS)),
-        agent_pos_enu_m=positions(N_AGENTS),
-        battery_pct=rng.uniform(BATTERY_MIN_PCT, 100.0, size=N_AGENTS),
-        task_ids=tuple(f"T{i}" for i in range(N_TASKS)),
-        task_pos_enu_m=positions(N_TASKS),
-        urgency=rng.uniform(1.0, 10.0, size=N_TASKS),
-        type_factor=np.where(rng.random(N_TASKS) < 0.5, cost.rooftop_factor, cost.ground_factor),
+        agent_ids=tuple(f"A{i}" for i in range(n_agents)),
+        agent_pos_enu_m=positions(n_agents),
+        battery_pct=rng.uniform(BATTERY_MIN_PCT, 100.0, size=n_agents),
+        task_ids=tuple(f"T{i}" for i in range(n_tasks)),
+        task_pos_enu_m=positions(n_tasks),
+        urgency=rng.uniform(1.0, 10.0, size=n_tasks),
+        type_factor=np.where(rng.random(n_tasks) < 0.5, cost.rooftop_factor, cost.ground_factor),
         v_max_m_s=15.0,
         cost=cost,
     )
@@ -189,6 +198,41 @@ def bench_quality(params: GaParams, n_instances: int) -> dict[str, Any]:
         }
         for name in hits
     } | {"instances": n_instances, "orders_per_instance": int(orders.shape[0])}
+
+
+def bench_sizes(params: GaParams, reps: int) -> dict[str, Any]:
+    """Time every registered allocator and cost its queues, per instance size."""
+    out: dict[str, Any] = {}
+    for n_agents, n_tasks in SIZES:
+        rows: dict[str, dict[str, list[float]]] = {}
+        for name in ALLOCATORS:
+            allocator = make_allocator(name, params)
+            allocator.allocate(
+                random_instance(np.random.default_rng(7), n_agents, n_tasks),
+                rng=np.random.default_rng(0),
+            )
+            ns, tour, paper = [], [], []
+            for k in range(reps):
+                problem = random_instance(np.random.default_rng(2_000_000 + k), n_agents, n_tasks)
+                took, allocation = time_ns(
+                    lambda p=problem, a=allocator, k=k: a.allocate(p, np.random.default_rng(k))
+                )
+                index = {t: i for i, t in enumerate(problem.task_ids)}
+                queues = [[index[t] for t in allocation.assignment[a]] for a in problem.agent_ids]  # type: ignore[attr-defined]
+                ns.append(took)
+                tour.append(tour_cost(problem, queues))
+                costs = cost_matrix(problem)
+                paper.append(sum(costs[a, t] for a, q in enumerate(queues) for t in q))
+            rows[name] = {"ns": ns, "tour": tour, "paper": paper}
+        out[f"{n_agents}x{n_tasks}"] = {
+            name: {
+                **stats_ms(r["ns"]),
+                "mean_tour_cost": float(np.mean(r["tour"])),
+                "mean_paper_cost": float(np.mean(r["paper"])),
+            }
+            for name, r in rows.items()
+        }
+    return out
 
 
 def _show(r: dict[str, Any]) -> None:
@@ -225,6 +269,17 @@ def _show(r: dict[str, Any]) -> None:
             for name in ("ga", "deap", "greedy")
         ],
     )
+    for size, by_name in r["sizes"].items():
+        print()
+        reps = next(iter(by_name.values()))["n"]
+        print_table(
+            f"Every allocator, random {size} instances (agents x tasks), {reps} each",
+            ["allocator", "median ms", "p95 ms", "mean tour cost", "mean paper cost"],
+            [
+                [name, v["median_ms"], v["p95_ms"], v["mean_tour_cost"], v["mean_paper_cost"]]
+                for name, v in by_name.items()
+            ],
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -232,9 +287,14 @@ def main(argv: list[str] | None = None) -> int:
     p = parser(__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=200, help="metropolis seeds (default 200)")
     p.add_argument("--instances", type=int, default=200, help="random instances (default 200)")
+    p.add_argument("--sizes-reps", type=int, default=10, help="instances per size (default 10)")
     args = p.parse_args(argv)
     s = load_scenario(default_scenario_path())
-    results = {"time": bench_time(s, args.seeds), "quality": bench_quality(s.ga, args.instances)}
+    results = {
+        "time": bench_time(s, args.seeds),
+        "quality": bench_quality(s.ga, args.instances),
+        "sizes": bench_sizes(s.ga, args.sizes_reps),
+    }
     emit(args.json, results, _show)
     return 0
 

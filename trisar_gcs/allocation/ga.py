@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -129,15 +130,24 @@ def swap_mutation(population: np.ndarray, prob: float, rng: np.random.Generator)
 
 
 def evolve(
-    costs: np.ndarray, params: GaParams, unassigned_penalty: float, rng: np.random.Generator
+    costs: np.ndarray,
+    params: GaParams,
+    unassigned_penalty: float,
+    rng: np.random.Generator,
+    evaluate: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, int]:
-    """Return the best order found over ``costs`` (A, T) and the generations run."""
+    """Return the best order found over ``costs`` (A, T) and the generations run.
+
+    ``evaluate`` maps orders (P, T) to fitness (P,), lower better; default the paper's, the
+    decoded orders' summed c(a, t) (ga-tour passes the tour cost).
+    """
     n_tasks = costs.shape[1]
     if n_tasks < 2:
         return np.arange(n_tasks), 0
     n_pop = params.population
     population = np.argsort(rng.random((n_pop, n_tasks)), axis=1)
-    evaluate = fitness_function(costs, unassigned_penalty)
+    if evaluate is None:
+        evaluate = fitness_function(costs, unassigned_penalty)
     fitness = evaluate(population)
     best = float(fitness.min())
     n_children = n_pop - params.elites

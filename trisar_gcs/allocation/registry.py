@@ -23,8 +23,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from trisar_gcs.allocation.auction import AuctionAllocator
 from trisar_gcs.allocation.base import Allocator
+from trisar_gcs.allocation.cbba import CbbaAllocator
 from trisar_gcs.allocation.ga import GaAllocator
+from trisar_gcs.allocation.ga_tour import GaTourAllocator
 from trisar_gcs.allocation.greedy import GreedyAllocator
 from trisar_gcs.allocation.params import GaParams
 
@@ -44,6 +47,21 @@ ALLOCATORS: dict[str, AllocatorEntry] = {
         AllocatorEntry("ga", "the paper's genetic algorithm over priority orders", GaAllocator),
         AllocatorEntry(
             "greedy", "the GA's decoder on the urgency order", lambda _ga: GreedyAllocator()
+        ),
+        AllocatorEntry(
+            "ga-tour",
+            "the GA with the tour cost (travel between tasks) as fitness",
+            GaTourAllocator,
+        ),
+        AllocatorEntry(
+            "auction",
+            "sequential single-item auction on the tour cost",
+            lambda _ga: AuctionAllocator(),
+        ),
+        AllocatorEntry(
+            "cbba",
+            "consensus-based bundle algorithm among the search agents (complete graph)",
+            lambda _ga: CbbaAllocator(),
         ),
     )
 }
