@@ -61,7 +61,7 @@ def test_an_allocator_is_deterministic_by_seed(metropolis: Scenario, name: str) 
 
 
 def test_an_unknown_allocator_is_refused_by_name() -> None:
-    with pytest.raises(ValueError, match="'aco' is not one of ga, greedy"):
+    with pytest.raises(ValueError, match="'aco' is not one of auction, cbba, ga, ga-tour, greedy"):
         make_allocator("aco")
 
 
