@@ -51,6 +51,7 @@ from trisar_fleet.mavlink.params import (
     ParamEntry,
     ParamRefused,
     ParamSource,
+    ScaledAlias,
 )
 from trisar_fleet.mavlink.schedule import ARDUCOPTER_RATES_HZ, TelemetrySchedule
 from trisar_fleet.mavlink.setpoints import (
@@ -89,7 +90,8 @@ _SEVERITY_BY_NAME = {
     "info": 6,
     "debug": 7,
 }
-PX4_ALIASES = {  # PX4's names for vehicle parameters of the same unit and meaning
+# PX4's names for vehicle parameters of the same unit and meaning.
+PX4_ALIASES: dict[str, str | ScaledAlias] = {
     "MIS_TAKEOFF_ALT": "TKOFF_ALT",
     "MPC_XY_VEL_MAX": "SPD_MAX_XY",
     "MPC_Z_VEL_MAX_UP": "SPD_MAX_UP",
@@ -101,6 +103,13 @@ PX4_ALIASES = {  # PX4's names for vehicle parameters of the same unit and meani
     "MPC_Z_V_AUTO_DN": "WP_SPEED_DN",
     "MPC_ACC_HOR": "WP_ACCEL",
     "NAV_ACC_RAD": "WP_RADIUS",
+}
+ARDUCOPTER_ALIASES: dict[str, str | ScaledAlias] = {  # ArduCopter's WPNAV_* are centimetres
+    "WPNAV_SPEED": ScaledAlias("WP_SPEED", 100.0),
+    "WPNAV_SPEED_UP": ScaledAlias("WP_SPEED_UP", 100.0),
+    "WPNAV_SPEED_DN": ScaledAlias("WP_SPEED_DN", 100.0),
+    "WPNAV_ACCEL": ScaledAlias("WP_ACCEL", 100.0),
+    "WPNAV_RADIUS": ScaledAlias("WP_RADIUS", 100.0),
 }
 
 
@@ -175,7 +184,9 @@ class MavlinkEndpoint(Closing):
         self.offboard = OffboardWatch()
         self._local = px4_offboard_params() if self._px4 else LocalParams({})
         self.params = ParamBridge(
-            [*params, self._local], config.personality, PX4_ALIASES if self._px4 else None
+            [*params, self._local],
+            config.personality,
+            PX4_ALIASES if self._px4 else ARDUCOPTER_ALIASES,
         )
         self._takeoff_param = takeoff_alt_param
         self._commander = Commander(

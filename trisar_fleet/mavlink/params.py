@@ -4,7 +4,8 @@ PARAM_VALUE carries a float. ArduPilot casts integer parameters to float (C cast
 int32's bytes into the float (bytewise); MAVSDK picks by HEARTBEAT.autopilot, so each personality
 encodes consistently (docs/vehicle-mavlink.md#parameters). Sources are anything with `ParamSource`'s
 four methods: the vehicle's own table (through an adapter) and the endpoint's own PX4 offboard
-parameters. Aliases give a personality's wire name to a source parameter (PX4 MIS_TAKEOFF_ALT).
+parameters. Aliases give a personality's wire name to a source parameter (PX4 MIS_TAKEOFF_ALT),
+optionally in other units (`ScaledAlias`: ArduCopter's WPNAV_SPEED is in cm/s of WP_SPEED's m/s).
 """
 
 from __future__ import annotations
@@ -55,6 +56,14 @@ class ParamEntry:
     count: int
 
 
+@dataclass(frozen=True, slots=True)
+class ScaledAlias:
+    """A wire name whose value is `scale` times the source parameter's (units differ)."""
+
+    target: str
+    scale: float
+
+
 class ParamRefused(ValueError):
     """A PARAM_SET the vehicle will not apply; the message says why."""
 
@@ -82,18 +91,22 @@ class ParamBridge:
         self,
         sources: Sequence[ParamSource],
         personality: Personality,
-        aliases: dict[str, str] | None = None,
+        aliases: dict[str, str | ScaledAlias] | None = None,
     ) -> None:
         self._personality = personality
         self._where: dict[str, tuple[ParamSource, str]] = {}
+        self._scale: dict[str, float] = {}
         for source in sources:
             for name in source.names():
                 if len(name) <= PARAM_ID_MAX_CHARS:
                     self._where.setdefault(name, (source, name))
-        for wire_name, target in (aliases or {}).items():
+        for wire_name, alias in (aliases or {}).items():
+            target = alias.target if isinstance(alias, ScaledAlias) else alias
             for source in sources:
                 if target in source.names():
                     self._where.setdefault(wire_name, (source, target))
+                    if isinstance(alias, ScaledAlias):
+                        self._scale[wire_name] = alias.scale
                     break
         self._order = list(self._where)
 
@@ -112,7 +125,9 @@ class ParamBridge:
         is_int = source.is_integer(target)
         return ParamEntry(
             name=name,
-            wire_value=encode_value(source.get(target), is_int, self._personality),
+            wire_value=encode_value(
+                source.get(target) * self._scale.get(name, 1.0), is_int, self._personality
+            ),
             param_type=MAV_PARAM_TYPE_INT32 if is_int else MAV_PARAM_TYPE_REAL32,
             index=self._order.index(name),
             count=len(self._order),
@@ -133,7 +148,7 @@ class ParamBridge:
         if source.is_integer(target) and value != int(value):
             raise ParamRefused(f"{name}: {value:g} is not an integer")
         try:
-            source.set(target, value)
+            source.set(target, value / self._scale.get(name, 1.0))
         except ValueError as exc:
             raise ParamRefused(f"{name}: {exc}") from exc
         return self.entry(name)

@@ -17,6 +17,7 @@ from trisar_fleet.mavlink.params import (
     ParamBridge,
     ParamRefused,
     ParamTableSource,
+    ScaledAlias,
     decode_value,
     encode_value,
 )
@@ -66,6 +67,21 @@ def test_alias_writes_through_to_the_vehicle_table() -> None:
     bridge, table = _bridge(Personality.PX4)
     bridge.set("MIS_TAKEOFF_ALT", 12.5, MAV_PARAM_TYPE_REAL32)
     assert table.get("TKOFF_ALT") == 12.5
+
+
+def test_scaled_alias_shows_and_takes_its_own_units() -> None:
+    table = ParamTable()
+    bridge = ParamBridge(
+        [ParamTableSource(table)],
+        Personality.ARDUCOPTER,
+        {"WPNAV_SPEED": ScaledAlias("WP_SPEED", 100.0)},
+    )
+    assert bridge.entry("WPNAV_SPEED").wire_value == 100.0 * table.get("WP_SPEED")
+    assert bridge.set("WPNAV_SPEED", 500.0, MAV_PARAM_TYPE_REAL32).wire_value == 500.0
+    assert table.get("WP_SPEED") == 5.0
+    with pytest.raises(ParamRefused):
+        bridge.set("WPNAV_SPEED", 10.0, MAV_PARAM_TYPE_REAL32)  # 0.1 m/s < WP_SPEED's 0.5
+    assert table.get("WP_SPEED") == 5.0
 
 
 @pytest.mark.parametrize("personality", list(Personality))
