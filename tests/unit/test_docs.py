@@ -39,7 +39,9 @@ PAGES = (
     "avoidance.md",
     "extending.md",
 )
-WRITTEN_BY_THE_CODE = frozenset({"report.md"})  # outputs named in code, not files of the repo
+WRITTEN_BY_THE_CODE = frozenset(
+    {"report.md", "extended.md"}
+)  # outputs named in code, not files of the repo
 
 DOCS_CITATION = re.compile(r"docs/([\w.-]+\.md)(?:#([\w-]+))?")
 MD_NAME = re.compile(r"(?<![\w/.-])((?:\.\./|[\w.-]+/)*[\w-]+\.md)\b")

@@ -27,6 +27,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--episodes", type=int, default=30, help="episodes per variant (default %(default)s)"
     )
     parser.add_argument(
+        "--design",
+        choices=("paper", "extended"),
+        default="paper",
+        help="paper: the 2 x 2 (ga, greedy) x (repulsion, off); extended: allocator {greedy, ga, "
+        "ga-tour, auction, cbba} x avoidance {off, repulsion, orca}, plus extended.md "
+        "(default %(default)s)",
+    )
+    parser.add_argument(
         "--jobs", type=int, default=None, help="parallel fleets (default: the number of CPUs)"
     )
     parser.add_argument(
@@ -80,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
     if args.report_only and manifest.is_file():  # describe the study that is there
         recorded = json.loads(manifest.read_text(encoding="utf-8"))
         seed, backend = int(recorded["master_seed"]), str(recorded["backend"])
+        args.design = str(recorded.get("design", "paper"))
     config = StudyConfig(
         scenario_path,
         args.out.resolve(),
@@ -88,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
         backend,
         seed,
         n_agents=len(scenario.agents),
+        design=args.design,
     )
     failed: list[str] = []
     if not args.report_only:
@@ -109,6 +119,8 @@ def run(args: argparse.Namespace) -> int:
                 "ablation",
                 "--episodes",
                 str(args.episodes),
+                "--design",
+                args.design,
                 "--backend",
                 backend,
                 "--seed",
@@ -118,6 +130,7 @@ def run(args: argparse.Namespace) -> int:
             ]
         ),
         wall_time_s=None if args.report_only else time.monotonic() - t0,
+        design=args.design,
     )
     for path in write_outputs(config.out_dir, scenario, meta):
         print(f"wrote {path}")

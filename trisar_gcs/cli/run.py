@@ -23,6 +23,8 @@ DEFAULT_OUT_ROOT = Path("runs")
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand and every backend's options."""
+    from trisar_gcs.allocation.registry import ALLOCATORS
+    from trisar_gcs.control.registry import CONTROLLERS
     from trisar_gcs.episode.variants import DEFAULT_VARIANT, variant_names
 
     parser = sub.add_parser(
@@ -30,7 +32,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="fly one episode and write its record",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="example: trisar run --backend kinematic --variant no-ga --seed 7 --out runs/s7",
+        epilog="example: trisar run --backend kinematic --variant no-ga --avoidance orca --seed 7",
     )
     backends = launching_backends()
     parser.add_argument(
@@ -52,6 +54,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=DEFAULT_VARIANT,
         help="the paper's ablation cell (full, no-ga, no-repulsion, floor) or any registered "
         "ALLOCATOR+AVOIDANCE (default %(default)s)",
+    )
+    parser.add_argument(
+        "--allocator",
+        choices=sorted(ALLOCATORS),
+        default=None,
+        help="fly this allocator instead of --variant's; "
+        + "; ".join(f"{a.name}: {a.help}" for a in ALLOCATORS.values()),
+    )
+    parser.add_argument(
+        "--avoidance",
+        choices=sorted(CONTROLLERS),
+        default=None,
+        help="fly this avoidance level instead of --variant's; "
+        + "; ".join(f"{c.name}: {c.help}" for c in CONTROLLERS.values()),
     )
     parser.add_argument(
         "--seed",
@@ -96,7 +112,8 @@ def run(args: argparse.Namespace) -> int:
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
     scenario = load_scenario(args.scenario or default_scenario_path())
-    variant = Variant.parse(args.variant)
+    base = Variant.parse(args.variant)
+    variant = Variant(args.allocator or base.allocator, args.avoidance or base.avoidance)
     out = args.out or DEFAULT_OUT_ROOT / f"{scenario.name}-{variant.name}-s{args.seed}"
     args.out_dir = out  # backends may write beside the record (tlogs)
     backend = BACKENDS[args.backend]

@@ -48,6 +48,7 @@ class ReportMeta:
     command: str = ""
     wall_time_s: float | None = None
     figures: Sequence[str] = field(default_factory=tuple)
+    design: str = "paper"
 
 
 def mean_sd(d: Describe, digits: int = 2) -> str:
@@ -183,9 +184,10 @@ def _timing_section(a: StudyAnalysis) -> list[str]:
     return lines
 
 
-def _header(meta: ReportMeta) -> list[str]:
+def header_lines(meta: ReportMeta, title: str = "TriSAR 2 × 2 ablation") -> list[str]:
+    """Return the report's title and the run's description (backend, seeds, scenario, command)."""
     lines = [
-        "# TriSAR 2 × 2 ablation",
+        f"# {title}",
         "",
         f"- backend: `{meta.backend}`; episodes per variant: {meta.episodes_per_variant}; "
         f"master seed: {meta.master_seed}",
@@ -209,9 +211,10 @@ _OBSTACLE_NOTE = (
     "inflated by d_safe, once per step) but logs them separately from the paper's "
     "violation-steps, so they are a secondary count here with the same tests. They are kept "
     "apart because they measure something else and would swamp the drone-drone count: in the "
-    "paper's metropolis mission both relay stations sit about 1 m above an office roof edge, "
-    "inside the inflated box, so each relay counts a drone-obstacle violation-step at every "
-    "step it holds its station (up to two per step), with or without repulsion."
+    "paper's metropolis mission a leg between two neighbouring ground targets cuts an office's "
+    "inflated corner, which the PSO's one-step look-ahead cannot steer around. (Before the "
+    "relay stations were raised to 19 m, each relay also counted one at every step it held its "
+    "station, 1 m above an office roof edge.)"
 )
 
 
@@ -238,7 +241,7 @@ def _obstacle_section(a: StudyAnalysis) -> list[str]:
 
 def render_report(a: StudyAnalysis, meta: ReportMeta) -> str:
     """Return report.md's text."""
-    out = _header(meta)
+    out = header_lines(meta)
     out += [
         "## Four-variant table (mean ± sd)",
         "",

@@ -28,6 +28,7 @@ from typing import IO, Any, TextIO
 from trisar_gcs.atomic_files import atomic_write_text
 from trisar_gcs.backends import BACKENDS
 from trisar_gcs.episode.record import RECORD_NAME, read_record
+from trisar_gcs.experiments.design import DEFAULT_DESIGN, DESIGNS
 from trisar_gcs.experiments.errors import StudyError, StudyMismatch
 from trisar_gcs.experiments.progress import ProgressBar
 from trisar_gcs.experiments.seeds import EpisodeJob, study_jobs
@@ -54,6 +55,7 @@ class StudyConfig:
     backend: str
     master_seed: int
     n_agents: int = 5
+    design: str = DEFAULT_DESIGN  # a key of design.DESIGNS
 
 
 @dataclass(slots=True)
@@ -107,11 +109,13 @@ def prepare_out_dir(config: StudyConfig, scenario_sha256: str) -> None:
         "backend": config.backend,
         "scenario_sha256": scenario_sha256,
         "scenario": str(config.scenario_path),
+        "design": config.design,
     }
     path = config.out_dir / MANIFEST
     if path.is_file():
         old = json.loads(path.read_text(encoding="utf-8"))
-        for key in ("master_seed", "backend", "scenario_sha256"):
+        old.setdefault("design", DEFAULT_DESIGN)  # studies from before designs were paper ones
+        for key in ("master_seed", "backend", "scenario_sha256", "design"):
             if old.get(key) != manifest[key]:
                 raise StudyMismatch(
                     f"{config.out_dir}: holds a study with {key} = "
@@ -331,7 +335,7 @@ def run_study(
     """Run (or resume) the study's episodes and keep summary.csv current; no report here."""
     t0 = time.monotonic()
     prepare_out_dir(config, scenario_sha256)
-    jobs = study_jobs(config.master_seed, config.episodes)
+    jobs = study_jobs(config.master_seed, config.episodes, DESIGNS[config.design])
     set_aside_unusable(config.out_dir, jobs)
     todo = [j for j in jobs if not is_done(config.out_dir, j)]
     outcome = StudyOutcome(planned=len(jobs), skipped=len(jobs) - len(todo))

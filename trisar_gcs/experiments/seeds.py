@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trisar_gcs.experiments.design import CELLS
+from trisar_gcs.experiments.design import CELLS, Cell
 
 DEFAULT_MASTER_SEED = 20240601
 
@@ -38,12 +38,18 @@ def episode_seed(master_seed: int, variant_index: int, episode_index: int) -> in
     return int(seq.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
 
 
-def study_jobs(master_seed: int, episodes: int) -> list[EpisodeJob]:
-    """Every episode of the study, interleaved by variant so a partial run stays balanced."""
+def study_jobs(
+    master_seed: int, episodes: int, cells: tuple[Cell, ...] = CELLS
+) -> list[EpisodeJob]:
+    """Every episode of a design's cells, interleaved by cell so a partial run stays balanced.
+
+    A cell's seeds follow from its position in `cells`: the extended design starts with the
+    paper's four, so they fly the same episodes in both designs.
+    """
     if episodes < 1:
         raise ValueError(f"episodes = {episodes} must be >= 1")
     return [
         EpisodeJob(cell.key, k, episode_seed(master_seed, v, k))
         for k in range(episodes)
-        for v, cell in enumerate(CELLS)
+        for v, cell in enumerate(cells)
     ]

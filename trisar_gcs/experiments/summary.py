@@ -16,7 +16,7 @@ from typing import Any
 import pandas as pd
 
 from trisar_gcs.atomic_files import atomic_write_text
-from trisar_gcs.experiments.design import CELL_BY_KEY, CELLS
+from trisar_gcs.experiments.design import CELL_BY_KEY, EXTENDED_CELLS
 
 
 @dataclass(frozen=True, slots=True)
@@ -24,6 +24,8 @@ class SummaryRow:
     """One episode's figures, the columns of summary.csv in order."""
 
     variant: str
+    allocator: str
+    avoidance: str
     seed: int
     completed: bool
     steps: int
@@ -39,8 +41,10 @@ SUMMARY_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(SummaryRow))
 
 
 def variant_key(raw: str) -> str:
-    """Normalise a record's variant spelling (FULL, no_ga, No-GA, ...) to a design key."""
-    key = raw.strip().lower().replace("_", "-")
+    """Normalise a record's variant spelling (FULL, no_ga, No-GA, ga+orca, ...) to a cell key."""
+    key = raw.strip().lower()
+    if "+" not in key:
+        key = key.replace("_", "-")
     if key not in CELL_BY_KEY:
         raise ValueError(f"unknown variant {raw!r}; expected one of {sorted(CELL_BY_KEY)}")
     return key
@@ -50,8 +54,11 @@ def row_from_record(record: dict[str, Any]) -> SummaryRow:
     """Extract the summary row from one episode.json record (a dict)."""
     violations = record["violations"]
     allocation = record["allocation"]
+    key = variant_key(str(record["variant"]))
     return SummaryRow(
-        variant=variant_key(str(record["variant"])),
+        variant=key,
+        allocator=CELL_BY_KEY[key].allocator,
+        avoidance=CELL_BY_KEY[key].avoidance,
         seed=int(record["seed"]),
         completed=bool(record["completed"]),
         steps=int(record["steps"]),
@@ -65,7 +72,7 @@ def row_from_record(record: dict[str, Any]) -> SummaryRow:
 
 
 def _sort_key(row: SummaryRow) -> tuple[int, int]:
-    order = [c.key for c in CELLS].index(row.variant)
+    order = [c.key for c in EXTENDED_CELLS].index(row.variant)
     return order, row.seed
 
 
@@ -91,6 +98,8 @@ def read_summary(path: Path) -> list[SummaryRow]:
         return [
             SummaryRow(
                 variant=r["variant"],
+                allocator=r["allocator"],
+                avoidance=r["avoidance"],
                 seed=int(r["seed"]),
                 completed=r["completed"] == "True",
                 steps=int(r["steps"]),
@@ -106,11 +115,10 @@ def read_summary(path: Path) -> list[SummaryRow]:
 
 
 def study_frame(rows: Iterable[SummaryRow]) -> pd.DataFrame:
-    """Rows as a DataFrame with the design's factors (allocator, repulsion) added."""
+    """Rows as a DataFrame with the paper's repulsion factor (on | off) added."""
     frame = pd.DataFrame(
         [dict(zip(SUMMARY_COLUMNS, astuple(r), strict=True)) for r in rows],
         columns=list(SUMMARY_COLUMNS),
     )
-    frame["allocator"] = [CELL_BY_KEY[v].allocator for v in frame["variant"]]
     frame["repulsion"] = [CELL_BY_KEY[v].repulsion for v in frame["variant"]]
     return frame

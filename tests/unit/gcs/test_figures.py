@@ -26,6 +26,8 @@ def _frame():  # type: ignore[no-untyped-def]
             rows.append(
                 SummaryRow(
                     cell.key,
+                    cell.allocator,
+                    cell.avoidance,
                     100 * v + k,
                     True,
                     150 + 3 * k + v,

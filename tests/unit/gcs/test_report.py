@@ -35,6 +35,8 @@ def _rows(
             rows.append(
                 SummaryRow(
                     cell.key,
+                    cell.allocator,
+                    cell.avoidance,
                     1000 * CELLS.index(cell) + k,
                     True,
                     int(s),
@@ -113,7 +115,7 @@ def test_primary_violation_figures_are_drone_drone_and_obstacles_are_apart() -> 
     assert "**RQ2 (repulsion vs violations): yes, under both allocators.**" in text
     # The secondary block: its own table, tests and count model, with the reason it is apart.
     secondary = text[text.index("## Drone-obstacle violations (secondary") :]
-    assert "relay stations sit about 1 m above an office roof edge" in secondary
+    assert "cuts an office's inflated corner" in secondary
     full_obs = obstacle["full"]
     assert (
         f"| Full | 8 | {_mean_sd(full_obs)} | {min(full_obs)} – {max(full_obs)} | 8/8 (100.0 %) |"
@@ -168,7 +170,7 @@ def test_summary_csv_round_trip_and_column_order(tmp_path) -> None:  # type: ign
     write_summary(rows, path)
     header = path.read_text().splitlines()[0]
     assert header == (
-        "variant,seed,completed,steps,path_length_m,energy_pct,"
+        "variant,allocator,avoidance,seed,completed,steps,path_length_m,energy_pct,"
         "violations_drone_drone,violations_drone_obstacle,alloc_time_ms,generations"
     )
     back = read_summary(path)
