@@ -37,6 +37,7 @@ PAGES = (
     "vehicle-mavlink.md",
     "study.md",
     "avoidance.md",
+    "missions.md",
     "extending.md",
 )
 WRITTEN_BY_THE_CODE = frozenset(
@@ -159,3 +160,13 @@ def test_the_slug_matches_githubs() -> None:
     assert _slug("The paper's results") == "the-papers-results"
     assert _slug("Position targets, goto and missions") == "position-targets-goto-and-missions"
     assert _slug("The `Fleet` seam") == "the-fleet-seam"
+
+
+def test_the_vehicle_page_names_every_parameter_and_alias() -> None:
+    from trisar_fleet.mavlink.endpoint import PX4_ALIASES, px4_offboard_params
+    from trisar_fleet.vehicle.params import PARAM_SPECS
+
+    page = _read(ROOT / "docs" / "vehicle-mavlink.md")
+    names = [s.name for s in PARAM_SPECS] + list(PX4_ALIASES) + list(px4_offboard_params().names())
+    missing = [name for name in names if f"`{name}`" not in page]
+    assert not missing, f"docs/vehicle-mavlink.md#parameters does not name {missing}"
