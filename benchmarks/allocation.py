@@ -23,6 +23,7 @@ from trisar_gcs.allocation import AllocationProblem, CostParams, GaParams, cost_
 from trisar_gcs.allocation.exhaustive import all_orders, optimum
 from trisar_gcs.allocation.ga import GaAllocator
 from trisar_gcs.allocation.greedy import GreedyAllocator
+from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 WARMUP = 10
@@ -100,7 +101,7 @@ class DeapGa:
 
 def _metropolis_problem(s: Scenario, seed: int) -> tuple[AllocationProblem, np.random.Generator]:
     rng = np.random.default_rng(seed)
-    return AllocationProblem.from_scenario(s, s.jittered_targets(rng)), rng
+    return allocation_problem(s, s.jittered_targets(rng)), rng
 
 
 def bench_time(s: Scenario, n_seeds: int) -> dict[str, Any]:

@@ -10,7 +10,8 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
-from trisar_gcs.episode.loop import EpisodeResult, run_episode
+from trisar_gcs.episode.loop import run_episode
+from trisar_gcs.episode.result import EpisodeResult
 from trisar_gcs.episode.variants import PAPER_VARIANTS, Variant
 from trisar_gcs.mission.scenario import Scenario, TargetType, default_scenario_path, load_scenario
 from trisar_gcs.stack.stack import FleetStack, StackConfig

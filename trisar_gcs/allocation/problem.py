@@ -2,21 +2,17 @@
 
 c(a, t) = d(a, t) / v_max * (1 + (100 - b(a)) / 50) * max(0.1, 11 - u(t)) / 10 * tau(type(t)),
 with d the 3-D distance from the agent's position at allocation time (TriSAR paper, task
-allocation). Pure numpy.
+allocation). Pure numpy; knows nothing of scenarios (mission/problem.py builds one from a
+scenario).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from trisar_gcs.allocation.params import CostParams
-
-if TYPE_CHECKING:
-    from trisar_gcs.mission.scenario import Scenario, TargetSpec
 
 BATTERY_FULL_PCT = 100.0
 BATTERY_SCALE_PCT = 50.0
@@ -67,56 +63,6 @@ class AllocationProblem:
     def n_tasks(self) -> int:
         """Number of tasks T."""
         return len(self.task_ids)
-
-    @classmethod
-    def from_scenario(
-        cls,
-        scenario: Scenario,
-        targets: Sequence[TargetSpec] | None = None,
-        agent_pos_enu_m: np.ndarray | None = None,
-        battery_pct: np.ndarray | None = None,
-        agent_ids: Sequence[str] | None = None,
-    ) -> AllocationProblem:
-        """Build a problem from a scenario.
-
-        Args:
-            scenario: gives v_max, the cost parameters and the defaults below.
-            targets: the tasks (e.g. the episode's jittered targets, or the unreached ones);
-                default the scenario's targets as written.
-            agent_pos_enu_m: (A, 3) positions aligned with agent_ids; default their spawns.
-            battery_pct: (A,) batteries; default 100 each.
-            agent_ids: the agents to allocate (e.g. the search agents still alive); default the
-                scenario's search agents.
-        """
-        from trisar_gcs.mission.scenario import TargetType
-
-        ids = (
-            tuple(agent_ids)
-            if agent_ids is not None
-            else tuple(a.agent_id for a in scenario.search_agents())
-        )
-        if agent_pos_enu_m is None:
-            agent_pos_enu_m = np.array(
-                [scenario.agents[scenario.agent_index(i)].spawn_enu_m for i in ids], dtype=float
-            ).reshape(len(ids), 3)
-        if battery_pct is None:
-            battery_pct = np.full(len(ids), BATTERY_FULL_PCT)
-        tasks = tuple(targets) if targets is not None else scenario.targets
-        factor = {
-            TargetType.ROOFTOP: scenario.cost.rooftop_factor,
-            TargetType.GROUND: scenario.cost.ground_factor,
-        }
-        return cls(
-            agent_ids=ids,
-            agent_pos_enu_m=np.asarray(agent_pos_enu_m, dtype=float),
-            battery_pct=np.asarray(battery_pct, dtype=float),
-            task_ids=tuple(t.target_id for t in tasks),
-            task_pos_enu_m=np.array([t.pos_enu_m for t in tasks], dtype=float).reshape(-1, 3),
-            urgency=np.array([t.urgency for t in tasks], dtype=float),
-            type_factor=np.array([factor[t.target_type] for t in tasks], dtype=float),
-            v_max_m_s=scenario.thresholds.v_max_m_s,
-            cost=scenario.cost,
-        )
 
 
 def cost_matrix(problem: AllocationProblem) -> np.ndarray:

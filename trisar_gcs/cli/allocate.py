@@ -48,13 +48,14 @@ def run(args: argparse.Namespace) -> int:
     """Load the scenario, allocate once, print the result."""
     import numpy as np
 
-    from trisar_gcs.allocation import AllocationProblem, make_allocator
+    from trisar_gcs.allocation import make_allocator
+    from trisar_gcs.mission.problem import allocation_problem
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
     scenario = load_scenario(args.scenario or default_scenario_path())
     rng = np.random.default_rng(args.seed)
     targets = scenario.jittered_targets(rng)
-    problem = AllocationProblem.from_scenario(scenario, targets)
+    problem = allocation_problem(scenario, targets)
     allocation = make_allocator(args.allocator, scenario.ga).allocate(problem, rng)
     types = {t.target_id: t.target_type.value for t in targets}
     result: dict[str, Any] = {

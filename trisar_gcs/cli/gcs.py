@@ -95,7 +95,8 @@ def run(args: argparse.Namespace) -> int:
     """Attach to the vehicles, fly one episode, write its record."""
     from trisar_gcs.backends import BACKENDS
     from trisar_gcs.cli.run import _progress, summary_line
-    from trisar_gcs.episode.loop import run_episode, write_episode
+    from trisar_gcs.episode.loop import run_episode
+    from trisar_gcs.episode.outputs import write_episode
     from trisar_gcs.episode.variants import Variant
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 

@@ -91,7 +91,8 @@ def _progress(quiet: bool) -> Callable[[int, int, int], None] | None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the scenario, open the backend's fleet, fly, write, summarise."""
-    from trisar_gcs.episode.loop import run_episode, write_episode
+    from trisar_gcs.episode.loop import run_episode
+    from trisar_gcs.episode.outputs import write_episode
     from trisar_gcs.episode.variants import Variant
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 

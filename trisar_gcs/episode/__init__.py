@@ -9,9 +9,11 @@ from __future__ import annotations
 from trisar_gcs.episode.blackboard import Blackboard, Reached
 from trisar_gcs.episode.fleet import Fleet, FleetSnapshot
 from trisar_gcs.episode.kinematic import KinematicFleet
-from trisar_gcs.episode.loop import EpisodeResult, control_config, run_episode, write_episode
+from trisar_gcs.episode.loop import control_config, run_episode
 from trisar_gcs.episode.metrics import EpisodeMetrics, MetricsAccumulator, Violations
+from trisar_gcs.episode.outputs import write_episode
 from trisar_gcs.episode.record import EpisodeRecord, read_record, strip_wall_time, write_record
+from trisar_gcs.episode.result import EpisodeResult
 from trisar_gcs.episode.variants import Variant
 
 __all__ = [

@@ -14,14 +14,11 @@ import logging
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from trisar_gcs.allocation.base import Allocation, Allocator
-from trisar_gcs.allocation.problem import AllocationProblem
 from trisar_gcs.allocation.registry import make_allocator
 from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import BoxArrays
@@ -30,8 +27,6 @@ from trisar_gcs.episode.blackboard import Blackboard
 from trisar_gcs.episode.fleet import Fleet, FleetSnapshot
 from trisar_gcs.episode.metrics import EpisodeMetrics, MetricsAccumulator
 from trisar_gcs.episode.record import (
-    PLOT_NAME,
-    TRAJECTORIES_NAME,
     AllocationRecord,
     EpisodeRecord,
     ReallocationRecord,
@@ -40,10 +35,10 @@ from trisar_gcs.episode.record import (
     TargetRecord,
     TimingRecord,
     VehicleRecord,
-    write_record,
-    write_trajectories,
 )
+from trisar_gcs.episode.result import EpisodeResult
 from trisar_gcs.episode.variants import Variant
+from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import Role, Scenario
 
 logger = logging.getLogger(__name__)
@@ -51,15 +46,6 @@ logger = logging.getLogger(__name__)
 NS_PER_MS = 1e6
 # progress(step, targets reached, targets in total), called after every control step.
 Progress = Callable[[int, int, int], None]
-
-
-@dataclass(frozen=True, slots=True)
-class EpisodeResult:
-    """The record and trajectories (arrays as in record.TRAJECTORY_KEYS) of one episode."""
-
-    record: EpisodeRecord
-    trajectories: dict[str, np.ndarray]
-    scenario: Scenario
 
 
 def control_config(scenario: Scenario) -> ControlConfig:
@@ -105,7 +91,7 @@ class _Episode:
         if rows.size == 0:
             return None
         wanted = set(task_ids)
-        problem = AllocationProblem.from_scenario(
+        problem = allocation_problem(
             self.scenario,
             targets=[t for t in self.targets if t.target_id in wanted],
             agent_pos_enu_m=snap.pos_enu_m[rows],
@@ -210,7 +196,8 @@ def run_episode(
 
     The fleet is brought to the spawn ring first (start phase, recorded apart); the measured
     episode runs until every target is reached, no search agent is left, or the cut-off. The
-    caller owns the fleet (opens and closes it) and writes the result (see `write_episode`).
+    caller owns the fleet (opens and closes it) and writes the result
+    (`episode.outputs.write_episode`).
     """
     wall0 = time.perf_counter_ns()
     ep = _Episode(scenario, variant, seed, fleet)
@@ -326,18 +313,3 @@ def _trajectories(ep: _Episode, history: list[FleetSnapshot]) -> dict[str, np.nd
         "target_ids": np.array([t.target_id for t in ep.targets]),
         "target_pos_enu_m": np.array([t.pos_enu_m for t in ep.targets], dtype=float),
     }
-
-
-def write_episode(result: EpisodeResult, out_dir: Path, *, plot: bool = True) -> Path:
-    """Write DIR/trajectories.npz, DIR/trajectory.png (if plot) and DIR/episode.json last.
-
-    The record is written last so an episode.json always has its trajectories beside it.
-    """
-    write_trajectories(out_dir, result.trajectories)
-    files = {"trajectories": TRAJECTORIES_NAME}
-    if plot:
-        from trisar_gcs.episode.plot import plot_episode
-
-        plot_episode(result, out_dir / PLOT_NAME)
-        files["plot"] = PLOT_NAME
-    return write_record(replace(result.record, files=files), out_dir)

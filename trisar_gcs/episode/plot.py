@@ -15,7 +15,7 @@ from trisar_gcs.atomic_files import atomic_write
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from trisar_gcs.episode.loop import EpisodeResult
+    from trisar_gcs.episode.result import EpisodeResult
 
 FIGSIZE_IN = (13.0, 6.0)
 DPI = 110

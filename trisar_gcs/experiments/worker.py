@@ -28,7 +28,8 @@ from pathlib import Path
 from typing import Any
 
 from trisar_gcs.backends import BACKENDS, EpisodeFleets, StudySlot, study_backends
-from trisar_gcs.episode.loop import run_episode, write_episode
+from trisar_gcs.episode.loop import run_episode
+from trisar_gcs.episode.outputs import write_episode
 from trisar_gcs.episode.variants import Variant
 from trisar_gcs.mission.scenario import Scenario, load_scenario
 

@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from trisar_gcs.allocation import AllocationProblem, make_allocator
+from trisar_gcs.allocation import make_allocator
 from trisar_gcs.cli.main import main
+from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
 
@@ -50,7 +51,7 @@ def test_matches_the_library_with_the_episode_draw_order(
     out = _json(capsys, "--allocator", "ga", "--seed", "9")
     s = load_scenario(default_scenario_path())
     rng = np.random.default_rng(9)
-    problem = AllocationProblem.from_scenario(s, s.jittered_targets(rng))
+    problem = allocation_problem(s, s.jittered_targets(rng))
     expected = make_allocator("ga", s.ga).allocate(problem, rng)
     assert out["assignment"] == {a: list(q) for a, q in expected.assignment.items()}
     assert out["cost"] == expected.cost

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from trisar_gcs.allocation import AllocationProblem, CostParams, cost_matrix
+from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import TargetType, default_scenario_path, load_scenario
 
 
@@ -95,7 +96,7 @@ def test_invalid_problems_raise(field: str, value: object, message: str) -> None
 
 def test_from_scenario_defaults() -> None:
     s = load_scenario(default_scenario_path())
-    p = AllocationProblem.from_scenario(s)
+    p = allocation_problem(s)
     assert p.agent_ids == ("UAV_1", "UAV_2", "UAV_3")
     assert p.agent_pos_enu_m.tolist() == [list(a.spawn_enu_m) for a in s.search_agents()]
     assert p.battery_pct.tolist() == [100.0] * 3
@@ -110,7 +111,7 @@ def test_from_scenario_defaults() -> None:
 def test_from_scenario_subset_for_reallocation() -> None:
     s = load_scenario(default_scenario_path())
     targets = s.jittered_targets(np.random.default_rng(1))[5:]
-    p = AllocationProblem.from_scenario(
+    p = allocation_problem(
         s,
         targets,
         agent_pos_enu_m=np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]),

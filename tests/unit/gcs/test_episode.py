@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from trisar_gcs.episode.kinematic import KinematicFleet
-from trisar_gcs.episode.loop import EpisodeResult, run_episode, write_episode
+from trisar_gcs.episode.loop import run_episode
+from trisar_gcs.episode.outputs import write_episode
 from trisar_gcs.episode.record import TRAJECTORY_KEYS
+from trisar_gcs.episode.result import EpisodeResult
 from trisar_gcs.episode.variants import PAPER_VARIANTS, Variant
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 

@@ -15,6 +15,7 @@ from trisar_gcs.allocation.ga import (
     swap_mutation,
     tournament,
 )
+from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 
@@ -24,7 +25,7 @@ def metropolis() -> Scenario:
 
 
 def _problem(s: Scenario, seed: int) -> AllocationProblem:
-    return AllocationProblem.from_scenario(s, s.jittered_targets(np.random.default_rng(seed)))
+    return allocation_problem(s, s.jittered_targets(np.random.default_rng(seed)))
 
 
 def test_reaches_the_brute_force_optimum_of_the_metropolis(metropolis: Scenario) -> None:

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from trisar_gcs.allocation import (
-    AllocationProblem,
     GreedyAllocator,
     cost_matrix,
     decode,
@@ -14,6 +13,7 @@ from trisar_gcs.allocation import (
     urgency_order,
 )
 from trisar_gcs.allocation.decode import queues
+from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
 
@@ -25,7 +25,7 @@ def test_greedy_equals_decode_of_the_urgency_order() -> None:
     s = load_scenario(default_scenario_path())
     for seed in range(5):
         targets = s.jittered_targets(np.random.default_rng(seed))
-        problem = AllocationProblem.from_scenario(s, targets)
+        problem = allocation_problem(s, targets)
         result = GreedyAllocator().allocate(problem, np.random.default_rng(seed))
         order = urgency_order(problem.urgency)
         costs = cost_matrix(problem)
@@ -42,7 +42,7 @@ def test_greedy_equals_decode_of_the_urgency_order() -> None:
 
 
 def test_greedy_ignores_the_generator() -> None:
-    problem = AllocationProblem.from_scenario(load_scenario(default_scenario_path()))
+    problem = allocation_problem(load_scenario(default_scenario_path()))
     a = GreedyAllocator().allocate(problem, np.random.default_rng(1))
     b = GreedyAllocator().allocate(problem, np.random.default_rng(2))
     assert (a.assignment, a.cost) == (b.assignment, b.cost)
@@ -52,7 +52,7 @@ def test_ga_is_never_worse_than_greedy_on_the_metropolis() -> None:
     s = load_scenario(default_scenario_path())
     for seed in range(5):
         targets = s.jittered_targets(np.random.default_rng(seed))
-        problem = AllocationProblem.from_scenario(s, targets)
+        problem = allocation_problem(s, targets)
         ga = make_allocator("ga", s.ga).allocate(problem, np.random.default_rng(seed))
         greedy = make_allocator("greedy", s.ga).allocate(problem, np.random.default_rng(seed))
         assert ga.cost <= greedy.cost + 1e-12

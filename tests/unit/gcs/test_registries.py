@@ -16,6 +16,7 @@ from trisar_gcs.control.geometry import BoxArrays
 from trisar_gcs.control.registry import CONTROLLERS, controller
 from trisar_gcs.episode.loop import control_config
 from trisar_gcs.episode.variants import Variant, variant_names
+from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 
@@ -27,7 +28,7 @@ def metropolis() -> Scenario:
 def _problem(s: Scenario, seed: int) -> AllocationProblem:
     rng = np.random.default_rng(seed)
     agents = [a.agent_id for a in s.search_agents()]
-    return AllocationProblem.from_scenario(
+    return allocation_problem(
         s,
         targets=s.jittered_targets(rng),
         agent_pos_enu_m=rng.uniform(-60, 60, (len(agents), 3)),
