@@ -15,12 +15,13 @@ import time
 from typing import Any
 
 from benchmarks._common import emit, parser, print_table, stats_ms
+from trisar_fleet.contract.free_ports import free_mavlink_block
+from trisar_fleet.contract.personality import Personality
 from trisar_gcs.backends import EpisodeFleets
 from trisar_gcs.episode.kinematic import KinematicFleets
 from trisar_gcs.episode.loop import run_episode
 from trisar_gcs.episode.variants import Variant
 from trisar_gcs.experiments.jsbsim_fleets import JsbsimFleets
-from trisar_gcs.experiments.runner import free_port_block
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 STUDY_EPISODES = 120  # 4 variants x 30
@@ -37,7 +38,9 @@ def _episodes(scenario: Scenario, fleets: EpisodeFleets, seeds: range) -> list[i
 
 
 def _jsbsim(scenario: Scenario, name: str) -> JsbsimFleets:
-    return JsbsimFleets(scenario, name, free_port_block(len(scenario.agents), set()))
+    return JsbsimFleets(
+        scenario, name, free_mavlink_block(len(scenario.agents), Personality.ARDUCOPTER)
+    )
 
 
 def measure(episodes: int) -> dict[str, Any]:

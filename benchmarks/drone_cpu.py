@@ -156,7 +156,7 @@ class Gcs:
 def measure_fleet(count: int, window_s: float) -> dict[str, Any]:
     """Start `count` hovering drones; return CPU % per process and real-time factors."""
     from trisar_fleet.bus import open_session
-    from trisar_gcs.stack.stack import free_tcp_endpoint, free_udp_block
+    from trisar_fleet.contract.free_ports import free_port_block, free_tcp_endpoint
 
     endpoint = free_tcp_endpoint()
     router = open_session(ZenohSettings(mode=ZenohMode.ROUTER, listen=(endpoint,)))
@@ -168,7 +168,7 @@ def measure_fleet(count: int, window_s: float) -> dict[str, Any]:
             (t := VehicleTelemetry.decode(s.payload.to_bytes())).vehicle_id, t
         ),
     )
-    base = free_udp_block(count, 10)
+    base = free_port_block(count, 10)
     gcs = Gcs([base + 10 * i for i in range(count)])
     spec = FleetSpec(
         count=count,

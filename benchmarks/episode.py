@@ -32,6 +32,7 @@ import numpy as np
 
 from benchmarks._common import emit, parser, print_table
 from benchmarks.vehicle import bare_jsbsim_speedup
+from trisar_fleet.contract.clock import ClockMode
 from trisar_gcs.episode.kinematic import KinematicFleet
 from trisar_gcs.episode.loop import run_episode
 from trisar_gcs.episode.variants import Variant
@@ -48,13 +49,8 @@ PROBE_SPEED_M_S = 0.2
 
 
 def _config(scenario: Scenario, lockstep: bool = True) -> StackConfig:
-    return StackConfig(
-        fleet=f"bench{uuid.uuid4().hex[:8]}",
-        spawns_enu_m=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in scenario.agents),
-        origin=scenario.origin,
-        lockstep=lockstep,
-        dt_s=scenario.thresholds.dt_s,
-    )
+    clock = ClockMode.LOCKSTEP if lockstep else ClockMode.REALTIME
+    return StackConfig.for_scenario(scenario, f"bench{uuid.uuid4().hex[:8]}", clock=clock)
 
 
 def _ids(scenario: Scenario) -> list[str]:

@@ -12,32 +12,17 @@ from collections.abc import Iterator
 
 import pytest
 
-
-def _port_is_free(port: int, kind: int) -> bool:
-    with socket.socket(socket.AF_INET, kind) as s:
-        try:
-            s.bind(("127.0.0.1", port))
-        except OSError:
-            return False
-    return True
+from trisar_fleet.contract.free_ports import free_port, free_port_block
 
 
 def find_free_port(kind: int = socket.SOCK_DGRAM) -> int:
     """Return a port the OS just handed out for this socket kind on 127.0.0.1."""
-    with socket.socket(socket.AF_INET, kind) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+    return free_port(kind)
 
 
 def find_free_port_block(count: int, stride: int, kind: int = socket.SOCK_DGRAM) -> int:
     """Return a base port such that base + stride * i is free for every i < count."""
-    for _ in range(200):
-        base = find_free_port(kind)
-        if base + stride * (count - 1) > 65535:
-            continue
-        if all(_port_is_free(base + stride * i, kind) for i in range(count)):
-            return base
-    raise RuntimeError(f"no free block of {count} ports with stride {stride}")
+    return free_port_block(count, stride, kind=kind)
 
 
 @pytest.fixture

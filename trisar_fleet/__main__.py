@@ -11,13 +11,11 @@ import logging
 import signal
 import sys
 import threading
-from pathlib import Path
 from typing import TYPE_CHECKING
 
+from trisar_fleet.contract.drone_options import add_drone_arguments
 from trisar_fleet.contract.errors import TrisarError
-from trisar_fleet.contract.frames import GeodeticOrigin
-from trisar_fleet.contract.launcher import add_drone_arguments, parse_vec3
-from trisar_fleet.contract.personality import Personality
+from trisar_fleet.contract.frames import DEFAULT_ORIGIN
 from trisar_fleet.vehicle.types import Geofence
 
 if TYPE_CHECKING:
@@ -41,41 +39,29 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def config_from_args(args: argparse.Namespace) -> DroneConfig:
-    """Return the DroneConfig the options describe; raise ValueError for a bad one."""
-    from trisar_fleet.drone import DEFAULT_ORIGIN, ClockMode, DroneConfig
+    """Return the DroneConfig the options describe (already typed by the option table)."""
+    from trisar_fleet.drone import DroneConfig
 
-    origin = DEFAULT_ORIGIN
-    if args.origin:
-        origin = GeodeticOrigin(*parse_vec3(args.origin, "--origin"))
+    box = args.geofence
     return DroneConfig(
         instance=args.instance,
-        personality=Personality(args.personality),
+        personality=args.personality,
         fleet=args.fleet,
-        clock=ClockMode(args.clock),
+        clock=args.clock,
         speedup=args.speedup,
         mavlink_host=args.mavlink_host,
         mavlink_port_base=args.mavlink_port_base,
         zenoh_connect=tuple(args.zenoh_connect),
-        spawn_enu_m=parse_vec3(args.spawn, "--spawn"),
+        spawn_enu_m=args.spawn,
         yaw_enu_rad=args.yaw,
-        origin=origin,
-        tlog=Path(args.tlog) if args.tlog else None,
+        origin=args.origin or DEFAULT_ORIGIN,
+        tlog=args.tlog,
         loop_hz=args.loop_hz,
         clock_timeout_s=args.clock_timeout,
         parent_pid=args.parent_pid,
-        geofence=_geofence(args.geofence),
+        geofence=None if box is None else Geofence(box[:3], box[3:]),
         cpu=args.cpu,
     )
-
-
-def _geofence(text: str | None) -> Geofence | None:
-    """Parse --geofence XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX; raise ValueError if malformed."""
-    if text is None:
-        return None
-    values = [float(v) for v in text.split(",")]
-    if len(values) != 6:
-        raise ValueError(f"--geofence = {text!r} is not six comma-separated numbers")
-    return Geofence(tuple(values[:3]), tuple(values[3:]))  # type: ignore[arg-type]
 
 
 def main(argv: list[str] | None = None) -> int:

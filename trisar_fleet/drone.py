@@ -13,7 +13,6 @@ SIGINT and SIGTERM end the loop through the same path; readiness is one JSON lin
 
 from __future__ import annotations
 
-import enum
 import json
 import logging
 import math
@@ -28,8 +27,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from trisar_fleet.contract.clock import ClockMode
+from trisar_fleet.contract.drone_options import DEFAULT_LOOP_HZ
 from trisar_fleet.contract.errors import TrisarError
-from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.frames import DEFAULT_ORIGIN, GeodeticOrigin
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset
@@ -42,8 +43,6 @@ from trisar_fleet.vehicle.types import Geofence, VehicleState
 
 logger = logging.getLogger(__name__)
 
-DEFAULT_ORIGIN = GeodeticOrigin(-35.363261, 149.165230, 584.0)  # ArduPilot SITL's CMAC field
-DEFAULT_LOOP_HZ = 50.0
 STATE_PERIOD_S = 0.1  # realtime: Zenoh state every 0.1 s of sim time
 STATS_PERIOD_S = 1.0  # wall
 SETPOINT_WAIT_S = 2.0
@@ -55,13 +54,6 @@ IDLE_SELECT_S = 0.2
 # A MAVLink command sent meanwhile is answered at the latest when this runs out.
 TICK_ONLY_WAIT_S = 0.005
 TIME_EPS_S = 1e-9
-
-
-class ClockMode(enum.Enum):
-    """Where sim time comes from."""
-
-    REALTIME = "realtime"
-    LOCKSTEP = "lockstep"
 
 
 class ClockStopped(TrisarError):

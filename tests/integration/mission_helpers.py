@@ -24,8 +24,10 @@ def drone_pids(fleet_prefix: str) -> list[int]:
             continue
         if zombie or b"trisar_fleet" not in argv:
             continue
-        if any(
-            a == b"--fleet" and i + 1 < len(argv) and argv[i + 1].startswith(fleet_prefix.encode())
+        prefix = fleet_prefix.encode()
+        if any(  # "--fleet NAME" or "--fleet=NAME", as the drone's option table writes it
+            (a == b"--fleet" and i + 1 < len(argv) and argv[i + 1].startswith(prefix))
+            or a.startswith(b"--fleet=" + prefix)
             for i, a in enumerate(argv)
         ):
             found.append(int(entry))

@@ -19,6 +19,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from tests.conftest import find_free_port_block
 from tests.integration.conftest import FleetFactory
+from trisar_fleet.contract.clock import ClockMode
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(90)]
 
@@ -184,7 +185,7 @@ def _thread_cpus(pid: int) -> set[str]:
 
 def test_drone_pinned_with_cpu_runs_every_thread_there(fleet: FleetFactory) -> None:
     cpu = max(os.sched_getaffinity(0))
-    launcher = fleet(count=1, clock="lockstep", cpus=(cpu,))
+    launcher = fleet(count=1, clock=ClockMode.LOCKSTEP, cpus=(cpu,))
     pid = launcher.drones[0].pid
     assert _thread_cpus(pid) == {str(cpu)}  # Zenoh's threads too, started after pinning
     assert len(os.listdir(f"/proc/{pid}/task")) > 1

@@ -18,6 +18,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from tests.integration.pymavlink_gcs import PymavlinkGcs
 from trisar_fleet.contract import keys
+from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, VehicleStart
 from trisar_fleet.contract.telemetry import VehicleTelemetry
@@ -105,7 +106,7 @@ def test_lockstep_ticks_setpoint_seqs_and_reset(fleet, bus, fleet_name: str) -> 
     stats, stats_sub = _subscribe(bus, keys.vehicle_stats(fleet_name, 1), LinkStats)
     clock = bus.declare_publisher(keys.sim_clock(fleet_name))
     reset = bus.declare_publisher(keys.sim_reset(fleet_name))
-    launcher = fleet(count=2, clock="lockstep")
+    launcher = fleet(count=2, clock=ClockMode.LOCKSTEP)
     gcs = PymavlinkGcs(launcher.drones[0].gcs_host, launcher.drones[0].gcs_port)
     try:
         gcs.connect()
@@ -149,6 +150,6 @@ def test_lockstep_ticks_setpoint_seqs_and_reset(fleet, bus, fleet_name: str) -> 
 
 
 def test_lockstep_clock_stop_is_a_clear_error(fleet) -> None:
-    launcher = fleet(count=1, clock="lockstep", extra_args=("--clock-timeout", "1"))
+    launcher = fleet(count=1, clock=ClockMode.LOCKSTEP, extra_args=("--clock-timeout", "1"))
     proc = launcher.procs[0]
     assert proc.wait(timeout=15) == 1

@@ -10,13 +10,14 @@ import subprocess
 import pytest
 
 from tests.integration.mission_helpers import TRISAR
+from trisar_fleet.contract.frames import GeodeticOrigin
 from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
 from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
 from trisar_gcs.links.bus import Bus, FleetView
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
 
-ORIGIN = (47.397742, 8.545594, 488.0)  # PX4 SITL's Zurich field
+ORIGIN = GeodeticOrigin(47.397742, 8.545594, 488.0)  # PX4 SITL's Zurich field
 SPAWN = (5.0, -3.0, 0.0)
 
 
@@ -38,7 +39,7 @@ def test_bridge_publishes_state_and_liveliness(
             fleet_name,
             "--zenoh-connect",
             zenoh_router,
-            "--origin=" + ",".join(map(str, ORIGIN)),
+            f"--origin={ORIGIN.lat_deg},{ORIGIN.lon_deg},{ORIGIN.alt_m}",
         ],
         stdout=subprocess.PIPE,
         text=True,

@@ -13,6 +13,7 @@ import pytest
 
 from tests.conftest import find_free_port_block
 from tests.integration.mission_helpers import TRISAR, run_trisar
+from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
 from trisar_gcs.episode.record import read_record
 from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
@@ -64,15 +65,15 @@ def test_run_with_drones_and_gcs_as_clients_of_one_router(router: str, tmp_path:
 def test_gcs_flies_an_already_running_lockstep_fleet(
     router: str, fleet_name: str, tmp_path: Path
 ) -> None:
-    agents = load_scenario(default_scenario_path()).agents
+    scenario = load_scenario(default_scenario_path())
     base = find_free_port_block(5, 10)
     spec = FleetSpec(
         count=5,
         fleet=fleet_name,
-        clock="lockstep",
+        clock=ClockMode.LOCKSTEP,
         mavlink_port_base=base,
         zenoh_connect=(router,),
-        spawns=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in agents),
+        spawns=scenario.ground_spawns_enu_m(),
     )
     out = tmp_path / "g"
     with FleetLauncher(spec):

@@ -15,6 +15,7 @@ import pytest
 
 from tests.integration.conftest import FleetFactory
 from tests.integration.mission_helpers import TRISAR
+from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
 from trisar_gcs.episode.loop import run_episode
 from trisar_gcs.episode.variants import Variant
@@ -33,12 +34,7 @@ def test_lost_drone_is_noticed_and_its_targets_reallocated(how: signal.Signals) 
     scenario = load_scenario(default_scenario_path())
     victim = next(i for i, a in enumerate(scenario.agents) if a.role is Role.SEARCH)
     victim_id = scenario.agents[victim].agent_id
-    config = StackConfig(
-        fleet=f"kill{uuid.uuid4().hex[:10]}",
-        spawns_enu_m=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in scenario.agents),
-        origin=scenario.origin,
-        dt_s=scenario.thresholds.dt_s,
-    )
+    config = StackConfig.for_scenario(scenario, f"kill{uuid.uuid4().hex[:10]}")
     killed_at: list[float] = []
     with FleetStack(config) as stack:
         assert stack.launcher is not None
@@ -95,12 +91,9 @@ def test_dead_gcs_leaves_vehicles_to_their_failsafes(
 ) -> None:
     launcher = fleet(
         count=5,
-        clock="realtime",
+        clock=ClockMode.REALTIME,
         speedup=1.0,
-        spawns=tuple(
-            (a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0)
-            for a in load_scenario(default_scenario_path()).agents
-        ),
+        spawns=load_scenario(default_scenario_path()).ground_spawns_enu_m(),
     )
     base = launcher.spec.mavlink_port_base
     assert base is not None

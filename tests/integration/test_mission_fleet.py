@@ -32,12 +32,7 @@ WIND_ENU_M_S = (4.0, -2.0, 0.0)
 def flights() -> Iterator[tuple[Scenario, dict[str, EpisodeResult], list[list[int]], dict]]:
     """Seeds 5, 5, 6 (full) and the other variants on one lockstep fleet, reset before each."""
     scenario = load_scenario(default_scenario_path())
-    config = StackConfig(
-        fleet=f"det{uuid.uuid4().hex[:10]}",
-        spawns_enu_m=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in scenario.agents),
-        origin=scenario.origin,
-        dt_s=scenario.thresholds.dt_s,
-    )
+    config = StackConfig.for_scenario(scenario, f"det{uuid.uuid4().hex[:10]}")
     results: dict[str, EpisodeResult] = {}
     infos: dict[str, dict] = {}
     pids: list[list[int]] = []

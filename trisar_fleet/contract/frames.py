@@ -44,6 +44,9 @@ class GeodeticOrigin:
         return WGS84_A_M * (1.0 - WGS84_E2) / (w**3), WGS84_A_M / w
 
 
+DEFAULT_ORIGIN = GeodeticOrigin(-35.363261, 149.165230, 584.0)  # ArduPilot SITL's CMAC field
+
+
 def enu_to_ned(v: Vec3) -> Vec3:
     """Swap a local ENU vector (position or velocity) into NED."""
     return (v[1], v[0], -v[2])

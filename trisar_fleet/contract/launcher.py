@@ -3,13 +3,13 @@
 Public (the ground station, `trisar fleet up` and the tests use it). A drone announces readiness
 with one JSON line on stdout once its loop runs and its first heartbeat is out; `FleetLauncher`
 waits for every line (bounded), and on stop sends SIGTERM to each group, waits, then SIGKILLs
-what is left, so no process survives. The drone's command-line options are defined here once
-(`add_drone_arguments`) and read by the drone's `__main__` and by `trisar drone`.
+what is left, so no process survives. A `FleetSpec` holds typed values; each drone's argv is
+written by the drone's own option table (drone_options.py), the one that parses it. The CPU
+policy (`spread_cpus`) sits here too: which CPU each launched drone is pinned to.
 """
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import json
 import logging
@@ -25,132 +25,20 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO
 
+from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
+from trisar_fleet.contract.drone_options import Box6, drone_argv
 from trisar_fleet.contract.errors import TrisarError
+from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.contract.personality import Personality
-from trisar_fleet.contract.ports import gcs_port, system_id
+from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
 
 logger = logging.getLogger(__name__)
-
-Vec3 = tuple[float, float, float]
 DEFAULT_READY_TIMEOUT_S = 30.0
 DEFAULT_STOP_TIMEOUT_S = 5.0
 
 
 class LaunchError(TrisarError):
     """A drone process did not come up (exited, or no readiness line in time)."""
-
-
-def add_fleet_arguments(parser: argparse.ArgumentParser) -> None:
-    """Register the options every drone of a fleet shares (also `trisar fleet up`'s)."""
-    parser.add_argument(
-        "--personality",
-        choices=[p.value for p in Personality],
-        default=Personality.ARDUCOPTER.value,
-        help="autopilot the vehicle imitates on the wire (default %(default)s)",
-    )
-    parser.add_argument(
-        "--fleet",
-        default="default",
-        help="Zenoh namespace trisar/<fleet>/... (default %(default)s)",
-    )
-    parser.add_argument(
-        "--clock",
-        choices=["realtime", "lockstep"],
-        default="realtime",
-        help="wall clock x speedup, or the Zenoh lockstep clock (default %(default)s)",
-    )
-    parser.add_argument(
-        "--speedup",
-        type=float,
-        default=1.0,
-        help="realtime: sim seconds per wall second (default %(default)s)",
-    )
-    parser.add_argument(
-        "--mavlink-host",
-        default="127.0.0.1",
-        help="host the MAVLink stream(s) go to (default %(default)s)",
-    )
-    parser.add_argument(
-        "--mavlink-port-base",
-        type=int,
-        default=None,
-        help="GCS port of instance 0; +10 i ArduCopter, +i PX4 (default 14550 / 14540)",
-    )
-    parser.add_argument(
-        "--origin",
-        default=None,
-        metavar="LAT,LON,ALT",
-        help="geodetic origin of local (0,0,0), degrees and metres AMSL "
-        "(default ArduPilot SITL's CMAC field)",
-    )
-
-
-def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
-    """Register the options of one drone process (shared by `python -m trisar_fleet`)."""
-    parser.add_argument(
-        "--instance",
-        type=int,
-        default=0,
-        help="0-based instance i; system id i + 1 (default %(default)s)",
-    )
-    add_fleet_arguments(parser)
-    parser.add_argument(
-        "--zenoh-connect",
-        action="append",
-        default=[],
-        metavar="ENDPOINT",
-        help="Zenoh router endpoint tcp/HOST:PORT (repeatable; none: no bus)",
-    )
-    parser.add_argument(
-        "--spawn",
-        default="0,0,0",
-        metavar="X,Y,Z",
-        help="start position, local ENU metres (default %(default)s)",
-    )
-    parser.add_argument(
-        "--yaw",
-        type=float,
-        default=0.0,
-        help="start heading, ENU radians from east (default %(default)s)",
-    )
-    parser.add_argument(
-        "--tlog",
-        default=None,
-        metavar="PATH",
-        help="record every MAVLink frame to this .tlog (default off)",
-    )
-    parser.add_argument(
-        "--loop-hz",
-        type=float,
-        default=50.0,
-        help="realtime loop rate, wall Hz (default %(default)s)",
-    )
-    parser.add_argument(
-        "--clock-timeout",
-        type=float,
-        default=0.0,
-        help="lockstep: exit with an error after this many wall seconds "
-        "without a tick; 0 waits forever (default %(default)s)",
-    )
-    parser.add_argument(
-        "--geofence",
-        default=None,
-        metavar="XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
-        help="inclusion box, local ENU metres (ZMAX is the ceiling); FENCE_* params act on it "
-        "(default none)",
-    )
-    parser.add_argument(
-        "--parent-pid",
-        type=int,
-        default=None,
-        help="stop when this process (the launcher) dies (default: run on)",
-    )
-    parser.add_argument(
-        "--cpu",
-        type=int,
-        default=None,
-        help="pin the process, every thread of it, to this CPU (default: the scheduler moves it)",
-    )
 
 
 def spread_cpus(offset: int = 0) -> tuple[int, ...]:
@@ -167,29 +55,6 @@ def spread_cpus(offset: int = 0) -> tuple[int, ...]:
     return tuple(allowed[k:] + allowed[:k])
 
 
-def drone_argv(args: argparse.Namespace) -> list[str]:
-    """Return the `python -m trisar_fleet` options that reproduce parsed drone options."""
-    parser = argparse.ArgumentParser(add_help=False)
-    add_drone_arguments(parser)
-    argv: list[str] = []
-    for action in parser._actions:
-        value = getattr(args, action.dest, None)
-        if value is None or value in ([], action.default):
-            continue
-        for item in value if isinstance(value, list) else [value]:
-            argv.append(f"{action.option_strings[0]}={item}")  # "=" keeps "-3,0,0" a value
-    return argv
-
-
-def parse_vec3(text: str, what: str) -> Vec3:
-    """Parse 'a,b,c' into three floats; raise ValueError naming the option."""
-    parts = text.split(",")
-    if len(parts) != 3:
-        raise ValueError(f"{what} = {text!r} is not three comma-separated numbers")
-    a, b, c = (float(p) for p in parts)
-    return a, b, c
-
-
 @dataclass(frozen=True, slots=True)
 class FleetSpec:
     """How to start a fleet of N drones; instance i gets spawns[i] if given."""
@@ -197,15 +62,15 @@ class FleetSpec:
     count: int
     personality: Personality = Personality.ARDUCOPTER
     fleet: str = "default"
-    clock: str = "realtime"
+    clock: ClockMode = DEFAULT_CLOCK
     speedup: float = 1.0
-    mavlink_host: str = "127.0.0.1"
+    mavlink_host: str = DEFAULT_MAVLINK_HOST
     mavlink_port_base: int | None = None
     zenoh_connect: tuple[str, ...] = ()
     spawns: tuple[Vec3, ...] = ()
     yaws_rad: tuple[float, ...] = ()
-    origin: tuple[float, float, float] | None = None
-    geofence: tuple[float, float, float, float, float, float] | None = None
+    origin: GeodeticOrigin | None = None
+    geofence: Box6 | None = None
     tlog_dir: Path | None = None
     first_instance: int = 0
     cpus: tuple[int, ...] = ()  # drone k is pinned to cpus[k % len(cpus)]; empty: not pinned
@@ -225,41 +90,24 @@ class FleetSpec:
     def command(self, k: int) -> list[str]:
         """Return the argv that starts the k-th drone."""
         i = self.instance(k)
-        argv = [
-            self.python,
-            "-m",
-            "trisar_fleet",
-            "--instance",
-            str(i),
-            "--personality",
-            self.personality.value,
-            "--fleet",
-            self.fleet,
-            "--clock",
-            self.clock,
-            "--speedup",
-            repr(self.speedup),
-            "--mavlink-host",
-            self.mavlink_host,
-        ]
-        if self.mavlink_port_base is not None:
-            argv += ["--mavlink-port-base", str(self.mavlink_port_base)]
-        for endpoint in self.zenoh_connect:
-            argv += ["--zenoh-connect", endpoint]
-        if self.spawns:
-            argv.append("--spawn=" + ",".join(repr(v) for v in self.spawns[k]))  # "-3,..."
-        if self.yaws_rad:
-            argv.append(f"--yaw={self.yaws_rad[k]!r}")
-        if self.origin is not None:
-            argv.append("--origin=" + ",".join(repr(v) for v in self.origin))
-        if self.geofence is not None:
-            argv.append("--geofence=" + ",".join(repr(v) for v in self.geofence))
-        if self.tlog_dir is not None:
-            argv += ["--tlog", str(self.tlog_dir / f"vehicle{system_id(i)}.tlog")]
-        if self.cpus:
-            argv += ["--cpu", str(self.cpus[k % len(self.cpus)])]
-        argv += ["--parent-pid", str(os.getpid())]
-        return argv + list(self.extra_args)
+        values = {
+            "instance": i,
+            "personality": self.personality,
+            "fleet": self.fleet,
+            "clock": self.clock,
+            "speedup": self.speedup,
+            "mavlink_host": self.mavlink_host,
+            "mavlink_port_base": self.mavlink_port_base,
+            "origin": self.origin,
+            "zenoh_connect": self.zenoh_connect,
+            "spawn": self.spawns[k] if self.spawns else None,
+            "yaw": self.yaws_rad[k] if self.yaws_rad else None,
+            "tlog": self.tlog_dir / f"vehicle{system_id(i)}.tlog" if self.tlog_dir else None,
+            "geofence": self.geofence,
+            "cpu": self.cpus[k % len(self.cpus)] if self.cpus else None,
+            "parent_pid": os.getpid(),
+        }
+        return [self.python, "-m", "trisar_fleet", *drone_argv(values), *self.extra_args]
 
 
 @dataclass(frozen=True, slots=True)

@@ -35,6 +35,9 @@ class Personality(enum.Enum):
     ARDUCOPTER = "arducopter"
     PX4 = "px4"
 
+    def __str__(self) -> str:
+        return self.value  # the CLI spelling, so choices=list(Personality) prints it
+
     @property
     def mav_autopilot(self) -> int:
         """Return HEARTBEAT.autopilot for this personality."""

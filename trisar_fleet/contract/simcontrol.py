@@ -14,10 +14,9 @@ from dataclasses import dataclass, field
 
 from trisar_fleet.contract import _json_wire as wire
 from trisar_fleet.contract.errors import ContractError
+from trisar_fleet.contract.frames import Vec3
 
 SIMCONTROL_SCHEMA_VERSION = 1
-
-Vec3 = tuple[float, float, float]
 
 
 @dataclass(frozen=True, slots=True)

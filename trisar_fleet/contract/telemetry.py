@@ -10,11 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from trisar_fleet.contract import _json_wire as wire
+from trisar_fleet.contract.frames import Vec3
 
 TELEMETRY_SCHEMA_VERSION = 1
 _KIND = "vehicle_state"
-
-Vec3 = tuple[float, float, float]
 
 
 @dataclass(frozen=True, slots=True)

@@ -14,13 +14,12 @@ from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-from trisar_fleet.contract.frames import GeodeticOrigin, enu_to_geodetic, enu_to_ned
+from trisar_fleet.contract.frames import GeodeticOrigin, Vec3, enu_to_geodetic, enu_to_ned
 from trisar_fleet.contract.personality import FlightMode, ModeTable, Personality
 from trisar_fleet.mavlink import schedule as ids
 from trisar_fleet.vehicle.types import VehicleState
 
 Message = mavlink2.MAVLink_message
-Vec3 = tuple[float, float, float]
 
 _SENSORS_ALWAYS = (
     mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO

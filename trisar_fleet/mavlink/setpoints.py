@@ -12,10 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from trisar_fleet.contract.frames import body_to_ned, ned_to_enu, yaw_ned_to_enu
+from trisar_fleet.contract.frames import Vec3, body_to_ned, ned_to_enu, yaw_ned_to_enu
 from trisar_fleet.vehicle.types import VelocitySetpoint
-
-Vec3 = tuple[float, float, float]
 
 MASK_POSITION = 0b111
 MASK_VELOCITY = 0b111000

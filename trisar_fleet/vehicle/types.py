@@ -7,9 +7,8 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+from trisar_fleet.contract.frames import Vec3
 from trisar_fleet.contract.personality import FlightMode
-
-Vec3 = tuple[float, float, float]
 
 
 @dataclass(frozen=True, slots=True)

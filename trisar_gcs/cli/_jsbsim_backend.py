@@ -19,6 +19,11 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from trisar_fleet.contract.clock import ClockMode
+from trisar_fleet.contract.drone_options import drone_argv, parse_vec3
+from trisar_fleet.contract.frames import Vec3
+from trisar_fleet.contract.personality import Personality
+
 if TYPE_CHECKING:
     from trisar_gcs.mission.scenario import Scenario
 
@@ -30,15 +35,17 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
     """Register the jsbsim backend's options."""
     group.add_argument(
         "--clock",
-        choices=("lockstep", "realtime"),
-        default="lockstep",
+        type=ClockMode,
+        choices=list(ClockMode),
+        default=ClockMode.LOCKSTEP,
         help="lockstep: the GCS ticks sim time (reproducible, fast); realtime: "
         "vehicles on the wall clock x --speedup (default %(default)s)",
     )
     group.add_argument(
         "--personality",
-        choices=("arducopter", "px4"),
-        default="arducopter",
+        type=Personality,
+        choices=list(Personality),
+        default=Personality.ARDUCOPTER,
         help="autopilot the drones imitate on the wire (default %(default)s)",
     )
     group.add_argument(
@@ -56,7 +63,7 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
     )
     group.add_argument(
         "--wind",
-        type=_vec3,
+        type=_wind,
         default=(0.0, 0.0, 0.0),
         metavar="E,N,U",
         help="steady wind, local ENU m/s (default 0,0,0)",
@@ -68,18 +75,18 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
     )
 
 
-def _vec3(text: str) -> tuple[float, float, float]:
+def _wind(text: str) -> Vec3:
     try:
-        e, n, u = (float(x) for x in text.split(","))
+        return parse_vec3(text, "--wind")
     except ValueError as exc:
         raise argparse.ArgumentTypeError(f"{text!r} is not E,N,U in m/s") from exc
-    return e, n, u
 
 
-def _drone_args(args: argparse.Namespace, lockstep: bool) -> tuple[str, ...]:
+def _drone_args(args: argparse.Namespace) -> tuple[str, ...]:
     """Drones log warnings only unless -v; lockstep orphans exit when the clock stays silent."""
     level = "INFO" if getattr(args, "verbose", 0) else "WARNING"
-    extra = ("--clock-timeout", str(ORPHAN_CLOCK_TIMEOUT_S)) if lockstep else ()
+    lockstep = args.clock is ClockMode.LOCKSTEP
+    extra = drone_argv({"clock_timeout": ORPHAN_CLOCK_TIMEOUT_S}) if lockstep else []
     return ("--log-level", level, *extra)
 
 
@@ -100,23 +107,19 @@ def _sigterm_as_interrupt() -> Iterator[None]:
 @contextmanager
 def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
     """Start the drone processes and yield the episode's fleet seam."""
-    from trisar_fleet.contract.personality import Personality
     from trisar_gcs.stack.stack import FleetStack, StackConfig
 
     out: Path | None = getattr(args, "out_dir", None)
     quiet = getattr(args, "quiet", False)
-    lockstep = args.clock == "lockstep"
-    config = StackConfig(
-        fleet=f"run{os.getpid()}{uuid.uuid4().hex[:6]}",
-        spawns_enu_m=tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], 0.0) for a in scenario.agents),
-        origin=scenario.origin,
-        personality=Personality(args.personality),
-        lockstep=lockstep,
+    config = StackConfig.for_scenario(
+        scenario,
+        f"run{os.getpid()}{uuid.uuid4().hex[:6]}",
+        personality=args.personality,
+        clock=args.clock,
         speedup=args.speedup,
-        dt_s=scenario.thresholds.dt_s,
         zenoh_connect=args.zenoh_connect,
         tlog_dir=None if (out is None or args.no_tlogs) else out / "tlogs",
-        drone_args=_drone_args(args, lockstep),
+        drone_args=_drone_args(args),
         wind_enu_m_s=args.wind,
     )
 

@@ -39,7 +39,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Mavlink
         fleet=args.fleet,
         spawns_enu_m=(),
         origin=scenario.origin,
-        lockstep=args.clock == "lockstep",
+        clock=args.clock,
         dt_s=scenario.thresholds.dt_s,
         zenoh_connect=args.zenoh_connect,
         zenoh_listen=None if args.zenoh_connect else (args.zenoh_listen or DEFAULT_ZENOH_ENDPOINT),

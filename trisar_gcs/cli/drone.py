@@ -14,7 +14,7 @@ import sys
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
-    from trisar_fleet.contract.launcher import add_drone_arguments
+    from trisar_fleet.contract.drone_options import add_drone_arguments
 
     parser = sub.add_parser(
         "drone",
@@ -28,7 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Exec the drone process; returns only if the exec fails."""
-    from trisar_fleet.contract.launcher import drone_argv
+    from trisar_fleet.contract.drone_options import drone_argv
 
     level = logging.getLevelName(logging.getLogger().getEffectiveLevel())
     argv = [sys.executable, "-m", "trisar_fleet", *drone_argv(args), "--log-level", level]

@@ -13,7 +13,7 @@ import signal
 import socket
 import threading
 
-from trisar_fleet.contract.launcher import add_fleet_arguments
+from trisar_fleet.contract.drone_options import add_fleet_arguments
 from trisar_fleet.contract.zenoh_config import DEFAULT_ZENOH_ENDPOINT
 
 
@@ -75,8 +75,7 @@ def run(args: argparse.Namespace) -> int:
     """Start the fleet, print it, and serve until SIGINT / SIGTERM."""
     import contextlib
 
-    from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec, parse_vec3
-    from trisar_fleet.contract.personality import Personality
+    from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
     from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
     from trisar_gcs.links.bus import Bus
 
@@ -92,14 +91,14 @@ def run(args: argparse.Namespace) -> int:
                 print(f"zenoh router listening on {endpoint}", flush=True)
             spec = FleetSpec(
                 count=args.count,
-                personality=Personality(args.personality),
+                personality=args.personality,
                 fleet=args.fleet,
                 clock=args.clock,
                 speedup=args.speedup,
                 mavlink_host=args.mavlink_host,
                 mavlink_port_base=args.mavlink_port_base,
                 zenoh_connect=connect,
-                origin=parse_vec3(args.origin, "--origin") if args.origin else None,
+                origin=args.origin,
             )
             launcher = stack.enter_context(FleetLauncher(spec, ready_timeout_s=args.ready_timeout))
             for d in launcher.drones:

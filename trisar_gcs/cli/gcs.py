@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
+
 DEFAULT_SEED = 1
 
 
@@ -71,8 +73,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--clock",
-        choices=("realtime", "lockstep"),
-        default="realtime",
+        type=ClockMode,
+        choices=list(ClockMode),
+        default=DEFAULT_CLOCK,
         help="realtime: 10 Hz wall; lockstep: tick the fleet's sim clock (default %(default)s)",
     )
     parser.add_argument(

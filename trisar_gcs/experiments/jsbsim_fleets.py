@@ -22,8 +22,6 @@ from trisar_gcs.stack.stack import FleetStack, StackConfig
 
 logger = logging.getLogger(__name__)
 
-GROUND_Z_M = 0.0
-
 
 class JsbsimFleets:
     """A lazily started FleetStack handing out one reset MavlinkFleet per episode."""
@@ -37,15 +35,9 @@ class JsbsimFleets:
         *,
         cpu_offset: int = 0,
     ) -> None:
-        ground = tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], GROUND_Z_M) for a in scenario.agents)
         self._agent_ids = tuple(a.agent_id for a in scenario.agents)
-        self._config = StackConfig(
-            fleet=fleet_name,
-            spawns_enu_m=ground,
-            origin=scenario.origin,
-            dt_s=scenario.thresholds.dt_s,
-            mavlink_port_base=port_base,
-            cpu_offset=cpu_offset,
+        self._config = StackConfig.for_scenario(
+            scenario, fleet_name, mavlink_port_base=port_base, cpu_offset=cpu_offset
         )
         self._stack: FleetStack | None = None
         self._episodes = 0

@@ -15,7 +15,6 @@ import logging
 import os
 import selectors
 import shutil
-import socket
 import subprocess
 import sys
 import time
@@ -25,6 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, TextIO
 
+from trisar_fleet.contract.free_ports import free_mavlink_block
+from trisar_fleet.contract.personality import Personality
 from trisar_gcs.atomic_files import atomic_write_text
 from trisar_gcs.backends import BACKENDS
 from trisar_gcs.episode.record import RECORD_NAME, read_record
@@ -39,7 +40,6 @@ logger = logging.getLogger(__name__)
 MANIFEST = "study.json"
 SUMMARY = "summary.csv"
 SHUTDOWN_TIMEOUT_S = 20.0
-PORT_STRIDE = 10  # ArduCopter's instance stride
 MAX_RESPAWNS = 3
 
 
@@ -127,32 +127,6 @@ def collect_rows(out_dir: Path, jobs: list[EpisodeJob]) -> list[SummaryRow]:
     ]
 
 
-def _free_port(kind: int) -> int:
-    with socket.socket(socket.AF_INET, kind) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _port_free(port: int) -> bool:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        try:
-            s.bind(("127.0.0.1", port))
-        except OSError:
-            return False
-    return True
-
-
-def free_port_block(count: int, taken: set[int]) -> int:
-    """A UDP base port with base + 10 i free for i < count and clear of ports already handed out."""
-    for _ in range(500):
-        base = _free_port(socket.SOCK_DGRAM)
-        ports = {base + PORT_STRIDE * i for i in range(count)}
-        if max(ports) <= 65535 and not ports & taken and all(_port_free(p) for p in ports):
-            taken |= ports
-            return base
-    raise StudyError(f"no free block of {count} UDP ports on 127.0.0.1")
-
-
 class _Worker:
     """One worker subprocess and its line-buffered stdout."""
 
@@ -175,7 +149,7 @@ class _Worker:
             "--fleet",
             self.fleet,
             "--port-base",
-            str(free_port_block(config.n_agents, taken)),
+            str(free_mavlink_block(config.n_agents, Personality.ARDUCOPTER, taken=taken)),
             "--parent-pid",
             str(os.getpid()),
             "--cpu-offset",

@@ -27,6 +27,8 @@ from trisar_gcs.control.params import AvoidanceParams, PsoParams
 from trisar_gcs.errors import ScenarioError
 from trisar_gcs.mission._reader import Source, Table
 
+GROUND_Z_M = 0.0  # local ENU z of the ground the origin stands on
+
 URGENCY_MIN = 1.0
 URGENCY_MAX = 10.0
 
@@ -142,6 +144,14 @@ class Scenario:
     def search_agents(self) -> tuple[AgentSpec, ...]:
         """Return the agents that are allocated targets, in fleet order."""
         return tuple(a for a in self.agents if a.role is Role.SEARCH)
+
+    def ground_spawns_enu_m(self) -> tuple[Vec3, ...]:
+        """Return each agent's spawn brought down to the ground (z = 0), in fleet order.
+
+        Where a fleet of real (simulated) drones starts: on the ground below the spawn ring,
+        from which the episode's start phase takes them up.
+        """
+        return tuple((a.spawn_enu_m[0], a.spawn_enu_m[1], GROUND_Z_M) for a in self.agents)
 
     def relay_agents(self) -> tuple[AgentSpec, ...]:
         """Return the agents that hold relay stations, in fleet order."""

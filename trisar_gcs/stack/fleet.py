@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.telemetry import VehicleTelemetry
 from trisar_gcs.episode.fleet import FleetSnapshot
 from trisar_gcs.errors import ClockStalled, CommandRejected, GcsError, LinkError
@@ -294,7 +295,7 @@ class MavlinkFleet:
         start = self.start_report
         sim_s, wall_s = self._episode_span or (float("nan"), float("nan"))
         return {
-            "clock": "lockstep" if self._clock.lockstep else "realtime",
+            "clock": str(ClockMode.LOCKSTEP if self._clock.lockstep else ClockMode.REALTIME),
             "personality": self._links[0].personality.value,
             "wind_enu_m_s": list(self.wind_enu_m_s),
             "start_phase": None

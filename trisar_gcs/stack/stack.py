@@ -11,16 +11,18 @@ on close stops everything in reverse order, so no process survives it, also on C
 from __future__ import annotations
 
 import logging
-import socket
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
+from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
+from trisar_fleet.contract.free_ports import free_mavlink_block, free_tcp_endpoint
 from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec, spread_cpus
 from trisar_fleet.contract.personality import Personality
-from trisar_fleet.contract.ports import gcs_port, port_stride
+from trisar_fleet.contract.ports import gcs_port
 from trisar_fleet.contract.simcontrol import SimReset, SimWind, VehicleStart
 from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
 from trisar_gcs.errors import ConnectTimeout, GcsError
@@ -28,6 +30,9 @@ from trisar_gcs.links.bus import Bus, FleetView, SimControl
 from trisar_gcs.links.clock import Clock, LockstepClock, RealtimeClock
 from trisar_gcs.links.mavlink_link import MavlinkLink
 from trisar_gcs.stack.fleet import MavlinkFleet
+
+if TYPE_CHECKING:
+    from trisar_gcs.mission.scenario import Scenario
 
 logger = logging.getLogger(__name__)
 
@@ -51,13 +56,15 @@ class StackConfig:
         wind_enu_m_s: steady wind of a launched fleet, set before its first episode.
         pin_drones: lockstep: pin launched drone i to the (i + cpu_offset)-th CPU allowed, in
             turn (launcher.spread_cpus); parallel fleets take different offsets.
+
+    `for_scenario` fills spawns (on the ground below the ring), origin and dt from a scenario.
     """
 
     fleet: str
     spawns_enu_m: tuple[Vec3, ...]
     origin: GeodeticOrigin
     personality: Personality = Personality.ARDUCOPTER
-    lockstep: bool = True
+    clock: ClockMode = ClockMode.LOCKSTEP
     speedup: float = 1.0
     dt_s: float = DEFAULT_DT_S
     zenoh_connect: str | None = None
@@ -70,35 +77,21 @@ class StackConfig:
     pin_drones: bool = True
     cpu_offset: int = 0
 
+    @classmethod
+    def for_scenario(cls, scenario: Scenario, fleet: str, **settings: Any) -> StackConfig:
+        """Return the config of a launched fleet flying this scenario; `settings` add to it."""
+        return cls(
+            fleet=fleet,
+            spawns_enu_m=scenario.ground_spawns_enu_m(),
+            origin=scenario.origin,
+            dt_s=scenario.thresholds.dt_s,
+            **settings,
+        )
 
-def free_tcp_endpoint() -> str:
-    """Return a zenoh tcp endpoint on a port the OS just handed out on 127.0.0.1."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return f"tcp/127.0.0.1:{s.getsockname()[1]}"
-
-
-def free_udp_block(count: int, stride: int) -> int:
-    """Return a base port with base + stride * i free on 127.0.0.1 UDP for every i < count."""
-    for _ in range(200):
-        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-            s.bind(("127.0.0.1", 0))
-            base = int(s.getsockname()[1])
-        if base + stride * (count - 1) > 65535:
-            continue
-        try:
-            probes = []
-            for i in range(count):
-                probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                probes.append(probe)
-                probe.bind(("127.0.0.1", base + stride * i))
-        except OSError:
-            continue
-        finally:
-            for probe in probes:
-                probe.close()
-        return base
-    raise GcsError(f"no free block of {count} UDP ports with stride {stride}")
+    @property
+    def lockstep(self) -> bool:
+        """True when the ground station ticks the fleet's clock."""
+        return self.clock is ClockMode.LOCKSTEP
 
 
 class FleetStack:
@@ -170,7 +163,7 @@ class FleetStack:
         cfg = self.config
         base = cfg.mavlink_port_base
         if base is None:
-            base = free_udp_block(self.count, port_stride(cfg.personality))
+            base = free_mavlink_block(self.count, cfg.personality)
         self._open_links(
             [f"udpin:127.0.0.1:{gcs_port(cfg.personality, i, base)}" for i in range(self.count)]
         )
@@ -178,12 +171,12 @@ class FleetStack:
             count=self.count,
             personality=cfg.personality,
             fleet=cfg.fleet,
-            clock="lockstep" if cfg.lockstep else "realtime",
+            clock=cfg.clock,
             speedup=cfg.speedup,
             mavlink_port_base=base,
             zenoh_connect=(self.endpoint,),
             spawns=cfg.spawns_enu_m,
-            origin=(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m),
+            origin=cfg.origin,
             cpus=spread_cpus(cfg.cpu_offset) if cfg.lockstep and cfg.pin_drones else (),
             extra_args=cfg.drone_args,
         )

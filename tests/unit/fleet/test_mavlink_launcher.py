@@ -1,4 +1,4 @@
-"""The launcher's command lines and the drone options they round-trip through (no processes)."""
+"""The launcher's command lines and the drone option table they round-trip through."""
 
 from __future__ import annotations
 
@@ -8,14 +8,16 @@ from pathlib import Path
 
 import pytest
 
-from trisar_fleet.contract.launcher import (
-    FleetSpec,
+from trisar_fleet.contract.clock import ClockMode
+from trisar_fleet.contract.drone_options import (
+    DRONE_OPTIONS,
     add_drone_arguments,
+    add_fleet_arguments,
     drone_argv,
-    expected_gcs_ports,
     parse_vec3,
-    spread_cpus,
 )
+from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.launcher import FleetSpec, expected_gcs_ports, spread_cpus
 from trisar_fleet.contract.personality import Personality
 
 
@@ -30,21 +32,22 @@ def test_command_of_each_drone() -> None:
         count=3,
         personality=Personality.PX4,
         fleet="f1",
-        clock="lockstep",
+        clock=ClockMode.LOCKSTEP,
         mavlink_port_base=20000,
         zenoh_connect=("tcp/127.0.0.1:7000",),
         spawns=((0.0, 0.0, 0.0), (1.0, 2.0, 0.0), (3.0, 4.0, 0.0)),
         tlog_dir=Path("/tmp/x"),
         geofence=(-50.0, -50.0, 0.0, 50.0, 50.0, 40.0),
-        origin=(-35.0, 149.0, 584.0),
+        origin=GeodeticOrigin(-35.0, 149.0, 584.0),
     )
     args = _parse(spec.command(1)[3:])
-    assert args.instance == 1 and args.personality == "px4" and args.fleet == "f1"
-    assert args.clock == "lockstep" and args.mavlink_port_base == 20000
+    assert args.instance == 1 and args.personality is Personality.PX4 and args.fleet == "f1"
+    assert args.clock is ClockMode.LOCKSTEP and args.mavlink_port_base == 20000
     assert args.zenoh_connect == ["tcp/127.0.0.1:7000"]
-    assert parse_vec3(args.spawn, "spawn") == (1.0, 2.0, 0.0)
-    assert args.tlog == "/tmp/x/vehicle2.tlog" and args.parent_pid == os.getpid()
-    assert args.geofence == "-50.0,-50.0,0.0,50.0,50.0,40.0" and args.origin == "-35.0,149.0,584.0"
+    assert args.spawn == (1.0, 2.0, 0.0)
+    assert args.tlog == Path("/tmp/x/vehicle2.tlog") and args.parent_pid == os.getpid()
+    assert args.geofence == (-50.0, -50.0, 0.0, 50.0, 50.0, 40.0)
+    assert args.origin == GeodeticOrigin(-35.0, 149.0, 584.0)
     assert list(expected_gcs_ports(spec)) == [20000, 20001, 20002]
 
 
@@ -63,9 +66,32 @@ def test_drone_argv_round_trips_non_defaults() -> None:
     ]
     again = _parse(drone_argv(_parse(argv)))
     assert again.instance == 4 and again.speedup == 2.5
-    assert again.spawn == "-3,-4,0" and again.origin == "-35.3,149.1,584"
+    assert again.spawn == (-3.0, -4.0, 0.0) and again.origin == GeodeticOrigin(-35.3, 149.1, 584)
     assert again.zenoh_connect == ["tcp/h:1", "tcp/h:2"]
     assert drone_argv(_parse([])) == []
+
+
+def test_one_table_drives_the_parser_and_the_argv_of_every_option() -> None:
+    parser = argparse.ArgumentParser()
+    add_drone_arguments(parser)
+    flags = {a.option_strings[0] for a in parser._actions if a.option_strings[1:2] != ["--help"]}
+    assert flags - {"-h"} == {o.flag for o in DRONE_OPTIONS}
+    fleet_wide = argparse.ArgumentParser()
+    add_fleet_arguments(fleet_wide)
+    assert {"--personality", "--clock", "--origin"} <= {
+        a.option_strings[0] for a in fleet_wide._actions
+    }
+    assert "--instance" not in {a.option_strings[0] for a in fleet_wide._actions}
+
+
+def test_choices_come_from_the_enums_and_bad_values_are_refused(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert _parse(["--clock", "lockstep", "--personality", "px4"]).clock is ClockMode.LOCKSTEP
+    for bad in (["--clock", "warp"], ["--origin", "1,2"], ["--spawn", "a,b,c"]):
+        with pytest.raises(SystemExit):
+            _parse(bad)
+    assert "--origin = '1,2' is not 3 comma-separated numbers" in capsys.readouterr().err
 
 
 def test_bad_specs_and_vectors() -> None:

@@ -71,6 +71,8 @@ FLEET_CORES = (
     "trisar_fleet.contract.energy",
     "trisar_fleet.contract.keys",
     "trisar_fleet.contract.ports",
+    "trisar_fleet.contract.clock",
+    "trisar_fleet.contract.drone_options",
     "trisar_fleet.contract.personality",
     "trisar_fleet.contract.telemetry",
     "trisar_fleet.contract.simcontrol",

@@ -1,0 +1,271 @@
+"""The drone process's options, as one table: it builds the drone's parser and the launcher's argv.
+
+Each `DroneOption` row names the flag, how its text parses into a typed value (`parse`, given to
+argparse as `type=`) and how a value is written back (`render`), its default, help and whether
+every drone of a fleet shares it (`trisar fleet up` offers those). `add_drone_arguments` and
+`add_fleet_arguments` register rows on a parser; `drone_argv(values)` writes the argv that
+parses back to the same values, one `--flag=value` per non-default (the "=" keeps "-3,0,0" a
+value). So an option is added in one place, and the parser and the launcher cannot disagree.
+Pure: argparse and the contract's types only.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
+from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
+from trisar_fleet.contract.personality import Personality
+from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST
+
+DEFAULT_LOOP_HZ = 50.0
+Box6 = tuple[float, float, float, float, float, float]
+
+
+def floats(text: str, count: int, what: str) -> tuple[float, ...]:
+    """Parse `count` comma-separated numbers; raise ValueError naming the option."""
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != count:
+        raise ValueError(f"{what} = {text!r} is not {count} comma-separated numbers")
+    return values
+
+
+def parse_vec3(text: str, what: str = "value") -> Vec3:
+    """Parse 'a,b,c' into three floats; raise ValueError naming the option."""
+    a, b, c = floats(text, 3, what)
+    return a, b, c
+
+
+def parse_origin(text: str) -> GeodeticOrigin:
+    """Parse 'LAT,LON,ALT' (degrees, metres AMSL) into a GeodeticOrigin."""
+    return GeodeticOrigin(*floats(text, 3, "--origin"))
+
+
+def parse_box(text: str) -> Box6:
+    """Parse 'XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX' (local ENU m)."""
+    return floats(text, 6, "--geofence")  # type: ignore[return-value]
+
+
+def _argtype(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
+    """Wrap a parser so argparse reports its ValueError's message, not a generic one."""
+
+    def convert(text: str) -> Any:
+        try:
+            return parse(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from exc
+
+    convert.__name__ = name
+    return convert
+
+
+def _numbers(values: Sequence[float]) -> str:
+    return ",".join(repr(float(v)) for v in values)
+
+
+def _render_origin(o: GeodeticOrigin) -> str:
+    return _numbers((o.lat_deg, o.lon_deg, o.alt_m))
+
+
+@dataclass(frozen=True, slots=True)
+class DroneOption:
+    """One option of the drone process (see the module docstring)."""
+
+    flag: str
+    parse: Callable[[str], Any]
+    default: Any
+    help: str
+    render: Callable[[Any], str] = str
+    metavar: str | None = None
+    choices: tuple[Any, ...] | None = None
+    repeat: bool = False
+    fleet_wide: bool = False
+
+    @property
+    def dest(self) -> str:
+        """The attribute name on the parsed namespace (argparse's, from the flag)."""
+        return self.flag.removeprefix("--").replace("-", "_")
+
+    def add_to(self, parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+        """Register this option."""
+        kwargs: dict[str, Any] = {
+            "type": self.parse,
+            "help": self.help,
+            "metavar": self.metavar,
+            "choices": self.choices,
+        }
+        if self.repeat:
+            kwargs.update(action="append", default=[])
+        else:
+            kwargs["default"] = self.default
+        parser.add_argument(self.flag, **kwargs)
+
+    def argv(self, value: Any) -> list[str]:
+        """Return the argv items giving this value; none for the default."""
+        if self.repeat:
+            return [f"{self.flag}={self.render(v)}" for v in value or ()]
+        if value is None or value == self.default:
+            return []
+        return [f"{self.flag}={self.render(value)}"]
+
+
+DRONE_OPTIONS: tuple[DroneOption, ...] = (
+    DroneOption("--instance", int, 0, "0-based instance i; system id i + 1 (default %(default)s)"),
+    DroneOption(
+        "--personality",
+        Personality,
+        Personality.ARDUCOPTER,
+        "autopilot the vehicle imitates on the wire (default %(default)s)",
+        choices=tuple(Personality),
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--fleet",
+        str,
+        "default",
+        "Zenoh namespace trisar/<fleet>/... (default %(default)s)",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--clock",
+        ClockMode,
+        DEFAULT_CLOCK,
+        "realtime: wall clock x --speedup; lockstep: the Zenoh lockstep clock "
+        "(default %(default)s)",
+        choices=tuple(ClockMode),
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--speedup",
+        float,
+        1.0,
+        "realtime: sim seconds per wall second (default %(default)s)",
+        render=repr,
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--mavlink-host",
+        str,
+        DEFAULT_MAVLINK_HOST,
+        "host the MAVLink stream(s) go to (default %(default)s)",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--mavlink-port-base",
+        int,
+        None,
+        "GCS port of instance 0; +10 i ArduCopter, +i PX4 (default 14550 / 14540)",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--origin",
+        _argtype(parse_origin, "origin"),
+        None,
+        "geodetic origin of local (0,0,0), degrees and metres AMSL "
+        "(default ArduPilot SITL's CMAC field)",
+        render=_render_origin,
+        metavar="LAT,LON,ALT",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--zenoh-connect",
+        str,
+        (),
+        "Zenoh router endpoint tcp/HOST:PORT (repeatable; none: no bus)",
+        metavar="ENDPOINT",
+        repeat=True,
+    ),
+    DroneOption(
+        "--spawn",
+        _argtype(lambda t: parse_vec3(t, "--spawn"), "spawn"),
+        (0.0, 0.0, 0.0),
+        "start position, local ENU metres (default 0,0,0)",
+        render=_numbers,
+        metavar="X,Y,Z",
+    ),
+    DroneOption(
+        "--yaw",
+        float,
+        0.0,
+        "start heading, ENU radians from east (default %(default)s)",
+        render=repr,
+    ),
+    DroneOption(
+        "--tlog",
+        Path,
+        None,
+        "record every MAVLink frame to this .tlog (default off)",
+        metavar="PATH",
+    ),
+    DroneOption(
+        "--loop-hz",
+        float,
+        DEFAULT_LOOP_HZ,
+        "realtime loop rate, wall Hz (default %(default)s)",
+        render=repr,
+    ),
+    DroneOption(
+        "--clock-timeout",
+        float,
+        0.0,
+        "lockstep: exit with an error after this many wall seconds without a tick; "
+        "0 waits forever (default %(default)s)",
+        render=repr,
+    ),
+    DroneOption(
+        "--geofence",
+        _argtype(parse_box, "geofence"),
+        None,
+        "inclusion box, local ENU metres (ZMAX is the ceiling); FENCE_* params act on it "
+        "(default none)",
+        render=_numbers,
+        metavar="XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
+    ),
+    DroneOption(
+        "--parent-pid",
+        int,
+        None,
+        "stop when this process (the launcher) dies (default: run on)",
+    ),
+    DroneOption(
+        "--cpu",
+        int,
+        None,
+        "pin the process, every thread of it, to this CPU (default: the scheduler moves it)",
+    ),
+)
+OPTION_BY_DEST: dict[str, DroneOption] = {o.dest: o for o in DRONE_OPTIONS}
+
+
+def add_fleet_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """Register the options every drone of a fleet shares (also `trisar fleet up`'s)."""
+    for option in DRONE_OPTIONS:
+        if option.fleet_wide:
+            option.add_to(parser)
+
+
+def add_drone_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """Register every option of one drone process (`python -m trisar_fleet`, `trisar drone`)."""
+    for option in DRONE_OPTIONS:
+        option.add_to(parser)
+
+
+def drone_argv(values: Mapping[str, Any] | argparse.Namespace) -> list[str]:
+    """Return the drone options giving these values (by dest); other keys are ignored.
+
+    Accepts a parsed namespace too, so `trisar drone` passes its options on unchanged.
+    """
+    given = vars(values) if isinstance(values, argparse.Namespace) else values
+    argv: list[str] = []
+    for option in DRONE_OPTIONS:
+        if option.dest in given:
+            argv += option.argv(given[option.dest])
+    return argv
