@@ -35,6 +35,7 @@ from pymavlink.dialects.v20 import common as mavlink2
 
 from benchmarks._common import emit, parser, print_table
 from trisar_fleet.contract.frames import GeodeticOrigin, enu_to_geodetic, geodetic_to_enu
+from trisar_fleet.contract.free_ports import free_port_block
 from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
 from trisar_fleet.contract.personality import FlightMode, Personality
 from trisar_fleet.contract.ports import port_stride
@@ -43,7 +44,6 @@ from trisar_gcs.links.navigator import Navigator
 from trisar_gcs.plans import MissionType, Plan, PlanItem, load_plan
 from trisar_gcs.plans.items import CMD_NAV_WAYPOINT
 from trisar_gcs.plans.wire import to_wire
-from trisar_gcs.stack.stack import free_udp_block
 
 ORIGIN = GeodeticOrigin(47.397742, 8.545594, 488.0)
 SQUARE_PLAN = Path(__file__).resolve().parents[1] / "mission_files" / "square.plan"
@@ -102,13 +102,13 @@ class Drone:
     """One drone process and a Navigator on its link; a context manager that stops both."""
 
     def __init__(self, personality: Personality, speedup: float) -> None:
-        base = free_udp_block(1, port_stride(personality))
+        base = free_port_block(1, port_stride(personality))
         spec = FleetSpec(
             count=1,
             personality=personality,
             speedup=speedup,
             mavlink_port_base=base,
-            origin=(ORIGIN.lat_deg, ORIGIN.lon_deg, ORIGIN.alt_m),
+            origin=ORIGIN,
         )
         self.launcher = FleetLauncher(spec, ready_timeout_s=60.0, stderr=subprocess.DEVNULL)
         self.launcher.start()

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.mavlink.geo import (
     AMSL_FRAMES,
     FRAME_GLOBAL,
@@ -32,8 +32,6 @@ from trisar_fleet.vehicle.mission import (
     MissionResult,
     MissionType,
 )
-
-Vec3 = tuple[float, float, float]
 
 POSITIONAL = frozenset(
     {
