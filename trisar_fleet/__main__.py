@@ -51,6 +51,7 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         speedup=args.speedup,
         mavlink_host=args.mavlink_host,
         mavlink_port_base=args.mavlink_port_base,
+        mavlink_out=args.mavlink_out,
         zenoh_connect=tuple(args.zenoh_connect),
         spawn_enu_m=args.spawn,
         yaw_enu_rad=args.yaw,

@@ -71,6 +71,7 @@ class DroneConfig:
     speedup: float = 1.0
     mavlink_host: str = "127.0.0.1"
     mavlink_port_base: int | None = None
+    mavlink_out: tuple[str, int] | None = None  # a shared ground-station address, besides
     zenoh_connect: tuple[str, ...] = ()
     spawn_enu_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     yaw_enu_rad: float = 0.0
@@ -146,6 +147,7 @@ class Drone:
                 origin=config.origin,
                 host=config.mavlink_host,
                 port_base=config.mavlink_port_base,
+                shared_gcs=config.mavlink_out,
                 tlog_path=config.tlog,
             ),
             params=params,

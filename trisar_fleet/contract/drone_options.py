@@ -54,6 +54,14 @@ def parse_box(text: str) -> Box6:
     return floats(text, 6, "--geofence")  # type: ignore[return-value]
 
 
+def parse_address(text: str) -> tuple[str, int]:
+    """Parse 'HOST:PORT' (a UDP address)."""
+    host, sep, port = text.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ValueError(f"--mavlink-out = {text!r} is not HOST:PORT")
+    return host, int(port)
+
+
 def _argtype(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
     """Wrap a parser so argparse reports its ValueError's message, not a generic one."""
 
@@ -163,6 +171,17 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         int,
         None,
         "GCS port of instance 0; +10 i ArduCopter, +i PX4 (default 14550 / 14540)",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--mavlink-out",
+        _argtype(parse_address, "address"),
+        None,
+        "also send every vehicle's stream to this one shared ground-station address, "
+        "replies going back to each vehicle (e.g. 127.0.0.1:14550 for QGroundControl; "
+        "default none)",
+        render=lambda a: f"{a[0]}:{a[1]}",
+        metavar="HOST:PORT",
         fleet_wide=True,
     ),
     DroneOption(

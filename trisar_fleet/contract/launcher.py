@@ -66,6 +66,7 @@ class FleetSpec:
     speedup: float = 1.0
     mavlink_host: str = DEFAULT_MAVLINK_HOST
     mavlink_port_base: int | None = None
+    mavlink_out: tuple[str, int] | None = None  # one shared ground-station address
     zenoh_connect: tuple[str, ...] = ()
     spawns: tuple[Vec3, ...] = ()
     yaws_rad: tuple[float, ...] = ()
@@ -98,6 +99,7 @@ class FleetSpec:
             "speedup": self.speedup,
             "mavlink_host": self.mavlink_host,
             "mavlink_port_base": self.mavlink_port_base,
+            "mavlink_out": self.mavlink_out,
             "origin": self.origin,
             "zenoh_connect": self.zenoh_connect,
             "spawn": self.spawns[k] if self.spawns else None,

@@ -129,6 +129,7 @@ class EndpointConfig:
     origin: GeodeticOrigin
     host: str = DEFAULT_MAVLINK_HOST
     port_base: int | None = None
+    shared_gcs: tuple[str, int] | None = None
     tlog_path: Path | None = None
 
     @property
@@ -166,7 +167,9 @@ class MavlinkEndpoint(Closing):
         self.counters = LinkCounters()
         self._vehicle = vehicle
         self._sysid = config.system_id
-        self._target = config.gcs_address
+        self._targets = [config.gcs_address]
+        if config.shared_gcs is not None and config.shared_gcs != config.gcs_address:
+            self._targets.append(config.shared_gcs)  # a fleet's one GCS port (MAVProxy --out)
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECV_BUFFER_BYTES)
         self._sock.bind((config.host, 0))
@@ -253,10 +256,11 @@ class MavlinkEndpoint(Closing):
             self._batch.clear()
 
     def _send_datagram(self, data: bytes) -> None:
-        try:
-            self._sock.sendto(data, self._target)
-        except OSError as exc:  # nobody listening yet (ICMP refused) or buffer full
-            logger.debug("sysid %d: send failed: %s", self._sysid, exc)
+        for target in self._targets:
+            try:
+                self._sock.sendto(data, target)
+            except OSError as exc:  # nobody listening yet (ICMP refused) or buffer full
+                logger.debug("sysid %d: send to %s failed: %s", self._sysid, target, exc)
 
     def drain(self, max_datagrams: int = MAX_DATAGRAMS_PER_DRAIN) -> int:
         """Read and handle the datagrams waiting (at most max_datagrams); return how many.

@@ -97,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
                 speedup=args.speedup,
                 mavlink_host=args.mavlink_host,
                 mavlink_port_base=args.mavlink_port_base,
+                mavlink_out=args.mavlink_out,
                 zenoh_connect=connect,
                 origin=args.origin,
             )
