@@ -10,8 +10,10 @@ n . v >= -dist / tau_obstacle, which keeps p + v t out of the (convex) box for e
 velocity is the one closest to the preferred velocity within every half-space and the v_max
 sphere (an incremental 3-D linear program, as RVO2-3D solves it); when the half-spaces leave no
 room, the velocity that least violates the agents' half-spaces while keeping the obstacles' is
-taken instead. If every agent runs it and tracks its velocity exactly, no two agents come closer
-than the sum of their radii (the guarantee the tests check on constructed encounters).
+taken instead. A preference that runs straight into a building's side is turned upwards (see
+`climb_when_walled`), since ORCA alone would stop the agent at the wall. If every agent runs
+it and tracks its velocity exactly, no two agents come closer than the sum of their radii (the
+guarantee the tests check on constructed encounters).
 
 The half-spaces are built for all pairs at once in numpy; the linear program, incremental by
 nature, runs per agent on plain floats (a handful of planes each, cheaper than numpy calls).
@@ -224,12 +226,47 @@ def orca_velocities(
     agent_rows = _rows_by_owner(owner, np.hstack([point, normal]), pos_enu_m.shape[0])
     box_rows = _rows_by_owner(b_owner, np.hstack([b_point, b_normal]), pos_enu_m.shape[0])
     pref_m_s = veer_right(pref_enu_m_s, math.radians(params.veer_right_deg))
+    pref_m_s = climb_when_walled(pref_m_s, b_owner, b_point * tau, b_normal, v_max_m_s * dt_s)
     if params.jitter_m_s > 0:
         pref_m_s += rng.normal(0.0, params.jitter_m_s, pref_m_s.shape)
     pref = pref_m_s.tolist()
     out = np.empty_like(pref_enu_m_s, dtype=float)
     for k in range(pos_enu_m.shape[0]):
         out[k] = solve_velocity(box_rows[k], agent_rows[k], tuple(pref[k]), v_max_m_s)
+    return out
+
+
+WALL_HEADING_COS = -0.7  # a preference within 45 degrees of straight into a side face is walled
+SIDE_FACE_MAX_NZ = 0.5
+
+
+def climb_when_walled(
+    pref_enu_m_s: np.ndarray,
+    owner: np.ndarray,
+    offset_m: np.ndarray,
+    normal: np.ndarray,
+    near_m: float,
+) -> np.ndarray:
+    """Turn the part of a preference that runs into a building's side upwards.
+
+    ORCA, like any local method, stops an agent whose goal lies behind a wall it heads straight
+    into: the velocity closest to the preference on the wall's plane is nearly zero. Buildings
+    stand on the ground and the sky is open, so an agent within near_m of a side face (its
+    plane's offset_m = -n dist, the obstacle plane's point times tau) whose preference points
+    into it (cosine below WALL_HEADING_COS) gets the blocked component as a climb instead, and
+    ORCA then slides it up and over.
+    """
+    if owner.size == 0:
+        return pref_enu_m_s
+    out = pref_enu_m_s.copy()
+    into = np.vecdot(pref_enu_m_s[owner], normal)  # < 0: towards the box
+    speed = norms(pref_enu_m_s[owner])
+    close = -np.vecdot(offset_m, normal) < near_m
+    side = np.abs(normal[:, 2]) < SIDE_FACE_MAX_NZ
+    walled = side & close & (into < WALL_HEADING_COS * np.maximum(speed, EPS))
+    climb = np.full(out.shape[0], -np.inf)  # no floor where no wall
+    np.maximum.at(climb, owner[walled], -into[walled])
+    out[:, 2] = np.maximum(out[:, 2], climb)
     return out
 
 

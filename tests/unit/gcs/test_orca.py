@@ -112,3 +112,11 @@ def test_the_solver_returns_the_preference_when_it_is_allowed_and_meets_every_pl
 def test_orca_is_deterministic_by_seed() -> None:
     start, goal = ENCOUNTERS["20 swapping across a ring"]
     assert _fly(start, goal, steps=30) == _fly(start, goal, steps=30)
+
+
+def test_an_agent_whose_goal_is_straight_behind_a_building_climbs_over_it() -> None:
+    # ORCA alone stops it at the wall (the closest velocity on the wall's plane is ~0).
+    boxes = BoxArrays.from_corners([((-7.0, 10.0, 0.0), (7.0, 24.0, 15.0))])
+    start, goal = np.array([[0.5, 0.0, 3.0]]), np.array([[0.5, 40.0, 3.0]])
+    _, left, steps, in_box = _fly(start, goal, boxes)
+    assert in_box == 0 and left < 1.0 and steps < 200
