@@ -128,11 +128,8 @@ def run(args: argparse.Namespace) -> int:
                 done = f"downloaded {what} to {args.file}"
             else:
                 todo = kinds or (MissionType.MISSION,)
-                if len(todo) == len(MissionType):
-                    nav.clear(None)
-                else:
-                    for k in todo:
-                        nav.clear(k)
+                for k in todo:  # one by one: ArduPilot has no clear of MAV_MISSION_TYPE_ALL
+                    nav.clear(k)
                 done = "cleared " + ", ".join(k.label for k in todo)
             elapsed = time.perf_counter() - started
     print(f"vehicle {link.system_id}: {done} in {elapsed:.2f} s", file=sys.stdout)
