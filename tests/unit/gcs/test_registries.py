@@ -16,6 +16,7 @@ from trisar_gcs.control.geometry import BoxArrays
 from trisar_gcs.control.registry import CONTROLLERS, controller
 from trisar_gcs.episode.loop import control_config
 from trisar_gcs.episode.variants import Variant, variant_names
+from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 
@@ -27,7 +28,7 @@ def metropolis() -> Scenario:
 def _problem(s: Scenario, seed: int) -> AllocationProblem:
     rng = np.random.default_rng(seed)
     agents = [a.agent_id for a in s.search_agents()]
-    return AllocationProblem.from_scenario(
+    return allocation_problem(
         s,
         targets=s.jittered_targets(rng),
         agent_pos_enu_m=rng.uniform(-60, 60, (len(agents), 3)),
@@ -61,7 +62,7 @@ def test_an_allocator_is_deterministic_by_seed(metropolis: Scenario, name: str) 
 
 
 def test_an_unknown_allocator_is_refused_by_name() -> None:
-    with pytest.raises(ValueError, match="'aco' is not one of ga, greedy"):
+    with pytest.raises(ValueError, match="'aco' is not one of auction, cbba, ga, ga-tour, greedy"):
         make_allocator("aco")
 
 
