@@ -11,9 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from trisar_fleet.contract.frames import GeodeticOrigin, enu_to_geodetic, geodetic_to_enu
-
-Vec3 = tuple[float, float, float]
+from trisar_fleet.contract.frames import GeodeticOrigin, Vec3, enu_to_geodetic, geodetic_to_enu
 
 FRAME_GLOBAL = 0
 FRAME_MISSION = 2
