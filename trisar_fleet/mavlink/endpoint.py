@@ -490,17 +490,10 @@ class MavlinkEndpoint(Closing):
         self.missions.on_item(msg, scaled)
 
     def _guided_goto(self, msg: Message, scaled: bool) -> None:
-        """ArduPilot's guided goto: fly to the item's position in GUIDED; one MISSION_ACK."""
-        p = (0.0, 0.0, 0.0, 0.0, float(msg.x), float(msg.y), msg.z)
-        here = self._vehicle.state().pos_enu_m
-        target = self._commander.goto.position(p, msg.frame, scaled=scaled, keep_missing=False)
-        outcome: CommandOutcome
-        if isinstance(target, Refused):
-            outcome = target
-        else:
-            if msg.current == GUIDED_ALTITUDE:
-                target = (here[0], here[1], target[2])
-            outcome = self._vehicle.goto(target)  # type: ignore[attr-defined]
+        """ArduPilot's guided goto (goto.GotoCommands.guided_goto); one MISSION_ACK."""
+        outcome = self._commander.goto.guided_goto(
+            msg.current, msg.frame, (msg.x, msg.y, msg.z), scaled
+        )
         result = MissionResult.ACCEPTED if isinstance(outcome, Accepted) else MissionResult.ERROR
         self._writer.send(
             self._mav.mission_ack_encode(

@@ -106,6 +106,19 @@ class GotoCommands:
             up = here[2]
         return east, north, up
 
+    def guided_goto(
+        self, current: int, frame: int, xyz: tuple[float, float, float], scaled: bool
+    ) -> CommandOutcome:
+        """MISSION_ITEM(_INT) with current = 2: fly there in GUIDED; 3: change altitude only."""
+        p = (0.0, 0.0, 0.0, 0.0, float(xyz[0]), float(xyz[1]), xyz[2])
+        target = self.position(p, frame, scaled=scaled, keep_missing=False)
+        if isinstance(target, Refused):
+            return target
+        if current == GUIDED_ALTITUDE:
+            here = self._vehicle.state().pos_enu_m
+            target = (here[0], here[1], target[2])
+        return self._vehicle.goto(target)
+
     def _command_position(
         self, p: tuple[float, ...], frame: int | None, keep_missing: bool
     ) -> Vec3 | Refused:
