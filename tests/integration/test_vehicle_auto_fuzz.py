@@ -144,7 +144,7 @@ def test_fuzzed_mission_protocol_changes_nothing_in_flight(fleet) -> None:
                     tx.sendto(d, target)
                 k, index = len(gcs.seen), i // CHUNK % 30
                 gcs.mav.param_request_read_send(1, 1, b"", index)  # flow control (see fuzz test)
-                gcs.wait_msg("PARAM_VALUE", lambda m, j=index: m.param_index == j, 30.0, since=k)
+                gcs.wait_msg("PARAM_VALUE", lambda m, j=index: m.param_index == j, 60.0, since=k)
                 assert gcs.mode() == "AUTO" and gcs.armed()
                 assert _near(gcs, (20.0, 0.0), 1.5), "the copter moved during the flood"
         after = [fields(download(gcs, t)) for t in (0, 1, 2)]

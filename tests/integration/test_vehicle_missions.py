@@ -113,6 +113,19 @@ def test_refused_uploads_answer_their_result_and_change_nothing(fleet, personali
             assert acks and acks[0].type == expected, (name, [a.type for a in acks])
             _cancel(gcs)
             assert fields(download(gcs)) == stored, name
+        # MISSION_ITEM (float degrees, DroneKit's kind) with a NaN latitude.
+        start = len(gcs.seen)
+        gcs.mav.mission_count_send(gcs.conn.target_system, gcs.conn.target_component, 2, 0)
+        gcs.wait_msg("MISSION_REQUEST_INT", lambda m: m.seq == 0, 5.0, start)
+        send_item(gcs, 0, plan[0])
+        gcs.wait_msg("MISSION_REQUEST_INT", lambda m: m.seq == 1, 5.0, start)
+        gcs.mav.mission_item_send(
+            gcs.conn.target_system, gcs.conn.target_component, 1, 3, 16, 0, 1,
+            0, 0, 0, 0, NAN, 149.0, 10.0,
+        )  # fmt: skip
+        ack = gcs.wait_msg("MISSION_ACK", lambda m: True, 5.0, start)
+        assert ack.type == R.MAV_MISSION_INVALID_PARAM5_X
+        assert fields(download(gcs)) == stored
         since = len(gcs.seen)
         gcs.mav.mission_count_send(gcs.conn.target_system, gcs.conn.target_component, 5000, 0)
         ack = gcs.wait_msg("MISSION_ACK", lambda m: True, 5.0, since)

@@ -16,7 +16,7 @@ import socket
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar, Protocol
+from typing import ClassVar, Protocol, cast
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
@@ -43,7 +43,7 @@ from trisar_fleet.mavlink.commands import (
 )
 from trisar_fleet.mavlink.goto import GUIDED_ALTITUDE, GUIDED_GOTO
 from trisar_fleet.mavlink.messages import Identity, MessageBuilder
-from trisar_fleet.mavlink.missions import MissionServer
+from trisar_fleet.mavlink.missions import MissionServer, MissionVehicle
 from trisar_fleet.mavlink.offboard import DEFAULT_LOSS_TIMEOUT_S, LossAction, OffboardWatch
 from trisar_fleet.mavlink.params import (
     LocalParams,
@@ -65,6 +65,7 @@ from trisar_fleet.vehicle.mission import MissionResult
 from trisar_fleet.vehicle.types import (
     Accepted,
     CommandOutcome,
+    NavStatus,
     PositionTarget,
     Refused,
     VehicleState,
@@ -118,6 +119,15 @@ class EndpointVehicle(CommandedVehicle, Protocol):
 
     def set_velocity(self, sp: VelocitySetpoint) -> CommandOutcome: ...
     def gcs_heartbeat(self) -> None: ...
+
+
+class NavigatingVehicle(EndpointVehicle, MissionVehicle, Protocol):
+    """A vehicle that also flies positions and missions (the real one; test doubles may not)."""
+
+    def set_target(self, target: PositionTarget) -> CommandOutcome: ...
+    def nav_status(self) -> NavStatus: ...
+    def mission_reached(self) -> list[int]: ...
+    def configure_missions(self, first_seq: int, end_in_hold: bool) -> None: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -206,13 +216,14 @@ class MavlinkEndpoint(Closing):
             ),
         )
         self._state = vehicle.state()
-        self._navigates = hasattr(vehicle, "nav_status")  # test doubles may fly velocity only
-        if self._navigates:
+        navigates = hasattr(vehicle, "nav_status")  # test doubles may fly velocity only
+        self._nav = cast(NavigatingVehicle, vehicle) if navigates else None
+        if self._nav is not None:
             # ArduCopter keeps home at mission seq 0 and ends a mission loitering in AUTO;
             # PX4 numbers from 0 and ends it in AUTO.LOITER.
-            vehicle.configure_missions(0 if self._px4 else 1, end_in_hold=self._px4)  # type: ignore[attr-defined]
+            self._nav.configure_missions(0 if self._px4 else 1, end_in_hold=self._px4)
         self.missions = MissionServer(
-            vehicle,  # type: ignore[arg-type]
+            cast(MissionVehicle, vehicle),
             self._mav,
             self._writer.send,
             origin=config.origin,
@@ -302,8 +313,8 @@ class MavlinkEndpoint(Closing):
         if self._px4:
             self._offboard_loss(state)
         self.missions.service()
-        if self._navigates:
-            self._mission_progress(state)
+        if self._nav is not None:
+            self._mission_progress(self._nav, state)
         due = self.schedule.due(state.sim_time_s)
         wall_due = wall_s - self._last_heartbeat_wall_s >= HEARTBEAT_WALL_PERIOD_S
         changed = (state.mode, state.armed) != self._beat_status  # mode changes show at once
@@ -315,11 +326,11 @@ class MavlinkEndpoint(Closing):
             if msg_id != ids.HEARTBEAT:
                 self._writer.send(self._builder.build(msg_id, state))
 
-    def _mission_progress(self, state: VehicleState) -> None:
+    def _mission_progress(self, vehicle: NavigatingVehicle, state: VehicleState) -> None:
         """Hand the nav status to the builder; report reached items and a new current item."""
-        nav = self._vehicle.nav_status()  # type: ignore[attr-defined]
+        nav = vehicle.nav_status()
         self._builder.nav = nav
-        for seq in self._vehicle.mission_reached():  # type: ignore[attr-defined]
+        for seq in vehicle.mission_reached():
             self._writer.send(self._mav.mission_item_reached_encode(seq))
         if nav.mission_seq != self._mission_seq:
             self._mission_seq = nav.mission_seq
@@ -361,7 +372,9 @@ class MavlinkEndpoint(Closing):
     def _fly_setpoint(self, decoded: DecodedSetpoint) -> CommandOutcome:
         sp = decoded.setpoint
         if isinstance(sp, PositionTarget):
-            return self._vehicle.set_target(sp)  # type: ignore[attr-defined]
+            if self._nav is None:
+                return Refused("Setpoint: this vehicle flies velocity only")
+            return self._nav.set_target(sp)
         return self._vehicle.set_velocity(sp)
 
     # ---- incoming ----------------------------------------------------------------------------
@@ -501,10 +514,10 @@ class MavlinkEndpoint(Closing):
             )
         )
         if isinstance(outcome, Refused):
-            self.statustext("warning", outcome.reason)
+            self.missions.tell(outcome.reason, (msg.get_srcSystem(), msg.get_srcComponent()))
 
     def _on_mission_set_current(self, msg: Message) -> None:
-        if self.missions.on_set_current(msg) and self._navigates:
+        if self.missions.on_set_current(msg) and self._nav is not None:
             self._mission_seq = -1  # MISSION_CURRENT goes out with the next pass
 
     def _send_param(self, entry: ParamEntry) -> None:

@@ -50,6 +50,9 @@ logger = logging.getLogger(__name__)
 
 REQUEST_RETRY_S = 0.5
 REQUEST_RETRIES = 10
+REFUSAL_TEXT_GAP_S = 0.5
+"""Refusals are told (STATUSTEXT, log) at most this often; each still gets its MISSION_ACK, so a
+flood of bad messages is answered without being amplified into a flood of text."""
 MISSION_TYPE_ALL = 255
 Partner = tuple[int, int]
 
@@ -106,15 +109,27 @@ class MissionServer:
         self._clock = clock
         self.upload: Upload | None = None
         self._legacy: set[Partner] = set()
+        self._next_text_s = -float("inf")
+        self._untold = 0
 
     # ---- helpers -----------------------------------------------------------------------------
 
     def _ack(self, partner: Partner, kind: int, result: MissionResult, reason: str = "") -> None:
         self._send(self._mav.mission_ack_encode(partner[0], partner[1], int(result), kind))
         if result is not MissionResult.ACCEPTED:
-            text = f"Mission: {result.name}" + (f": {reason}" if reason else "")
-            self._statustext(text)
-            logger.warning("mission %s to %s: %s", result.name, partner, reason)
+            self.tell(f"Mission: {result.name}" + (f": {reason}" if reason else ""), partner)
+
+    def tell(self, text: str, partner: Partner) -> None:
+        """Say why something was refused (STATUSTEXT, log), at most every REFUSAL_TEXT_GAP_S."""
+        now = self._clock()
+        if now < self._next_text_s:
+            self._untold += 1
+            logger.debug("to %s: %s", partner, text)
+            return
+        more = f" (+{self._untold} more refused)" if self._untold else ""
+        self._next_text_s, self._untold = now + REFUSAL_TEXT_GAP_S, 0
+        self._statustext(text + more)
+        logger.warning("to %s: %s%s", partner, text, more)
 
     def first_seq(self, mission_type: MissionType) -> int:
         """Return the first seq that is not home (1 for an ArduCopter mission, else 0)."""
@@ -323,6 +338,6 @@ class MissionServer:
         """MISSION_SET_CURRENT: jump; return whether it was taken (the endpoint reports)."""
         outcome = self._vehicle.set_mission_current(msg.seq)
         if isinstance(outcome, Refused):
-            self._statustext(outcome.reason)
+            self.tell(outcome.reason, (msg.get_srcSystem(), msg.get_srcComponent()))
             return False
         return True
