@@ -13,6 +13,8 @@ from pathlib import Path
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register `trisar scenario` and its `generate` action."""
+    from trisar_gcs.experiments.scenario_gen import Layout
+
     parser = sub.add_parser("scenario", help="generate mission files", description=__doc__)
     actions = parser.add_subparsers(dest="action", metavar="ACTION")
     actions.required = True
@@ -26,8 +28,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     gen.add_argument("--targets", type=int, required=True, help="number of targets M")
     gen.add_argument(
         "--layout",
-        choices=("ring", "clustered", "asymmetric"),
-        default="ring",
+        choices=[layout.value for layout in Layout],
+        default=Layout.RING.value,
         help="target placement (default %(default)s)",
     )
     gen.add_argument(
