@@ -19,7 +19,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
@@ -130,8 +130,11 @@ class FleetLauncher:
         spec: FleetSpec,
         ready_timeout_s: float = DEFAULT_READY_TIMEOUT_S,
         stderr: IO[bytes] | int | None = None,
+        on_ready: Callable[[DroneInfo], None] | None = None,
     ) -> None:
+        """`on_ready` is called with each drone as it announces readiness (progress)."""
         self.spec = spec
+        self._on_ready = on_ready
         self.ready_timeout_s = ready_timeout_s
         self._stderr = stderr
         self.procs: list[subprocess.Popen[bytes]] = []
@@ -139,6 +142,7 @@ class FleetLauncher:
 
     def start(self) -> list[DroneInfo]:
         """Start every drone and wait until all announced readiness; raise LaunchError if not."""
+        self.drones = []
         try:
             for k in range(self.spec.count):
                 self.procs.append(
@@ -150,7 +154,10 @@ class FleetLauncher:
                         start_new_session=True,
                     )
                 )
-            self.drones = [self._await_ready(k, p) for k, p in enumerate(self.procs)]
+            for k, proc in enumerate(self.procs):
+                self.drones.append(self._await_ready(k, proc))
+                if self._on_ready is not None:
+                    self._on_ready(self.drones[-1])
         except BaseException:
             self.stop()
             raise

@@ -15,7 +15,7 @@ import sys
 import time
 import uuid
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import closing, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -23,6 +23,7 @@ from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.drone_options import drone_argv, parse_vec3
 from trisar_fleet.contract.frames import Vec3
 from trisar_fleet.contract.personality import Personality
+from trisar_gcs.progress import note, terminal_bar
 
 if TYPE_CHECKING:
     from trisar_gcs.mission.scenario import Scenario
@@ -125,7 +126,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
 
     def say(text: str) -> None:
         if not quiet:
-            print(text, file=sys.stderr, flush=True)
+            note(text)
 
     with _sigterm_as_interrupt():
         say(
@@ -133,7 +134,14 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
             f"{args.clock})"
         )
         t0 = time.perf_counter()
-        with FleetStack(config) as stack:
+        count = len(config.spawns_enu_m)
+        bar = None if quiet else terminal_bar("drones up", count, "drone", sys.stderr)
+        try:  # start() stops whatever it started if it fails
+            stack = FleetStack(config, on_drone_ready=None if bar is None else bar.update).start()
+        finally:
+            if bar is not None:
+                bar.close()
+        with closing(stack):
             say(f"fleet up in {time.perf_counter() - t0:.1f} s (zenoh {stack.endpoint})")
             fleet = stack.episode_fleet(
                 [a.agent_id for a in scenario.agents], on_phase=lambda name: say(f"phase: {name}")

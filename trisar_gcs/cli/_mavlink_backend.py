@@ -8,7 +8,6 @@ episode's MavlinkFleet; leaving the context closes links and session but stops n
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import TYPE_CHECKING
@@ -27,6 +26,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Mavlink
     """
     from trisar_fleet.contract.zenoh_config import DEFAULT_ZENOH_ENDPOINT
     from trisar_gcs.errors import ScenarioError
+    from trisar_gcs.progress import note
     from trisar_gcs.stack.stack import FleetStack, StackConfig
 
     if len(args.mavlink) != len(scenario.agents):
@@ -51,5 +51,5 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Mavlink
         yield stack.episode_fleet(
             [a.agent_id for a in scenario.agents],
             land_at_finish=not args.no_land,
-            on_phase=None if quiet else lambda p: print(f"phase: {p}", file=sys.stderr),
+            on_phase=None if quiet else lambda p: note(f"phase: {p}"),
         )

@@ -11,6 +11,7 @@ import argparse
 import json
 import signal
 import socket
+import sys
 import threading
 
 from trisar_fleet.contract.drone_options import add_fleet_arguments
@@ -78,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
     from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
     from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
     from trisar_gcs.links.bus import Bus
+    from trisar_gcs.progress import terminal_bar
 
     stop = threading.Event()
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -100,7 +102,17 @@ def run(args: argparse.Namespace) -> int:
                 zenoh_connect=connect,
                 origin=args.origin,
             )
-            launcher = stack.enter_context(FleetLauncher(spec, ready_timeout_s=args.ready_timeout))
+            bar = terminal_bar("drones up", args.count, "drone", sys.stderr)
+            launcher = FleetLauncher(
+                spec,
+                ready_timeout_s=args.ready_timeout,
+                on_ready=None if bar is None else lambda _drone: bar.update(1),
+            )
+            try:
+                stack.enter_context(launcher)
+            finally:
+                if bar is not None:
+                    bar.close()
             for d in launcher.drones:
                 info = {
                     "sysid": d.sysid,

@@ -97,21 +97,26 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Attach to the vehicles, fly one episode, write its record."""
     from trisar_gcs.backends import BACKENDS
-    from trisar_gcs.cli.run import _progress, summary_line
+    from trisar_gcs.cli._episode_progress import episode_progress
+    from trisar_gcs.cli.run import summary_line
     from trisar_gcs.episode.loop import run_episode
     from trisar_gcs.episode.outputs import write_episode
     from trisar_gcs.episode.variants import Variant
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
     scenario = load_scenario(args.scenario or default_scenario_path())
-    with BACKENDS["mavlink"].open_fleet(args, scenario) as fleet:
+    quiet = getattr(args, "quiet", False)
+    with (
+        BACKENDS["mavlink"].open_fleet(args, scenario) as fleet,
+        episode_progress(quiet, scenario.thresholds.max_steps) as progress,
+    ):
         result = run_episode(
             scenario,
             Variant.parse(args.variant),
             args.seed,
             fleet,
             backend=f"mavlink-{args.clock}",
-            progress=_progress(getattr(args, "quiet", False)),
+            progress=progress,
         )
     path = write_episode(result, args.out, plot=not args.no_plot)
     print(summary_line(result.record.to_dict(), path))

@@ -8,15 +8,11 @@ one-line summary on stdout and progress on stderr. Backends come from the one re
 from __future__ import annotations
 
 import argparse
-import sys
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from trisar_gcs.backends import BACKENDS, DEFAULT_BACKEND, launching_backends
 
-TTY_EVERY_STEPS = 10
-LOG_EVERY_STEPS = 100
 DEFAULT_SEED = 1
 DEFAULT_OUT_ROOT = Path("runs")
 
@@ -89,24 +85,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def _progress(quiet: bool) -> Callable[[int, int, int], None] | None:
-    if quiet:
-        return None
-    tty = sys.stderr.isatty()
-    every = TTY_EVERY_STEPS if tty else LOG_EVERY_STEPS
-
-    def show(step: int, reached: int, total: int) -> None:
-        if step % every == 0 or reached == total:
-            end = "\r" if tty else "\n"  # run() ends a tty's line once the episode is over
-            print(
-                f"step {step:5d}  targets {reached}/{total}", end=end, file=sys.stderr, flush=True
-            )
-
-    return show
-
-
 def run(args: argparse.Namespace) -> int:
     """Load the scenario, open the backend's fleet, fly, write, summarise."""
+    from trisar_gcs.cli._episode_progress import episode_progress
     from trisar_gcs.episode.loop import run_episode
     from trisar_gcs.episode.outputs import write_episode
     from trisar_gcs.episode.variants import Variant
@@ -118,15 +99,14 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or DEFAULT_OUT_ROOT / f"{scenario.name}-{variant.name}-s{args.seed}"
     args.out_dir = out  # backends may write beside the record (tlogs)
     backend = BACKENDS[args.backend]
-    progress = _progress(getattr(args, "quiet", False))
-    with backend.open_fleet(args, scenario) as fleet:
-        try:
-            result = run_episode(
-                scenario, variant, args.seed, fleet, backend=backend.name, progress=progress
-            )
-        finally:
-            if progress is not None and sys.stderr.isatty():
-                print(file=sys.stderr)
+    quiet = getattr(args, "quiet", False)
+    with (
+        backend.open_fleet(args, scenario) as fleet,
+        episode_progress(quiet, scenario.thresholds.max_steps) as progress,
+    ):
+        result = run_episode(
+            scenario, variant, args.seed, fleet, backend=backend.name, progress=progress
+        )
     path = write_episode(result, out, plot=not args.no_plot)
     print(summary_line(result.record.to_dict(), path))
     return 0

@@ -1,7 +1,8 @@
-"""A progress bar with an estimate of the time left, on a text stream (stderr).
+"""The study's progress on stderr: a tqdm bar on a terminal, one line per finished episode else.
 
-On a terminal it redraws one line; otherwise (a log file, CI) it writes a line per completed
-episode. Time comes from an injected monotonic clock so the estimate can be tested.
+The plain line (a log file, CI) carries the count, the share done, failures, elapsed time and an
+estimate of the time left from this run's pace; time comes from an injected monotonic clock so
+the estimate can be tested. On a terminal tqdm draws the same figures as one redrawn bar.
 """
 
 from __future__ import annotations
@@ -9,6 +10,8 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from typing import TextIO
+
+from trisar_gcs.progress import terminal_bar
 
 BAR_WIDTH = 28
 TICK_INTERVAL_S = 1.0
@@ -33,7 +36,7 @@ class ProgressBar:
         self._failed = 0
         self._start = clock()
         self._last_draw = -1e9
-        self._tty = bool(getattr(stream, "isatty", lambda: False)())
+        self._bar = terminal_bar("ablation", total, "episode", stream, initial=skipped)
 
     def eta_s(self) -> float | None:
         """Seconds left, from this run's mean pace; None before the first episode finishes."""
@@ -43,7 +46,7 @@ class ProgressBar:
         return (self._clock() - self._start) / ran * (self._total - self._done - self._failed)
 
     def line(self) -> str:
-        """The bar's text now."""
+        """The plain line's text now."""
         frac = self._done / self._total if self._total else 1.0
         fill = round(BAR_WIDTH * frac)
         eta = self.eta_s()
@@ -56,27 +59,30 @@ class ProgressBar:
         )
 
     def advance(self, ok: bool = True) -> None:
-        """Count one finished (or failed) episode and redraw."""
+        """Count one finished (or failed) episode and show it."""
         if ok:
             self._done += 1
         else:
             self._failed += 1
+        if self._bar is not None:
+            self._bar.update(1)
+            if self._failed:
+                self._bar.set_postfix_str(f"{self._failed} failed")
         self.draw(force=True)
 
     def draw(self, force: bool = False) -> None:
-        """Redraw (on a terminal at most once per TICK_INTERVAL_S unless forced)."""
-        now = self._clock()
-        if self._tty:
+        """Redraw: the bar at most once per TICK_INTERVAL_S (so elapsed time moves), or a line
+        when forced and not on a terminal."""
+        if self._bar is not None:
+            now = self._clock()
             if force or now - self._last_draw >= TICK_INTERVAL_S:
-                self._stream.write("\r" + self.line())
-                self._stream.flush()
+                self._bar.refresh()
                 self._last_draw = now
         elif force:
             self._stream.write(self.line() + "\n")
             self._stream.flush()
 
     def close(self) -> None:
-        """End the bar's line."""
-        if self._tty:
-            self._stream.write("\r" + self.line() + "\n")
-            self._stream.flush()
+        """End the bar."""
+        if self._bar is not None:
+            self._bar.close()

@@ -97,8 +97,12 @@ class StackConfig:
 class FleetStack:
     """Drone processes + Zenoh session + fleet view + links + clock; a context manager."""
 
-    def __init__(self, config: StackConfig) -> None:
+    def __init__(
+        self, config: StackConfig, *, on_drone_ready: Callable[[], None] | None = None
+    ) -> None:
+        """`on_drone_ready` is called as each launched drone comes up (start-up progress)."""
         self.config = config
+        self._on_drone_ready = on_drone_ready
         self.count = len(config.mavlink_urls or config.spawns_enu_m)
         self.bus: Bus | None = None
         self.view: FleetView | None = None
@@ -180,7 +184,8 @@ class FleetStack:
             cpus=spread_cpus(cfg.cpu_offset) if cfg.lockstep and cfg.pin_drones else (),
             extra_args=cfg.drone_args,
         )
-        self.launcher = FleetLauncher(spec)
+        ready = self._on_drone_ready
+        self.launcher = FleetLauncher(spec, on_ready=None if ready is None else lambda _d: ready())
         self.launcher.start()
 
     def _await_fleet(self) -> None:
