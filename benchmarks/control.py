@@ -7,9 +7,11 @@ larger fleets are crowded and the penalty and repulsion paths are exercised. The
 loop a user would write: per agent, numpy over its candidates and all neighbours. Wall time
 (perf_counter_ns) is the figure; this process's CPU time (process_time_ns) beside it shows how
 much of a wall median is the shared machine's load. Targets: 5 agents <= 0.5 ms, 100 agents
-<= 5 ms (median).
+<= 5 ms (median). A second table times one step of every registered avoidance level (the
+registry's own step functions, `off` the baseline) on the same states with velocities drawn,
+for 5, 20 and 100 agents.
 
-    python -m benchmarks.control [--sizes 5 100 1000] [--json]
+    python -m benchmarks.control [--sizes 5 100 1000] [--level-sizes 5 20 100] [--json]
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ from typing import Any
 import numpy as np
 
 from benchmarks._common import emit, parser, print_table, stats_ms, time_ns
-from trisar_gcs.control.config import ControlConfig
+from trisar_gcs.control.config import ControlConfig, ControlInput
+from trisar_gcs.control.registry import CONTROLLERS
 from trisar_gcs.control.step import control_step
 from trisar_gcs.episode.loop import control_config
 from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
@@ -134,6 +137,23 @@ def bench(sizes: list[int]) -> list[dict[str, Any]]:
     return rows
 
 
+def bench_levels(sizes: list[int]) -> list[dict[str, Any]]:
+    """Time one step of every registered controller for each fleet size."""
+    cfg = control_config(load_scenario(default_scenario_path()))
+    rows = []
+    for n in sizes:
+        gen = np.random.default_rng(100 + n)
+        pos, tgt = _state(n, gen)
+        state = ControlInput(pos, gen.uniform(-5, 5, (n, 3)), tgt, np.ones(n, dtype=bool))
+        row: dict[str, Any] = {"agents": n}
+        for name, c in CONTROLLERS.items():
+            rng = np.random.default_rng(0)
+            wall, _, _ = _time(lambda c=c, rng=rng, st=state: c.step(st, cfg, rng))
+            row[name] = stats_ms(wall)
+        rows.append(row)
+    return rows
+
+
 def _show(results: dict[str, Any]) -> None:
     rows = []
     for r in results["control_step"]:
@@ -179,6 +199,15 @@ def _show(results: dict[str, Any]) -> None:
         ],
         rows,
     )
+    print()
+    print_table(
+        "One step of every avoidance level, ms (median / p95)",
+        ["agents", *CONTROLLERS],
+        [
+            [r["agents"]] + [f"{r[k]['median_ms']:.3g} / {r[k]['p95_ms']:.3g}" for k in CONTROLLERS]
+            for r in results["levels"]
+        ],
+    )
     one, five, fifteen = results["load_avg_1_5_15"]
     print(f"load average during the run (1, 5, 15 min): {one:.2f} {five:.2f} {fifteen:.2f}")
 
@@ -193,8 +222,19 @@ def main(argv: list[str] | None = None) -> int:
         default=[5, 100, 1000],
         help="fleet sizes (default 5 100 1000)",
     )
+    p.add_argument(
+        "--level-sizes",
+        type=int,
+        nargs="+",
+        default=[5, 20, 100],
+        help="fleet sizes of the avoidance-level table (default 5 20 100)",
+    )
     args = p.parse_args(argv)
-    results = {"control_step": bench(args.sizes), "load_avg_1_5_15": list(os.getloadavg())}
+    results = {
+        "control_step": bench(args.sizes),
+        "levels": bench_levels(args.level_sizes),
+        "load_avg_1_5_15": list(os.getloadavg()),
+    }
     emit(args.json, results, _show)
     return 0
 
