@@ -65,6 +65,7 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         parent_pid=args.parent_pid,
         geofence=_geofence(args.geofence),
         cpu=args.cpu,
+        signing_key=args.signing_key.secret if args.signing_key else None,
     )
 
 

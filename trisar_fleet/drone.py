@@ -89,6 +89,7 @@ class DroneConfig:
     parent_pid: int | None = None  # stop when this process is no longer our parent
     geofence: Geofence | None = None
     cpu: int | None = None  # pin to this CPU (pin_process) before any thread starts
+    signing_key: bytes | None = None  # MAVLink 2 signing secret (32 bytes); None: unsigned
 
     def __post_init__(self) -> None:
         if self.cpu is not None and self.cpu not in os.sched_getaffinity(0):
@@ -155,6 +156,7 @@ class Drone:
                 host=config.mavlink_host,
                 port_base=config.mavlink_port_base,
                 tlog_path=config.tlog,
+                signing_key=config.signing_key,
             ),
             params=params,
         )

@@ -28,6 +28,7 @@ from typing import IO
 from trisar_fleet.contract.errors import TrisarError
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import gcs_port, system_id
+from trisar_fleet.contract.signing import add_signing_argument
 
 logger = logging.getLogger(__name__)
 
@@ -83,6 +84,7 @@ def add_fleet_arguments(parser: argparse.ArgumentParser) -> None:
         help="geodetic origin of local (0,0,0), degrees and metres AMSL "
         "(default ArduPilot SITL's CMAC field)",
     )
+    add_signing_argument(parser)
 
 
 def add_drone_arguments(parser: argparse.ArgumentParser) -> None:
@@ -207,6 +209,7 @@ class FleetSpec:
     origin: tuple[float, float, float] | None = None
     geofence: tuple[float, float, float, float, float, float] | None = None
     tlog_dir: Path | None = None
+    signing_key: Path | None = None  # a key file (contract/signing.py) every drone is given
     first_instance: int = 0
     cpus: tuple[int, ...] = ()  # drone k is pinned to cpus[k % len(cpus)]; empty: not pinned
     extra_args: tuple[str, ...] = ()
@@ -256,6 +259,8 @@ class FleetSpec:
             argv.append("--geofence=" + ",".join(repr(v) for v in self.geofence))
         if self.tlog_dir is not None:
             argv += ["--tlog", str(self.tlog_dir / f"vehicle{system_id(i)}.tlog")]
+        if self.signing_key is not None:
+            argv += ["--signing-key", str(self.signing_key)]
         if self.cpus:
             argv += ["--cpu", str(self.cpus[k % len(self.cpus)])]
         argv += ["--parent-pid", str(os.getpid())]

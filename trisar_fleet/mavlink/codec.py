@@ -5,7 +5,9 @@ The only place on the vehicle side that builds pymavlink's codec objects. It imp
 datagram on its own, so a truncated frame never joins the next datagram, and drops at once a
 datagram that does not start with a MAVLink magic byte (senders put whole frames in datagrams).
 Everything that is not a clean frame is counted in LinkCounters and dropped; nothing here raises
-on bad input.
+on bad input. With a signing key (signing.py) parser and writer share one signing state: frames
+go out signed, and a frame refused for its signature is counted as unsigned, bad_signature or
+replayed.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from trisar_fleet.mavlink.signing import INVALID_SIGNATURE, LinkSigning, SigningMAVLink
 
 logger = logging.getLogger(__name__)
 
@@ -54,6 +58,9 @@ class LinkCounters:
         other_target: messages addressed to another system or component.
         invalid_values: messages refused for their values (NaN setpoints, bad params, ...).
         unsupported: messages understood but not acted on (e.g. position-only setpoints).
+        unsigned: unsigned frames refused by a signed link.
+        bad_signature: signed frames whose signature is not the key's.
+        replayed: correctly signed frames whose timestamp is not fresh (replays, stale streams).
         sent: messages this vehicle sent.
     """
 
@@ -66,6 +73,9 @@ class LinkCounters:
     other_target: int = 0
     invalid_values: int = 0
     unsupported: int = 0
+    unsigned: int = 0
+    bad_signature: int = 0
+    replayed: int = 0
     sent: int = 0
 
     @property
@@ -79,6 +89,9 @@ class LinkCounters:
             + self.other_target
             + self.invalid_values
             + self.unsupported
+            + self.unsigned
+            + self.bad_signature
+            + self.replayed
         )
 
     def as_dict(self) -> dict[str, int]:
@@ -91,10 +104,12 @@ class LinkCounters:
 class FrameParser:
     """Decode MAVLink 1/2 frames from independent datagrams, counting whatever is not clean."""
 
-    def __init__(self, counters: LinkCounters) -> None:
-        self._mav = mavlink2.MAVLink(None)
+    def __init__(self, counters: LinkCounters, signing: LinkSigning | None = None) -> None:
+        self._mav = SigningMAVLink(None)
         self._mav.robust_parsing = True
         self._counters = counters
+        if signing is not None:
+            signing.attach(self._mav)
 
     def parse(self, datagram: bytes) -> list[Message]:
         """Return the clean messages of one datagram; count and drop everything else."""
@@ -118,6 +133,9 @@ class FrameParser:
             if isinstance(msg, mavlink2.MAVLink_bad_data):
                 if msg.reason == "Bad prefix":
                     counters.bad_prefix += 1
+                elif msg.reason.startswith(INVALID_SIGNATURE):
+                    verdict = msg.reason.rpartition(": ")[2]  # signing.py's verdicts name counters
+                    setattr(counters, verdict, getattr(counters, verdict) + 1)
                 else:
                     counters.bad_frames += 1
             elif isinstance(msg, mavlink2.MAVLink_unknown):
@@ -133,10 +151,18 @@ class FrameParser:
 class FrameWriter:
     """Pack messages from this vehicle (sysid, compid 1) and hand the bytes to `sink`."""
 
-    def __init__(self, system_id: int, sink: Callable[[bytes], None], counters: LinkCounters):
+    def __init__(
+        self,
+        system_id: int,
+        sink: Callable[[bytes], None],
+        counters: LinkCounters,
+        signing: LinkSigning | None = None,
+    ):
         self._sink = sink
         self._counters = counters
         self.mav = mavlink2.MAVLink(self, srcSystem=system_id, srcComponent=MAV_COMP_ID_AUTOPILOT1)
+        if signing is not None:
+            signing.attach(self.mav)
 
     def write(self, buf: bytes) -> None:
         """File protocol pymavlink's MAVLink.send writes to."""

@@ -5,7 +5,8 @@ without blocking and acts on it, `service(state)` sends what is due by sim time 
 included), runs PX4's offboard-loss rule and the mission protocol's retries (missions.py). It
 sends to HOST:gcs_port (contract/ports.py) from an ephemeral port, where clients' replies come
 back. Bad input is counted (LinkCounters) and dropped; it never raises out of drain() and never
-changes the vehicle's state.
+changes the vehicle's state. With a signing key (signing.py) only correctly signed, fresh frames
+are acted on, SETUP_SIGNING sets or clears the key, and it is never written to the tlog.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.frames import GeodeticOrigin
 from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
+from trisar_fleet.contract.signing import SETUP_SIGNING_ID
 from trisar_fleet.mavlink import schedule as ids
 from trisar_fleet.mavlink.codec import (
     MAV_COMP_ID_AUTOPILOT1,
@@ -59,6 +61,7 @@ from trisar_fleet.mavlink.setpoints import (
     VehicleFrame,
     decode_target,
 )
+from trisar_fleet.mavlink.signing import LinkSigning
 from trisar_fleet.mavlink.tlog import TlogWriter
 from trisar_fleet.vehicle.mission import MissionResult
 from trisar_fleet.vehicle.types import (
@@ -121,6 +124,7 @@ class EndpointConfig:
     host: str = DEFAULT_MAVLINK_HOST
     port_base: int | None = None
     tlog_path: Path | None = None
+    signing_key: bytes | None = None  # the 32-byte secret; None: no signing
 
     @property
     def system_id(self) -> int:
@@ -163,8 +167,9 @@ class MavlinkEndpoint(Closing):
         self._sock.bind((config.host, 0))
         self._sock.setblocking(False)
         self._tlog = TlogWriter(config.tlog_path) if config.tlog_path else None
-        self._parser = FrameParser(self.counters)
-        self._writer = FrameWriter(self._sysid, self._emit, self.counters)
+        self.signing = LinkSigning(config.signing_key)
+        self._parser = FrameParser(self.counters, self.signing)
+        self._writer = FrameWriter(self._sysid, self._emit, self.counters, self.signing)
         self._mav = self._writer.mav
         modes = mode_table(config.personality)
         self._builder = MessageBuilder(
@@ -284,6 +289,7 @@ class MavlinkEndpoint(Closing):
 
     def _service(self, state: VehicleState, wall_s: float) -> None:
         self._state = state
+        self.signing.catch_up()
         if self._px4:
             self._offboard_loss(state)
         self.missions.service()
@@ -359,7 +365,7 @@ class MavlinkEndpoint(Closing):
         return target in (0, self._sysid) and comp in (0, MAV_COMP_ID_AUTOPILOT1)
 
     def _handle(self, msg: Message) -> None:
-        if self._tlog is not None:
+        if self._tlog is not None and msg.get_msgId() != SETUP_SIGNING_ID:  # the key stays off disk
             self._tlog.write(bytes(msg.get_msgbuf()))
         if not self._for_me(msg):
             self.counters.other_target += 1
@@ -540,6 +546,18 @@ class MavlinkEndpoint(Closing):
             logger.info("sysid %d: param %s = %g", self._sysid, name, msg.param_value)
         self._send_param(entry)
 
+    def _on_setup_signing(self, msg: Message) -> None:
+        """ArduPilot's SETUP_SIGNING: the new key (all zeros and timestamp 0: none) takes over.
+
+        On a signed link only a frame signed with the current key gets here, so only who holds
+        the key may change it; an unsigned link accepts it from anyone, as ArduPilot does.
+        """
+        self.signing.set_key(bytes(msg.secret_key), msg.initial_timestamp)
+        state = "on" if self.signing.enabled else "off"
+        logger.info(
+            "sysid %d: signing %s (SETUP_SIGNING from %d)", self._sysid, state, msg.get_srcSystem()
+        )
+
     _HANDLERS: ClassVar[dict[str, Callable[[MavlinkEndpoint, Message], None]]] = {
         "HEARTBEAT": _on_heartbeat,
         "COMMAND_LONG": _on_command_long,
@@ -560,6 +578,7 @@ class MavlinkEndpoint(Closing):
         "PARAM_REQUEST_LIST": _on_param_request_list,
         "PARAM_REQUEST_READ": _on_param_request_read,
         "PARAM_SET": _on_param_set,
+        "SETUP_SIGNING": _on_setup_signing,
     }
 
     # ---- lifetime ----------------------------------------------------------------------------

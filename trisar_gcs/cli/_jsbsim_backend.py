@@ -19,6 +19,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from trisar_fleet.contract.signing import add_signing_argument
+
 if TYPE_CHECKING:
     from trisar_gcs.mission.scenario import Scenario
 
@@ -61,6 +63,7 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
         metavar="E,N,U",
         help="steady wind, local ENU m/s (default 0,0,0)",
     )
+    add_signing_argument(group)
     group.add_argument(
         "--no-tlogs",
         action="store_true",
@@ -118,6 +121,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
         tlog_dir=None if (out is None or args.no_tlogs) else out / "tlogs",
         drone_args=_drone_args(args, lockstep),
         wind_enu_m_s=args.wind,
+        signing_key=args.signing_key,
     )
 
     def say(text: str) -> None:

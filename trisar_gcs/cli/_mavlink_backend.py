@@ -45,6 +45,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Mavlink
         zenoh_listen=None if args.zenoh_connect else (args.zenoh_listen or DEFAULT_ZENOH_ENDPOINT),
         mavlink_urls=tuple(args.mavlink),
         tlog_dir=args.out / "tlogs",
+        signing_key=args.signing_key,
     )
     quiet = getattr(args, "quiet", False)
     with FleetStack(config) as stack:

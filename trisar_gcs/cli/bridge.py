@@ -35,6 +35,8 @@ def _origin(text: str) -> GeodeticOrigin:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
+    from trisar_fleet.contract.signing import add_signing_argument
+
     parser = sub.add_parser(
         "bridge",
         help="publish a MAVLink vehicle's telemetry on the Zenoh fleet bus",
@@ -73,6 +75,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=30.0,
         help="seconds to wait for the first heartbeat (default %(default)s)",
     )
+    add_signing_argument(parser)
     parser.set_defaults(run=run)
 
 
@@ -89,7 +92,10 @@ def run(args: argparse.Namespace) -> int:
         with (
             Bus(ZenohSettings(connect=(args.zenoh_connect,))) as bus,
             MavlinkLink(
-                args.mavlink, extra_msg_ids=TELEMETRY_MSG_IDS, on_message=inbox.append
+                args.mavlink,
+                extra_msg_ids=TELEMETRY_MSG_IDS,
+                on_message=inbox.append,
+                signing_key=args.signing_key.secret if args.signing_key else None,
             ) as link,
         ):
             _bridge(args, bus, link, inbox, stop)

@@ -100,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
                 mavlink_port_base=args.mavlink_port_base,
                 zenoh_connect=connect,
                 origin=parse_vec3(args.origin, "--origin") if args.origin else None,
+                signing_key=args.signing_key.path if args.signing_key else None,
             )
             launcher = stack.enter_context(FleetLauncher(spec, ready_timeout_s=args.ready_timeout))
             for d in launcher.drones:

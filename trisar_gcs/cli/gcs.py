@@ -17,6 +17,7 @@ DEFAULT_SEED = 1
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
+    from trisar_fleet.contract.signing import add_signing_argument
     from trisar_gcs.episode.variants import DEFAULT_VARIANT, variant_names
 
     parser = sub.add_parser(
@@ -88,6 +89,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="leave the vehicles hovering at the end (default: land)",
     )
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
+    add_signing_argument(parser)
     parser.set_defaults(run=run)
 
 

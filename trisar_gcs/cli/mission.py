@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from trisar_fleet.contract.ports import ARDUCOPTER_PORT_BASE
+from trisar_fleet.contract.signing import add_signing_argument
 
 if TYPE_CHECKING:
     from trisar_gcs.plans import MissionType
@@ -76,6 +77,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             default=15.0,
             help="seconds to wait for the vehicle's heartbeat (default %(default)s)",
         )
+        add_signing_argument(action)
         if name != "clear":
             action.add_argument("file", type=Path, metavar="FILE", help=".plan or QGC WPL 110 file")
         action.set_defaults(run=run)
@@ -108,7 +110,8 @@ def run(args: argparse.Namespace) -> int:
         kinds = kinds or (MissionType.MISSION,)
     if args.timeout <= 0 or args.retries < 0:
         raise ScenarioError("command line", "--timeout/--retries", "must be > 0 and >= 0")
-    with MavlinkLink(args.mavlink, system_id=args.sysid) as link:
+    key = args.signing_key.secret if args.signing_key else None
+    with MavlinkLink(args.mavlink, system_id=args.sysid, signing_key=key) as link:
         link.wait_heartbeat(args.connect_timeout)
         transfer = MissionTransfer(link, timeout_s=args.timeout, retries=args.retries)
         with Navigator(link, transfer) as nav:

@@ -9,13 +9,16 @@ setpoints are SET_POSITION_TARGET_LOCAL_NED with the velocity-only type_mask.
 
 Commands are transactions (`begin`), pumped by whoever owns the loop, so a lockstep stack can
 drive them tick by tick; `command` runs one to its end with a wall-clock bound. Only the message
-ids the link uses are decoded (see mavframe); every frame goes to the optional tlog.
+ids the link uses are decoded (see mavframe); every frame goes to the optional tlog, except
+SETUP_SIGNING, which carries a key. With a signing key (pymavlink's MAVLink.signing) every frame
+sent is signed, and decoded frames must be signed with the key (docs/trust.md).
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import os
 import struct
 import time
 from collections import deque
@@ -30,6 +33,11 @@ from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.errors import ContractError
 from trisar_fleet.contract.frames import Vec3, enu_to_ned
 from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
+from trisar_fleet.contract.signing import (
+    SETUP_SIGNING_ID,
+    UNSIGNED_ACCEPTED_IDS,
+    signing_timestamp,
+)
 from trisar_gcs.errors import CommandRejected, CommandTimeout, ConnectTimeout, LinkError
 from trisar_gcs.links.mavframe import split_frames
 from trisar_gcs.links.transport import MavlinkUrl, Transport
@@ -273,12 +281,15 @@ class MavlinkLink(Closing):
         tlog_path: Path | None = None,
         on_message: Callable[[Any], None] | None = None,
         extra_msg_ids: frozenset[int] = frozenset(),
+        signing_key: bytes | None = None,
     ) -> None:
         self.url = MavlinkUrl.parse(url)
         self.system_id = system_id
         self._transport = Transport(self.url)
         self._mav = mavlink2.MAVLink(_Writer(self), GCS_SYSTEM_ID, GCS_COMPONENT_ID)
         self._mav.robust_parsing = True
+        if signing_key is not None:
+            self._sign_with(signing_key)
         self._tlog: BinaryIO | None = open(tlog_path, "wb") if tlog_path else None  # noqa: SIM115
         self._extra_msg_ids = extra_msg_ids
         self._decoded = _DECODED_IDS | extra_msg_ids
@@ -298,8 +309,23 @@ class MavlinkLink(Closing):
         self.target_echo: tuple[float, float, float, float] | None = None
         self.frames_in = 0
         self.frames_bad = 0
+        self.frames_unsigned = 0  # decoded frames refused for a missing or wrong signature
         self._listeners: dict[int, list[Callable[[Any], None]]] = {}
         self._next_heartbeat_s = -math.inf
+
+    def _sign_with(self, secret: bytes) -> None:
+        """Sign every frame from now on and accept only frames signed with the same key.
+
+        The link id is this process's id modulo 256, so two ground stations (say `trisar gcs`
+        and `trisar mission`) talking to one vehicle sign separate streams, whose timestamps
+        the vehicle checks separately.
+        """
+        signing = self._mav.signing
+        signing.secret_key = bytes(secret)
+        signing.sign_outgoing = True
+        signing.link_id = os.getpid() & 0xFF
+        signing.timestamp = signing_timestamp()
+        signing.allow_unsigned_callback = lambda _mav, msg_id: msg_id in UNSIGNED_ACCEPTED_IDS
 
     # -- receiving -------------------------------------------------------------------------
 
@@ -326,7 +352,8 @@ class MavlinkLink(Closing):
             end = frame.end
             count += 1
             raw = data[frame.start : frame.end]
-            self._log(raw)
+            if frame.msg_id != SETUP_SIGNING_ID:  # a key never reaches the tlog
+                self._log(raw)
             if self.system_id is not None and frame.system_id != self.system_id:
                 continue
             if frame.msg_id in self._decoded:
@@ -340,7 +367,10 @@ class MavlinkLink(Closing):
         try:
             msg = self._mav.decode(bytearray(raw))
         except (mavlink2.MAVError, struct.error) as exc:
-            self.frames_bad += 1
+            if isinstance(exc, mavlink2.MAVError) and exc.message == "Invalid signature":
+                self.frames_unsigned += 1
+            else:
+                self.frames_bad += 1
             logger.debug("vehicle %s: undecodable frame dropped: %s", self.system_id, exc)
             return
         msg_id = msg.get_msgId()
@@ -442,7 +472,13 @@ class MavlinkLink(Closing):
             now = time.monotonic()
             remaining = deadline - now
             if remaining <= 0.0:
-                raise ConnectTimeout(f"no HEARTBEAT on {self.url} within {timeout_s:.1f} s")
+                why = (
+                    f"; {self.frames_unsigned} frame(s) refused for their signature "
+                    "(is --signing-key the vehicle's key?)"
+                    if self.frames_unsigned
+                    else ""
+                )
+                raise ConnectTimeout(f"no HEARTBEAT on {self.url} within {timeout_s:.1f} s{why}")
             if self.url.scheme != "udpin" and now >= next_hello:  # let the vehicle learn of us
                 self.send_heartbeat()
                 next_hello = now + 1.0
@@ -460,7 +496,8 @@ class MavlinkLink(Closing):
 
     def _transmit(self, buf: bytes) -> None:
         self._transport.send(buf)
-        self._log(buf)
+        if self._tlog is not None and not _is_setup_signing(buf):
+            self._log(buf)
 
     def _log(self, raw: bytes) -> None:
         if self._tlog is not None:
@@ -599,3 +636,9 @@ class MavlinkLink(Closing):
         if self._tlog is not None:
             self._tlog.close()
             self._tlog = None
+
+
+def _is_setup_signing(frame: bytes) -> bool:
+    """Return True for a MAVLink 2 SETUP_SIGNING frame (its key must not reach a tlog)."""
+    header = next(split_frames(frame), None)
+    return header is not None and header.msg_id == SETUP_SIGNING_ID

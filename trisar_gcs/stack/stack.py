@@ -21,6 +21,7 @@ from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec, spread_cpus
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import gcs_port, port_stride
+from trisar_fleet.contract.signing import SigningKeyFile
 from trisar_fleet.contract.simcontrol import SimReset, SimWind, VehicleStart
 from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
 from trisar_gcs.errors import ConnectTimeout, GcsError
@@ -49,6 +50,7 @@ class StackConfig:
             instead of launching drones; spawns_enu_m may then be empty (no resets).
         zenoh_listen: serve the router on this endpoint instead of a free port.
         wind_enu_m_s: steady wind of a launched fleet, set before its first episode.
+        signing_key: MAVLink 2 signing key of every link (and of launched drones); None: none.
         pin_drones: lockstep: pin launched drone i to the (i + cpu_offset)-th CPU allowed, in
             turn (launcher.spread_cpus); parallel fleets take different offsets.
     """
@@ -69,6 +71,7 @@ class StackConfig:
     wind_enu_m_s: Vec3 = (0.0, 0.0, 0.0)
     pin_drones: bool = True
     cpu_offset: int = 0
+    signing_key: SigningKeyFile | None = None
 
 
 def free_tcp_endpoint() -> str:
@@ -164,7 +167,12 @@ class FleetStack:
         tlogs = self.config.tlog_dir
         for i, url in enumerate(urls):
             tlog = tlogs / f"vehicle{i + 1}.tlog" if tlogs else None
-            self.links.append(MavlinkLink(url, system_id=i + 1, tlog_path=tlog))
+            key = self.config.signing_key
+            self.links.append(
+                MavlinkLink(
+                    url, system_id=i + 1, tlog_path=tlog, signing_key=key.secret if key else None
+                )
+            )
 
     def _launch(self) -> None:
         cfg = self.config
@@ -186,6 +194,7 @@ class FleetStack:
             origin=(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m),
             cpus=spread_cpus(cfg.cpu_offset) if cfg.lockstep and cfg.pin_drones else (),
             extra_args=cfg.drone_args,
+            signing_key=cfg.signing_key.path if cfg.signing_key else None,
         )
         self.launcher = FleetLauncher(spec)
         self.launcher.start()
