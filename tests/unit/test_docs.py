@@ -39,6 +39,7 @@ PAGES = (
     "avoidance.md",
     "missions.md",
     "extending.md",
+    "trust.md",
 )
 WRITTEN_BY_THE_CODE = frozenset(
     {"report.md", "extended.md"}

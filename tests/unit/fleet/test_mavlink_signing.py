@@ -1,4 +1,4 @@
-"""Vehicle-side MAVLink 2 signing: what a keyed parser accepts, refuses and counts, and key files."""
+"""Vehicle-side MAVLink 2 signing: what a keyed parser accepts, refuses and counts; key files."""
 
 from __future__ import annotations
 
