@@ -29,6 +29,7 @@ from trisar_gcs.allocation.ga import GaAllocator
 from trisar_gcs.allocation.greedy import GreedyAllocator
 from trisar_gcs.allocation.registry import ALLOCATORS, make_allocator
 from trisar_gcs.allocation.tour import tour_cost
+from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 WARMUP = 10
@@ -107,7 +108,7 @@ class DeapGa:
 
 def _metropolis_problem(s: Scenario, seed: int) -> tuple[AllocationProblem, np.random.Generator]:
     rng = np.random.default_rng(seed)
-    return AllocationProblem.from_scenario(s, s.jittered_targets(rng)), rng
+    return allocation_problem(s, s.jittered_targets(rng)), rng
 
 
 def bench_time(s: Scenario, n_seeds: int) -> dict[str, Any]:

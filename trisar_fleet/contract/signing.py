@@ -68,15 +68,16 @@ def signing_key_arg(text: str) -> SigningKeyFile:
         raise argparse.ArgumentTypeError(str(exc)) from exc
 
 
+SIGNING_KEY_HELP = (
+    "MAVLink 2 signing: FILE holds the 32-byte secret as 64 hex digits; sign every frame sent "
+    "and accept only correctly signed, fresh ones (default: no signing)"
+)
+
+
 def add_signing_argument(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
-    """Register --signing-key the same way on every command that speaks MAVLink."""
+    """Register --signing-key on a ground-side command (the drone's is in its option table)."""
     parser.add_argument(
-        "--signing-key",
-        type=signing_key_arg,
-        default=None,
-        metavar="FILE",
-        help="MAVLink 2 signing: FILE holds the 32-byte secret as 64 hex digits; sign every "
-        "frame sent and accept only correctly signed, fresh ones (default: no signing)",
+        "--signing-key", type=signing_key_arg, default=None, metavar="FILE", help=SIGNING_KEY_HELP
     )
 
 

@@ -53,6 +53,7 @@ from trisar_fleet.mavlink.params import (
     ParamEntry,
     ParamRefused,
     ParamSource,
+    ScaledAlias,
 )
 from trisar_fleet.mavlink.schedule import ARDUCOPTER_RATES_HZ, TelemetrySchedule
 from trisar_fleet.mavlink.setpoints import (
@@ -92,7 +93,8 @@ _SEVERITY_BY_NAME = {
     "info": 6,
     "debug": 7,
 }
-PX4_ALIASES = {  # PX4's names for vehicle parameters of the same unit and meaning
+# PX4's names for vehicle parameters of the same unit and meaning.
+PX4_ALIASES: dict[str, str | ScaledAlias] = {
     "MIS_TAKEOFF_ALT": "TKOFF_ALT",
     "MPC_XY_VEL_MAX": "SPD_MAX_XY",
     "MPC_Z_VEL_MAX_UP": "SPD_MAX_UP",
@@ -104,6 +106,13 @@ PX4_ALIASES = {  # PX4's names for vehicle parameters of the same unit and meani
     "MPC_Z_V_AUTO_DN": "WP_SPEED_DN",
     "MPC_ACC_HOR": "WP_ACCEL",
     "NAV_ACC_RAD": "WP_RADIUS",
+}
+ARDUCOPTER_ALIASES: dict[str, str | ScaledAlias] = {  # ArduCopter's WPNAV_* are centimetres
+    "WPNAV_SPEED": ScaledAlias("WP_SPEED", 100.0),
+    "WPNAV_SPEED_UP": ScaledAlias("WP_SPEED_UP", 100.0),
+    "WPNAV_SPEED_DN": ScaledAlias("WP_SPEED_DN", 100.0),
+    "WPNAV_ACCEL": ScaledAlias("WP_ACCEL", 100.0),
+    "WPNAV_RADIUS": ScaledAlias("WP_RADIUS", 100.0),
 }
 
 
@@ -123,6 +132,7 @@ class EndpointConfig:
     origin: GeodeticOrigin
     host: str = DEFAULT_MAVLINK_HOST
     port_base: int | None = None
+    shared_gcs: tuple[str, int] | None = None
     tlog_path: Path | None = None
     signing_key: bytes | None = None  # the 32-byte secret; None: no signing
 
@@ -161,7 +171,9 @@ class MavlinkEndpoint(Closing):
         self.counters = LinkCounters()
         self._vehicle = vehicle
         self._sysid = config.system_id
-        self._target = config.gcs_address
+        self._targets = [config.gcs_address]
+        if config.shared_gcs is not None and config.shared_gcs != config.gcs_address:
+            self._targets.append(config.shared_gcs)  # a fleet's one GCS port (MAVProxy --out)
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECV_BUFFER_BYTES)
         self._sock.bind((config.host, 0))
@@ -180,7 +192,9 @@ class MavlinkEndpoint(Closing):
         self.offboard = OffboardWatch()
         self._local = px4_offboard_params() if self._px4 else LocalParams({})
         self.params = ParamBridge(
-            [*params, self._local], config.personality, PX4_ALIASES if self._px4 else None
+            [*params, self._local],
+            config.personality,
+            PX4_ALIASES if self._px4 else ARDUCOPTER_ALIASES,
         )
         self._takeoff_param = takeoff_alt_param
         self._commander = Commander(
@@ -247,10 +261,11 @@ class MavlinkEndpoint(Closing):
             self._batch.clear()
 
     def _send_datagram(self, data: bytes) -> None:
-        try:
-            self._sock.sendto(data, self._target)
-        except OSError as exc:  # nobody listening yet (ICMP refused) or buffer full
-            logger.debug("sysid %d: send failed: %s", self._sysid, exc)
+        for target in self._targets:
+            try:
+                self._sock.sendto(data, target)
+            except OSError as exc:  # nobody listening yet (ICMP refused) or buffer full
+                logger.debug("sysid %d: send to %s failed: %s", self._sysid, target, exc)
 
     def drain(self, max_datagrams: int = MAX_DATAGRAMS_PER_DRAIN) -> int:
         """Read and handle the datagrams waiting (at most max_datagrams); return how many.

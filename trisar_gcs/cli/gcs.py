@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
+
 DEFAULT_SEED = 1
 
 
@@ -72,8 +74,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--clock",
-        choices=("realtime", "lockstep"),
-        default="realtime",
+        type=ClockMode,
+        choices=list(ClockMode),
+        default=DEFAULT_CLOCK,
         help="realtime: 10 Hz wall; lockstep: tick the fleet's sim clock (default %(default)s)",
     )
     parser.add_argument(
@@ -97,7 +100,8 @@ def run(args: argparse.Namespace) -> int:
     """Attach to the vehicles, fly one episode, write its record."""
     from trisar_gcs.backends import BACKENDS
     from trisar_gcs.cli.run import _progress, summary_line
-    from trisar_gcs.episode.loop import run_episode, write_episode
+    from trisar_gcs.episode.loop import run_episode
+    from trisar_gcs.episode.outputs import write_episode
     from trisar_gcs.episode.variants import Variant
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
