@@ -62,6 +62,7 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         parent_pid=args.parent_pid,
         geofence=None if box is None else Geofence(box[:3], box[3:]),
         cpu=args.cpu,
+        signing_key=args.signing_key.secret if args.signing_key else None,
     )
 
 

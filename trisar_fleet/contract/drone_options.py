@@ -21,6 +21,7 @@ from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST
+from trisar_fleet.contract.signing import SIGNING_KEY_HELP, signing_key_arg
 
 DEFAULT_LOOP_HZ = 50.0
 Box6 = tuple[float, float, float, float, float, float]
@@ -192,6 +193,14 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         "(default ArduPilot SITL's CMAC field)",
         render=_render_origin,
         metavar="LAT,LON,ALT",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--signing-key",
+        signing_key_arg,
+        None,
+        SIGNING_KEY_HELP,
+        metavar="FILE",
         fleet_wide=True,
     ),
     DroneOption(

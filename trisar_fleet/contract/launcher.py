@@ -73,6 +73,7 @@ class FleetSpec:
     origin: GeodeticOrigin | None = None
     geofence: Box6 | None = None
     tlog_dir: Path | None = None
+    signing_key: Path | None = None  # a key file (contract/signing.py) every drone is given
     first_instance: int = 0
     cpus: tuple[int, ...] = ()  # drone k is pinned to cpus[k % len(cpus)]; empty: not pinned
     extra_args: tuple[str, ...] = ()
@@ -106,6 +107,7 @@ class FleetSpec:
             "yaw": self.yaws_rad[k] if self.yaws_rad else None,
             "tlog": self.tlog_dir / f"vehicle{system_id(i)}.tlog" if self.tlog_dir else None,
             "geofence": self.geofence,
+            "signing_key": self.signing_key,
             "cpu": self.cpus[k % len(self.cpus)] if self.cpus else None,
             "parent_pid": os.getpid(),
         }

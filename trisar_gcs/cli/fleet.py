@@ -102,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
                 mavlink_out=args.mavlink_out,
                 zenoh_connect=connect,
                 origin=args.origin,
+                signing_key=args.signing_key.path if args.signing_key else None,
             )
             bar = terminal_bar("drones up", args.count, "drone", sys.stderr)
             launcher = FleetLauncher(
