@@ -13,7 +13,6 @@ SIGINT and SIGTERM end the loop through the same path; readiness is one JSON lin
 
 from __future__ import annotations
 
-import enum
 import json
 import logging
 import math
@@ -28,8 +27,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from trisar_fleet.contract.clock import ClockMode
+from trisar_fleet.contract.drone_options import DEFAULT_LOOP_HZ
 from trisar_fleet.contract.errors import TrisarError
-from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.frames import DEFAULT_ORIGIN, GeodeticOrigin
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset
@@ -42,8 +43,6 @@ from trisar_fleet.vehicle.types import Geofence, VehicleState
 
 logger = logging.getLogger(__name__)
 
-DEFAULT_ORIGIN = GeodeticOrigin(-35.363261, 149.165230, 584.0)  # ArduPilot SITL's CMAC field
-DEFAULT_LOOP_HZ = 50.0
 STATE_PERIOD_S = 0.1  # realtime: Zenoh state every 0.1 s of sim time
 STATS_PERIOD_S = 1.0  # wall
 SETPOINT_WAIT_S = 2.0
@@ -55,13 +54,6 @@ IDLE_SELECT_S = 0.2
 # A MAVLink command sent meanwhile is answered at the latest when this runs out.
 TICK_ONLY_WAIT_S = 0.005
 TIME_EPS_S = 1e-9
-
-
-class ClockMode(enum.Enum):
-    """Where sim time comes from."""
-
-    REALTIME = "realtime"
-    LOCKSTEP = "lockstep"
 
 
 class ClockStopped(TrisarError):
@@ -79,6 +71,7 @@ class DroneConfig:
     speedup: float = 1.0
     mavlink_host: str = "127.0.0.1"
     mavlink_port_base: int | None = None
+    mavlink_out: tuple[str, int] | None = None  # a shared ground-station address, besides
     zenoh_connect: tuple[str, ...] = ()
     spawn_enu_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     yaw_enu_rad: float = 0.0
@@ -89,6 +82,7 @@ class DroneConfig:
     parent_pid: int | None = None  # stop when this process is no longer our parent
     geofence: Geofence | None = None
     cpu: int | None = None  # pin to this CPU (pin_process) before any thread starts
+    signing_key: bytes | None = None  # MAVLink 2 signing secret (32 bytes); None: unsigned
 
     def __post_init__(self) -> None:
         if self.cpu is not None and self.cpu not in os.sched_getaffinity(0):
@@ -154,7 +148,9 @@ class Drone:
                 origin=config.origin,
                 host=config.mavlink_host,
                 port_base=config.mavlink_port_base,
+                shared_gcs=config.mavlink_out,
                 tlog_path=config.tlog,
+                signing_key=config.signing_key,
             ),
             params=params,
         )

@@ -16,7 +16,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from trisar_fleet.contract.frames import GeodeticOrigin, body_to_ned, ned_to_enu, yaw_ned_to_enu
+from trisar_fleet.contract.frames import (
+    GeodeticOrigin,
+    Vec3,
+    body_to_ned,
+    ned_to_enu,
+    yaw_ned_to_enu,
+)
 from trisar_fleet.mavlink.geo import (
     GLOBAL_FRAMES,
     LAT_E7_MAX,
@@ -25,8 +31,6 @@ from trisar_fleet.mavlink.geo import (
     global_to_enu,
 )
 from trisar_fleet.vehicle.types import PositionTarget, VelocitySetpoint
-
-Vec3 = tuple[float, float, float]
 
 MASK_POSITION = 0b111
 MASK_VELOCITY = 0b111000

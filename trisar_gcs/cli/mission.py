@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from trisar_fleet.contract.ports import ARDUCOPTER_PORT_BASE
+from trisar_fleet.contract.signing import add_signing_argument
 
 if TYPE_CHECKING:
     from trisar_gcs.plans import MissionType
@@ -76,6 +77,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             default=15.0,
             help="seconds to wait for the vehicle's heartbeat (default %(default)s)",
         )
+        add_signing_argument(action)
         if name != "clear":
             action.add_argument("file", type=Path, metavar="FILE", help=".plan or QGC WPL 110 file")
         action.set_defaults(run=run)
@@ -108,7 +110,8 @@ def run(args: argparse.Namespace) -> int:
         kinds = kinds or (MissionType.MISSION,)
     if args.timeout <= 0 or args.retries < 0:
         raise ScenarioError("command line", "--timeout/--retries", "must be > 0 and >= 0")
-    with MavlinkLink(args.mavlink, system_id=args.sysid) as link:
+    key = args.signing_key.secret if args.signing_key else None
+    with MavlinkLink(args.mavlink, system_id=args.sysid, signing_key=key) as link:
         link.wait_heartbeat(args.connect_timeout)
         transfer = MissionTransfer(link, timeout_s=args.timeout, retries=args.retries)
         with Navigator(link, transfer) as nav:
@@ -128,11 +131,8 @@ def run(args: argparse.Namespace) -> int:
                 done = f"downloaded {what} to {args.file}"
             else:
                 todo = kinds or (MissionType.MISSION,)
-                if len(todo) == len(MissionType):
-                    nav.clear(None)
-                else:
-                    for k in todo:
-                        nav.clear(k)
+                for k in todo:  # one by one: ArduPilot has no clear of MAV_MISSION_TYPE_ALL
+                    nav.clear(k)
                 done = "cleared " + ", ".join(k.label for k in todo)
             elapsed = time.perf_counter() - started
     print(f"vehicle {link.system_id}: {done} in {elapsed:.2f} s", file=sys.stdout)

@@ -15,7 +15,6 @@ import logging
 import os
 import selectors
 import shutil
-import socket
 import subprocess
 import sys
 import time
@@ -25,9 +24,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, TextIO
 
+from trisar_fleet.contract.free_ports import free_mavlink_block
+from trisar_fleet.contract.personality import Personality
 from trisar_gcs.atomic_files import atomic_write_text
 from trisar_gcs.backends import BACKENDS
 from trisar_gcs.episode.record import RECORD_NAME, read_record
+from trisar_gcs.experiments.design import DEFAULT_DESIGN, DESIGNS
 from trisar_gcs.experiments.errors import StudyError, StudyMismatch
 from trisar_gcs.experiments.progress import ProgressBar
 from trisar_gcs.experiments.seeds import EpisodeJob, study_jobs
@@ -39,7 +41,6 @@ logger = logging.getLogger(__name__)
 MANIFEST = "study.json"
 SUMMARY = "summary.csv"
 SHUTDOWN_TIMEOUT_S = 20.0
-PORT_STRIDE = 10  # ArduCopter's instance stride
 MAX_RESPAWNS = 3
 
 
@@ -54,6 +55,7 @@ class StudyConfig:
     backend: str
     master_seed: int
     n_agents: int = 5
+    design: str = DEFAULT_DESIGN  # a key of design.DESIGNS
 
 
 @dataclass(slots=True)
@@ -107,11 +109,13 @@ def prepare_out_dir(config: StudyConfig, scenario_sha256: str) -> None:
         "backend": config.backend,
         "scenario_sha256": scenario_sha256,
         "scenario": str(config.scenario_path),
+        "design": config.design,
     }
     path = config.out_dir / MANIFEST
     if path.is_file():
         old = json.loads(path.read_text(encoding="utf-8"))
-        for key in ("master_seed", "backend", "scenario_sha256"):
+        old.setdefault("design", DEFAULT_DESIGN)  # studies from before designs were paper ones
+        for key in ("master_seed", "backend", "scenario_sha256", "design"):
             if old.get(key) != manifest[key]:
                 raise StudyMismatch(
                     f"{config.out_dir}: holds a study with {key} = "
@@ -125,32 +129,6 @@ def collect_rows(out_dir: Path, jobs: list[EpisodeJob]) -> list[SummaryRow]:
     return [
         row_from_record(read_record(episode_dir(out_dir, j))) for j in jobs if is_done(out_dir, j)
     ]
-
-
-def _free_port(kind: int) -> int:
-    with socket.socket(socket.AF_INET, kind) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _port_free(port: int) -> bool:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        try:
-            s.bind(("127.0.0.1", port))
-        except OSError:
-            return False
-    return True
-
-
-def free_port_block(count: int, taken: set[int]) -> int:
-    """A UDP base port with base + 10 i free for i < count and clear of ports already handed out."""
-    for _ in range(500):
-        base = _free_port(socket.SOCK_DGRAM)
-        ports = {base + PORT_STRIDE * i for i in range(count)}
-        if max(ports) <= 65535 and not ports & taken and all(_port_free(p) for p in ports):
-            taken |= ports
-            return base
-    raise StudyError(f"no free block of {count} UDP ports on 127.0.0.1")
 
 
 class _Worker:
@@ -175,7 +153,7 @@ class _Worker:
             "--fleet",
             self.fleet,
             "--port-base",
-            str(free_port_block(config.n_agents, taken)),
+            str(free_mavlink_block(config.n_agents, Personality.ARDUCOPTER, taken=taken)),
             "--parent-pid",
             str(os.getpid()),
             "--cpu-offset",
@@ -331,7 +309,7 @@ def run_study(
     """Run (or resume) the study's episodes and keep summary.csv current; no report here."""
     t0 = time.monotonic()
     prepare_out_dir(config, scenario_sha256)
-    jobs = study_jobs(config.master_seed, config.episodes)
+    jobs = study_jobs(config.master_seed, config.episodes, DESIGNS[config.design])
     set_aside_unusable(config.out_dir, jobs)
     todo = [j for j in jobs if not is_done(config.out_dir, j)]
     outcome = StudyOutcome(planned=len(jobs), skipped=len(jobs) - len(todo))
