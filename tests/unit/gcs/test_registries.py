@@ -1,20 +1,23 @@
-"""Contract of every registered allocator and controller: what the episode loop relies on.
+"""Contract of every registered allocator, controller and backend: what the loop relies on.
 
-Each entry of allocation.registry.ALLOCATORS and control.registry.CONTROLLERS is checked the
-same way, so a new one is covered by registering it.
+Each entry of allocation.registry.ALLOCATORS, control.registry.CONTROLLERS and
+backends.BACKENDS is checked the same way, so a new one is covered by registering it.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from trisar_gcs.allocation.problem import AllocationProblem
 from trisar_gcs.allocation.registry import ALLOCATORS, make_allocator
+from trisar_gcs.backends import BACKENDS, StudySlot, launching_backends, study_backends
 from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import BoxArrays
 from trisar_gcs.control.registry import CONTROLLERS, controller
-from trisar_gcs.episode.loop import control_config
+from trisar_gcs.episode.loop import control_config, run_episode
 from trisar_gcs.episode.variants import Variant, variant_names
 from trisar_gcs.mission.problem import allocation_problem
 from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
@@ -147,3 +150,27 @@ def test_every_registered_pair_is_a_runnable_variant() -> None:
     assert names[:4] == ["full", "no-ga", "no-repulsion", "floor"]
     pairs = {(Variant.parse(n).allocator, Variant.parse(n).avoidance) for n in names}
     assert pairs == {(a, c) for a in ALLOCATORS for c in CONTROLLERS}
+
+
+@pytest.mark.parametrize("name", sorted(BACKENDS))
+def test_a_backend_is_named_helped_and_offered_where_it_can_fly(name: str) -> None:
+    b = BACKENDS[name]
+    assert b.name == name and b.help and callable(b.open_fleet)
+    assert (name in launching_backends()) is not b.attaches
+    assert (name in study_backends()) is (b.study_fleets is not None)
+    assert b.ready_timeout_s > 0 and b.episode_timeout_s > 0
+
+
+def test_the_kinematic_study_fleets_fly_the_loop_and_the_record_keeps_backend_info(
+    metropolis: Scenario, tmp_path: Path
+) -> None:
+    study_fleets = BACKENDS["kinematic"].study_fleets
+    assert study_fleets is not None
+    fleets = study_fleets(metropolis, StudySlot("k", 0, tmp_path))
+    try:
+        with fleets.episode_fleet() as fleet:
+            rec = run_episode(metropolis, Variant.NO_GA, 3, fleet).record
+            assert rec.backend_info == fleet.record_info() == {}
+    finally:
+        fleets.close()
+    assert rec.completed
