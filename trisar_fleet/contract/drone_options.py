@@ -63,7 +63,7 @@ def parse_address(text: str) -> tuple[str, int]:
     return host, int(port)
 
 
-def _argtype(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
+def argtype(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
     """Wrap a parser so argparse reports its ValueError's message, not a generic one."""
 
     def convert(text: str) -> Any:
@@ -176,7 +176,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--mavlink-out",
-        _argtype(parse_address, "address"),
+        argtype(parse_address, "address"),
         None,
         "also send every vehicle's stream to this one shared ground-station address, "
         "replies going back to each vehicle (e.g. 127.0.0.1:14550 for QGroundControl; "
@@ -187,7 +187,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--origin",
-        _argtype(parse_origin, "origin"),
+        argtype(parse_origin, "origin"),
         None,
         "geodetic origin of local (0,0,0), degrees and metres AMSL "
         "(default ArduPilot SITL's CMAC field)",
@@ -213,7 +213,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--spawn",
-        _argtype(lambda t: parse_vec3(t, "--spawn"), "spawn"),
+        argtype(lambda t: parse_vec3(t, "--spawn"), "spawn"),
         (0.0, 0.0, 0.0),
         "start position, local ENU metres (default 0,0,0)",
         render=_numbers,
@@ -250,7 +250,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--geofence",
-        _argtype(parse_box, "geofence"),
+        argtype(parse_box, "geofence"),
         None,
         "inclusion box, local ENU metres (ZMAX is the ceiling); FENCE_* params act on it "
         "(default none)",

@@ -14,27 +14,15 @@ import argparse
 import signal
 import threading
 import time
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from trisar_fleet.contract.frames import GeodeticOrigin
+from typing import Any
 
 HEARTBEAT_LOST_S = 3.0
 POSITION_RATE_HZ = 10.0
 
 
-def _origin(text: str) -> GeodeticOrigin:
-    from trisar_fleet.contract.frames import GeodeticOrigin
-
-    try:
-        lat, lon, alt = (float(p) for p in text.split(","))
-        return GeodeticOrigin(lat, lon, alt)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"{text!r} is not LAT,LON,ALT: {exc}") from exc
-
-
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
+    from trisar_fleet.contract.drone_options import argtype, parse_origin
     from trisar_fleet.contract.signing import add_signing_argument
 
     parser = sub.add_parser(
@@ -64,7 +52,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--origin",
-        type=_origin,
+        type=argtype(parse_origin, "origin"),
         default=None,
         metavar="LAT,LON,ALT",
         help="mission origin, degrees and m AMSL (default: the vehicle's LOCAL_POSITION_NED frame)",
