@@ -13,6 +13,7 @@ import sys
 import threading
 from typing import TYPE_CHECKING
 
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.drone_options import add_drone_arguments
 from trisar_fleet.contract.errors import TrisarError
 from trisar_fleet.contract.frames import DEFAULT_ORIGIN
@@ -28,13 +29,18 @@ EXIT_USAGE = 2
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the drone's parser (options shared with `trisar drone`)."""
-    parser = argparse.ArgumentParser(
+    parser = argtypes.OneLineParser(
         prog="python -m trisar_fleet",
         description="One simulated quadcopter: JSBSim + autopilot behind MAVLink 2 over UDP.",
         epilog="example: python -m trisar_fleet --instance 0 --personality px4 --speedup 2",
     )
     add_drone_arguments(parser)
-    parser.add_argument("--log-level", default="INFO", help="log level (default %(default)s)")
+    parser.add_argument(
+        "--log-level",
+        type=argtypes.log_level,
+        default="INFO",
+        help="log level (default %(default)s)",
+    )
     return parser
 
 

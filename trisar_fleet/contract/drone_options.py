@@ -12,11 +12,14 @@ Pure: argparse and the contract's types only.
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from trisar_fleet.contract import argtypes
+from trisar_fleet.contract.argtypes import argtype
 from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.contract.personality import Personality
@@ -36,6 +39,8 @@ def floats(text: str, count: int, what: str) -> tuple[float, ...]:
         values = ()
     if len(values) != count:
         raise ValueError(f"{what} = {text!r} is not {count} comma-separated numbers")
+    if not all(map(math.isfinite, values)):
+        raise ValueError(f"{what} = {text!r} holds a value that is not finite")
     return values
 
 
@@ -61,19 +66,6 @@ def parse_address(text: str) -> tuple[str, int]:
     if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
         raise ValueError(f"--mavlink-out = {text!r} is not HOST:PORT")
     return host, int(port)
-
-
-def _argtype(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
-    """Wrap a parser so argparse reports its ValueError's message, not a generic one."""
-
-    def convert(text: str) -> Any:
-        try:
-            return parse(text)
-        except ValueError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from exc
-
-    convert.__name__ = name
-    return convert
 
 
 def _numbers(values: Sequence[float]) -> str:
@@ -127,7 +119,12 @@ class DroneOption:
 
 
 DRONE_OPTIONS: tuple[DroneOption, ...] = (
-    DroneOption("--instance", int, 0, "0-based instance i; system id i + 1 (default %(default)s)"),
+    DroneOption(
+        "--instance",
+        argtypes.instance,
+        0,
+        "0-based instance i; system id i + 1 (default %(default)s)",
+    ),
     DroneOption(
         "--personality",
         Personality,
@@ -154,7 +151,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--speedup",
-        float,
+        argtypes.positive_float,
         1.0,
         "realtime: sim seconds per wall second (default %(default)s)",
         render=repr,
@@ -169,14 +166,14 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--mavlink-port-base",
-        int,
+        argtypes.port,
         None,
         "GCS port of instance 0; +10 i ArduCopter, +i PX4 (default 14550 / 14540)",
         fleet_wide=True,
     ),
     DroneOption(
         "--mavlink-out",
-        _argtype(parse_address, "address"),
+        argtype(parse_address, "address"),
         None,
         "also send every vehicle's stream to this one shared ground-station address, "
         "replies going back to each vehicle (e.g. 127.0.0.1:14550 for QGroundControl; "
@@ -187,7 +184,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--origin",
-        _argtype(parse_origin, "origin"),
+        argtype(parse_origin, "origin"),
         None,
         "geodetic origin of local (0,0,0), degrees and metres AMSL "
         "(default ArduPilot SITL's CMAC field)",
@@ -205,7 +202,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--zenoh-connect",
-        str,
+        argtypes.zenoh_endpoint,
         (),
         "Zenoh router endpoint tcp/HOST:PORT (repeatable; none: no bus)",
         metavar="ENDPOINT",
@@ -213,7 +210,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--spawn",
-        _argtype(lambda t: parse_vec3(t, "--spawn"), "spawn"),
+        argtype(lambda t: parse_vec3(t, "--spawn"), "spawn"),
         (0.0, 0.0, 0.0),
         "start position, local ENU metres (default 0,0,0)",
         render=_numbers,
@@ -221,7 +218,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--yaw",
-        float,
+        argtypes.finite_float,
         0.0,
         "start heading, ENU radians from east (default %(default)s)",
         render=repr,
@@ -235,14 +232,14 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--loop-hz",
-        float,
+        argtypes.float_in(1.0, 1000.0, name="rate"),
         DEFAULT_LOOP_HZ,
         "realtime loop rate, wall Hz (default %(default)s)",
         render=repr,
     ),
     DroneOption(
         "--clock-timeout",
-        float,
+        argtypes.nonnegative_float,
         0.0,
         "lockstep: exit with an error after this many wall seconds without a tick; "
         "0 waits forever (default %(default)s)",
@@ -250,7 +247,7 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--geofence",
-        _argtype(parse_box, "geofence"),
+        argtype(parse_box, "geofence"),
         None,
         "inclusion box, local ENU metres (ZMAX is the ceiling); FENCE_* params act on it "
         "(default none)",
@@ -259,13 +256,13 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
     ),
     DroneOption(
         "--parent-pid",
-        int,
+        argtypes.positive_int,
         None,
         "stop when this process (the launcher) dies (default: run on)",
     ),
     DroneOption(
         "--cpu",
-        int,
+        argtypes.nonnegative_int,
         None,
         "pin the process, every thread of it, to this CPU (default: the scheduler moves it)",
     ),

@@ -19,6 +19,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.drone_options import drone_argv, parse_vec3
 from trisar_fleet.contract.frames import Vec3
@@ -51,12 +52,13 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
     )
     group.add_argument(
         "--speedup",
-        type=float,
+        type=argtypes.positive_float,
         default=1.0,
         help="realtime only: sim seconds per wall second (default %(default)s)",
     )
     group.add_argument(
         "--zenoh-connect",
+        type=argtypes.zenoh_endpoint,
         default=None,
         metavar="tcp/HOST:PORT",
         help="join this Zenoh router instead of serving one (default: serve on "

@@ -12,6 +12,7 @@ import shlex
 import sys
 from pathlib import Path
 
+from trisar_fleet.contract import argtypes
 from trisar_gcs.backends import DEFAULT_BACKEND, study_backends
 
 
@@ -24,7 +25,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         epilog="example: trisar ablation --episodes 30 --jobs 2 --out study/",
     )
     parser.add_argument(
-        "--episodes", type=int, default=30, help="episodes per variant (default %(default)s)"
+        "--episodes",
+        type=argtypes.positive_int,
+        default=30,
+        help="episodes per variant (default %(default)s)",
     )
     parser.add_argument(
         "--design",
@@ -35,7 +39,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "(default %(default)s)",
     )
     parser.add_argument(
-        "--jobs", type=int, default=None, help="parallel fleets (default: the number of CPUs)"
+        "--jobs",
+        type=argtypes.positive_int,
+        default=None,
+        help="parallel fleets (default: the number of CPUs)",
     )
     parser.add_argument(
         "--backend",
@@ -49,7 +56,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--seed",
-        type=int,
+        type=argtypes.seed,
         default=None,
         help="master seed every episode's seed derives from (default 20240601)",
     )

@@ -12,6 +12,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+from trisar_fleet.contract import argtypes
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
@@ -38,7 +40,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         + " (default %(default)s)",
     )
     parser.add_argument(
-        "--seed", type=int, default=0, help="seed of the jitter and the GA (default %(default)s)"
+        "--seed",
+        type=argtypes.seed,
+        default=0,
+        help="seed of the jitter and the GA (default %(default)s)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)

@@ -16,6 +16,9 @@ import threading
 import time
 from typing import TYPE_CHECKING, Any
 
+from trisar_fleet.contract import argtypes
+from trisar_gcs.cli.common import mavlink_url
+
 if TYPE_CHECKING:
     from trisar_fleet.contract.frames import GeodeticOrigin
 
@@ -47,6 +50,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--mavlink",
+        type=mavlink_url,
         required=True,
         metavar="URL",
         help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT",
@@ -58,6 +62,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--zenoh-connect",
+        type=argtypes.zenoh_endpoint,
         default="tcp/127.0.0.1:7447",
         metavar="tcp/HOST:PORT",
         help="Zenoh router to join (default %(default)s)",
@@ -71,7 +76,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--connect-timeout",
-        type=float,
+        type=argtypes.positive_float,
         default=30.0,
         help="seconds to wait for the first heartbeat (default %(default)s)",
     )

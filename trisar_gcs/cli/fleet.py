@@ -13,6 +13,7 @@ import signal
 import socket
 import threading
 
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.drone_options import add_fleet_arguments
 from trisar_fleet.contract.zenoh_config import DEFAULT_ZENOH_ENDPOINT
 
@@ -33,10 +34,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description=__doc__,
         epilog="example: trisar fleet up --count 3 --speedup 2",
     )
-    up.add_argument("--count", type=int, default=1, help="number of drones (default %(default)s)")
+    up.add_argument(
+        "--count",
+        type=argtypes.int_in(1, argtypes.MAX_SYSID - 1, "count"),
+        default=1,
+        help="number of drones (default %(default)s)",
+    )
     add_fleet_arguments(up)
     up.add_argument(
         "--zenoh-connect",
+        type=argtypes.zenoh_endpoint,
         action="append",
         default=[],
         metavar="tcp/HOST:PORT",
@@ -44,6 +51,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     up.add_argument(
         "--zenoh-listen",
+        type=argtypes.zenoh_endpoint,
         default=None,
         metavar="tcp/HOST:PORT",
         help=f"where the router this command opens listens (default {DEFAULT_ZENOH_ENDPOINT} "
@@ -51,7 +59,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     up.add_argument(
         "--ready-timeout",
-        type=float,
+        type=argtypes.positive_float,
         default=60.0,
         help="seconds to wait for every drone to come up (default %(default)s)",
     )

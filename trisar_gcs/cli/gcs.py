@@ -12,7 +12,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
+from trisar_gcs.cli.common import mavlink_url
 
 DEFAULT_SEED = 1
 
@@ -32,6 +34,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--mavlink",
+        type=mavlink_url,
         action="append",
         required=True,
         metavar="URL",
@@ -52,7 +55,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="ablation cell or ALLOCATOR+AVOIDANCE (default %(default)s)",
     )
     parser.add_argument(
-        "--seed", type=int, default=DEFAULT_SEED, help="episode seed (default %(default)s)"
+        "--seed",
+        type=argtypes.seed,
+        default=DEFAULT_SEED,
+        help="episode seed (default %(default)s)",
     )
     parser.add_argument(
         "--fleet",
@@ -62,12 +68,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
         "--zenoh-connect",
+        type=argtypes.zenoh_endpoint,
         default=None,
         metavar="tcp/HOST:PORT",
         help="join this Zenoh router (default: serve one, see --zenoh-listen)",
     )
     where.add_argument(
         "--zenoh-listen",
+        type=argtypes.zenoh_endpoint,
         default=None,
         metavar="tcp/HOST:PORT",
         help="serve the Zenoh router here (default tcp/127.0.0.1:7447)",

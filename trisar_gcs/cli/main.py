@@ -13,6 +13,7 @@ import pkgutil
 import sys
 
 import trisar_gcs.cli as cli_package
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.errors import TrisarError
 
 EXIT_OK = 0
@@ -25,13 +26,18 @@ _NOT_SUBCOMMANDS = {"main", "common"}
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the parser with every subcommand module of trisar_gcs.cli registered."""
-    parser = argparse.ArgumentParser(
+    parser = argtypes.OneLineParser(
         prog="trisar",
         description="Fly simulated quadcopter fleets over MAVLink and run the TriSAR study.",
     )
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
     parser.add_argument("-q", "--quiet", action="store_true", help="warnings and errors only")
-    parser.add_argument("--log-level", default=None, help="explicit log level (DEBUG, INFO, ...)")
+    parser.add_argument(
+        "--log-level",
+        type=argtypes.log_level,
+        default=None,
+        help="explicit log level (DEBUG, INFO, ...)",
+    )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of expected errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True

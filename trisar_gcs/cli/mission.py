@@ -15,8 +15,10 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.ports import ARDUCOPTER_PORT_BASE
 from trisar_fleet.contract.signing import add_signing_argument
+from trisar_gcs.cli.common import mavlink_url
 
 if TYPE_CHECKING:
     from trisar_gcs.plans import MissionType
@@ -47,6 +49,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         )
         action.add_argument(
             "--mavlink",
+            type=mavlink_url,
             default=DEFAULT_URL,
             metavar="URL",
             help="vehicle link, pymavlink style (udpin:HOST:PORT, udpout:, tcp:; "
@@ -60,20 +63,26 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             ".plan, the mission into a text file; clear the mission)",
         )
         action.add_argument(
-            "--sysid", type=int, default=None, help="vehicle system id (default: the first heard)"
+            "--sysid",
+            type=argtypes.sysid,
+            default=None,
+            help="vehicle system id (default: the first heard)",
         )
         action.add_argument(
             "--timeout",
-            type=float,
+            type=argtypes.positive_float,
             default=1.5,
             help="seconds to wait for each answer before resending (default %(default)s)",
         )
         action.add_argument(
-            "--retries", type=int, default=5, help="resends before giving up (default %(default)s)"
+            "--retries",
+            type=argtypes.nonnegative_int,
+            default=5,
+            help="resends before giving up (default %(default)s)",
         )
         action.add_argument(
             "--connect-timeout",
-            type=float,
+            type=argtypes.positive_float,
             default=15.0,
             help="seconds to wait for the vehicle's heartbeat (default %(default)s)",
         )
@@ -108,8 +117,6 @@ def run(args: argparse.Namespace) -> int:
         if kinds is not None and len(kinds) != 1:
             raise ScenarioError(str(args.file), "--type", "a text plan file holds one list")
         kinds = kinds or (MissionType.MISSION,)
-    if args.timeout <= 0 or args.retries < 0:
-        raise ScenarioError("command line", "--timeout/--retries", "must be > 0 and >= 0")
     key = args.signing_key.secret if args.signing_key else None
     with MavlinkLink(args.mavlink, system_id=args.sysid, signing_key=key) as link:
         link.wait_heartbeat(args.connect_timeout)

@@ -13,6 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from trisar_fleet.contract import argtypes
 from trisar_gcs.backends import BACKENDS, DEFAULT_BACKEND, launching_backends
 
 TTY_EVERY_STEPS = 10
@@ -71,7 +72,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--seed",
-        type=int,
+        type=argtypes.seed,
         default=DEFAULT_SEED,
         help="episode seed: jitter, GA and PSO draws (default %(default)s)",
     )

@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from trisar_fleet.contract import argtypes
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register `trisar scenario` and its `generate` action."""
@@ -22,8 +24,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         epilog="example: trisar scenario generate --agents 12 --targets 20 --layout asymmetric "
         "--seed 7 --out big.toml",
     )
-    gen.add_argument("--agents", type=int, required=True, help="number of vehicles N")
-    gen.add_argument("--targets", type=int, required=True, help="number of targets M")
+    gen.add_argument(
+        "--agents", type=argtypes.positive_int, required=True, help="number of vehicles N"
+    )
+    gen.add_argument(
+        "--targets", type=argtypes.positive_int, required=True, help="number of targets M"
+    )
     gen.add_argument(
         "--layout",
         choices=("ring", "clustered", "asymmetric"),
@@ -32,11 +38,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     gen.add_argument(
         "--relays",
-        type=int,
+        type=argtypes.nonnegative_int,
         default=None,
         help="relay vehicles among the N (default 2 per 5 vehicles)",
     )
-    gen.add_argument("--seed", type=int, required=True, help="seed of the layout's draws")
+    gen.add_argument("--seed", type=argtypes.seed, required=True, help="seed of the layout's draws")
     gen.add_argument(
         "--base",
         type=Path,

@@ -11,6 +11,7 @@ import argparse
 import signal
 import threading
 
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.zenoh_config import DEFAULT_ZENOH_ENDPOINT
 
 
@@ -24,6 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--listen",
+        type=argtypes.zenoh_endpoint,
         action="append",
         default=None,
         metavar="tcp/HOST:PORT",
@@ -31,6 +33,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--connect",
+        type=argtypes.zenoh_endpoint,
         action="append",
         default=[],
         metavar="tcp/HOST:PORT",
