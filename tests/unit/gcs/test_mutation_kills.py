@@ -9,12 +9,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from trisar_fleet.contract.energy import EnergyModel
 from trisar_gcs.control.geometry import BoxArrays
 from trisar_gcs.episode.fleet import FleetSnapshot
 from trisar_gcs.episode.metrics import MetricsAccumulator
+from trisar_gcs.experiments import stats
 
 # ---- energy model (trisar_fleet/contract/energy.py) -------------------------------------------
 
@@ -65,3 +67,149 @@ def test_without_obstacles_nothing_counts_as_an_obstacle_violation() -> None:
     acc = MetricsAccumulator(("A", "B"), start, BoxArrays.from_corners([]), 2.5)
     assert acc.update(start).drone_obstacle == 0
     assert acc.result().violations.drone_obstacle == 0 and not acc.result().had_violation
+
+
+# ---- statistics (trisar_gcs/experiments/stats.py): the undefined cases and their notes ---------
+
+
+def _all_nan(*values: float) -> bool:
+    return all(isinstance(v, float) and math.isnan(v) for v in values)
+
+
+def test_describe_of_nothing_one_and_two_values() -> None:
+    empty = stats.describe([])
+    assert empty.n == 0 and _all_nan(empty.mean, empty.sd, empty.minimum, empty.maximum)
+    one = stats.describe([2.0])
+    assert (one.n, one.mean, one.minimum, one.maximum) == (1, 2.0, 2.0, 2.0)
+    assert _all_nan(one.sd)
+    assert stats.describe([1.0, 3.0]).sd == pytest.approx(math.sqrt(2.0))
+
+
+@pytest.mark.parametrize(("a", "b"), [([1.0], [2.0, 3.0, 4.0]), ([1.0, 2.0, 3.0], [4.0])])
+def test_welch_with_a_single_episode_gives_the_difference_only(
+    a: list[float], b: list[float]
+) -> None:
+    r = stats.welch(a, b)
+    assert r.mean_diff == pytest.approx(np.mean(a) - np.mean(b))
+    assert _all_nan(r.ci_low, r.ci_high, r.t, r.df, r.p, r.hedges_g)
+    assert r.note == "fewer than 2 episodes in a group"
+
+
+def test_welch_with_two_episodes_each_and_equal_variances_is_defined() -> None:
+    r = stats.welch([1.0, 3.0], [5.0, 7.0])  # var 2 in each: se = sqrt(2), df = 2
+    assert (r.mean_diff, r.t, r.df) == pytest.approx((-4.0, -4.0 / math.sqrt(2.0), 2.0))
+    assert r.note == "" and r.ci_low < -4.0 < r.ci_high
+    j = 1.0 - 3.0 / (4.0 * 4 - 9.0)
+    assert r.hedges_g == pytest.approx(j * -4.0 / math.sqrt(2.0))
+
+
+def test_hedges_g_with_a_pooled_variance_under_one() -> None:
+    r = stats.welch([1.0, 1.2], [2.0, 2.2])  # pooled variance 0.02
+    assert r.hedges_g == pytest.approx((1.0 - 3.0 / 7.0) * -1.0 / math.sqrt(0.02))
+
+
+def test_welch_with_no_variance_keeps_the_difference_and_says_why() -> None:
+    r = stats.welch([2.0, 2.0], [3.0, 3.0, 3.0])
+    assert r.mean_diff == -1.0 and _all_nan(r.ci_low, r.ci_high, r.t, r.df, r.p, r.hedges_g)
+    assert r.note == "zero variance in both groups"
+
+
+def test_welch_confidence_sets_the_interval_width() -> None:
+    a, b = [1.0, 2.0, 4.0, 7.0], [3.0, 5.0, 6.0, 9.0]
+    wide, narrow = stats.welch(a, b, 0.99), stats.welch(a, b, 0.5)
+    assert wide.ci_high - wide.ci_low > 2 * (narrow.ci_high - narrow.ci_low)
+
+
+@pytest.mark.parametrize(("a", "b"), [([], [1.0]), ([1.0], []), ([], [])])
+def test_mann_whitney_with_an_empty_group_is_undefined(a: list[float], b: list[float]) -> None:
+    r = stats.mann_whitney(a, b)
+    assert _all_nan(r.u, r.p, r.r) and r.note == "an empty group"
+
+
+def test_mann_whitney_with_single_episodes_is_defined() -> None:
+    r = stats.mann_whitney([1.0], [2.0, 3.0])
+    assert (r.u, r.r, r.note) == (0.0, -1.0, "") and 0.0 < r.p <= 1.0
+    assert stats.mann_whitney([5.0, 6.0], [2.0]).r == 1.0
+
+
+def test_mann_whitney_of_all_equal_values() -> None:
+    r = stats.mann_whitney([2.0, 2.0], [2.0])
+    assert (r.u, r.r, r.note) == (1.0, 0.0, "every value is the same in both groups")
+    assert _all_nan(r.p)
+
+
+def test_fisher_with_an_empty_group_and_with_one_episode() -> None:
+    empty = stats.fisher(0, 0, 1, 2)
+    assert empty.table == ((0, 0), (1, 1)) and _all_nan(empty.odds_ratio, empty.p)
+    one = stats.fisher(1, 1, 0, 1)
+    assert one.table == ((1, 0), (0, 1)) and one.p == pytest.approx(1.0)
+    assert one.odds_ratio == math.inf
+
+
+def _frame(values: dict[tuple[str, str], list[float]]) -> pd.DataFrame:
+    rows = [{"allocator": a, "repulsion": r, "y": v} for (a, r), vs in values.items() for v in vs]
+    return pd.DataFrame(rows)
+
+
+CELLS = (("ga", "on"), ("ga", "off"), ("greedy", "on"), ("greedy", "off"))
+TOO_SMALL = "needs every cell and > 4 episodes"
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        {c: [float(i)] for i, c in enumerate(CELLS)},  # 4 episodes: one per cell
+        {c: [1.0, 2.0] for c in CELLS[:3]},  # 6 episodes, a cell missing
+    ],
+    ids=["four episodes", "missing cell"],
+)
+def test_the_models_refuse_too_little_data(values: dict[tuple[str, str], list[float]]) -> None:
+    ols = stats.ols_interaction(_frame(values), "y")
+    count = stats.count_interaction(_frame(values), "y")
+    for result, model in ((ols, "OLS"), (count, "Poisson GLM")):
+        assert (result.model, result.note) == (model, TOO_SMALL)
+        assert _all_nan(result.estimate, result.ci_low, result.ci_high, result.p, result.p_robust)
+
+
+def test_five_episodes_are_enough_for_the_count_model() -> None:
+    values = {c: [float(i + 1)] for i, c in enumerate(CELLS)}
+    values["ga", "on"] = [1.0, 3.0]
+    count = stats.count_interaction(_frame(values), "y")
+    assert count.model == "Poisson GLM" and count.note == ""
+    # Saturated: each cell's fitted rate is its mean, so the estimate is the log-ratio contrast.
+    assert count.estimate == pytest.approx(math.log(2.0 / 3.0) - math.log(2.0 / 4.0), rel=1e-6)
+
+
+def test_ols_with_two_episodes_per_cell_is_defined() -> None:
+    values = {c: [float(i), float(i) + 1.0] for i, c in enumerate(CELLS, start=1)}
+    ols = stats.ols_interaction(_frame(values), "y")
+    assert ols.model == "OLS" and ols.note == "" and math.isfinite(ols.p_robust)
+    assert ols.estimate == pytest.approx((1.0 - 3.0) - (2.0 - 4.0)) and ols.ci_low < 0 < ols.ci_high
+
+
+def test_ols_without_residual_variance_gives_the_estimate_only() -> None:
+    values = {c: [float(i), float(i)] for i, c in enumerate(CELLS, start=1)}
+    r = stats.ols_interaction(_frame(values), "y")
+    assert (r.model, r.note) == ("OLS", "zero residual variance")
+    assert r.estimate == pytest.approx((1.0 - 3.0) - (2.0 - 4.0))
+    assert _all_nan(r.ci_low, r.ci_high, r.p, r.p_robust)
+
+
+def test_counts_that_are_all_zero_are_not_modelled() -> None:
+    r = stats.count_interaction(_frame({c: [0.0, 0.0] for c in CELLS}), "y")
+    assert r.model == "Poisson GLM"
+    assert r.note == "no violation-step in any episode: nothing to model"
+    assert _all_nan(r.estimate, r.ci_low, r.ci_high, r.p, r.p_robust)
+
+
+def test_a_zero_cell_gets_pseudo_counts_in_every_cell() -> None:
+    values = {("ga", "on"): [0.0, 0.0], ("ga", "off"): [2.0, 4.0]}
+    values |= {("greedy", "on"): [3.0, 5.0], ("greedy", "off"): [1.0, 3.0]}
+    r = stats.count_interaction(_frame(values), "y")
+    assert r.note.startswith("quasi-separation: zero counts in every episode of ga/on; fitted")
+    # With 0.5 added to each cell as one more episode, the Poisson MLE of each cell is its mean.
+    means = {c: (sum(v) + 0.5) / (len(v) + 1) for c, v in values.items()}
+    expected = math.log(means["ga", "on"] / means["greedy", "on"]) - math.log(
+        means["ga", "off"] / means["greedy", "off"]
+    )
+    assert r.estimate == pytest.approx(expected, rel=1e-6)
