@@ -100,8 +100,12 @@ class StackConfig:
 class FleetStack:
     """Drone processes + Zenoh session + fleet view + links + clock; a context manager."""
 
-    def __init__(self, config: StackConfig) -> None:
+    def __init__(
+        self, config: StackConfig, *, on_drone_ready: Callable[[], None] | None = None
+    ) -> None:
+        """`on_drone_ready` is called as each launched drone comes up (start-up progress)."""
         self.config = config
+        self._on_drone_ready = on_drone_ready
         self.count = len(config.mavlink_urls or config.spawns_enu_m)
         self.bus: Bus | None = None
         self.view: FleetView | None = None
@@ -189,7 +193,8 @@ class FleetStack:
             extra_args=cfg.drone_args,
             signing_key=cfg.signing_key.path if cfg.signing_key else None,
         )
-        self.launcher = FleetLauncher(spec)
+        ready = self._on_drone_ready
+        self.launcher = FleetLauncher(spec, on_ready=None if ready is None else lambda _d: ready())
         self.launcher.start()
 
     def _await_fleet(self) -> None:
