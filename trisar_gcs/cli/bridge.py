@@ -16,13 +16,16 @@ import threading
 import time
 from typing import Any
 
+from trisar_fleet.contract import argtypes
+from trisar_fleet.contract.drone_options import parse_origin
+from trisar_gcs.cli.common import mavlink_url
+
 HEARTBEAT_LOST_S = 3.0
 POSITION_RATE_HZ = 10.0
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
-    from trisar_fleet.contract.drone_options import argtype, parse_origin
     from trisar_fleet.contract.signing import add_signing_argument
 
     parser = sub.add_parser(
@@ -35,6 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--mavlink",
+        type=mavlink_url,
         required=True,
         metavar="URL",
         help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT",
@@ -46,20 +50,21 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--zenoh-connect",
+        type=argtypes.zenoh_endpoint,
         default="tcp/127.0.0.1:7447",
         metavar="tcp/HOST:PORT",
         help="Zenoh router to join (default %(default)s)",
     )
     parser.add_argument(
         "--origin",
-        type=argtype(parse_origin, "origin"),
+        type=argtypes.argtype(parse_origin, "origin"),
         default=None,
         metavar="LAT,LON,ALT",
         help="mission origin, degrees and m AMSL (default: the vehicle's LOCAL_POSITION_NED frame)",
     )
     parser.add_argument(
         "--connect-timeout",
-        type=float,
+        type=argtypes.positive_float,
         default=30.0,
         help="seconds to wait for the first heartbeat (default %(default)s)",
     )
