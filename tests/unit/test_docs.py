@@ -38,6 +38,7 @@ PAGES = (
     "study.md",
     "avoidance.md",
     "missions.md",
+    "trust.md",
     "extending.md",
     "trust.md",
 )
@@ -171,3 +172,13 @@ def test_the_vehicle_page_names_every_parameter_and_alias() -> None:
     names = [s.name for s in PARAM_SPECS] + list(PX4_ALIASES) + list(px4_offboard_params().names())
     missing = [name for name in names if f"`{name}`" not in page]
     assert not missing, f"docs/vehicle-mavlink.md#parameters does not name {missing}"
+
+
+def test_the_vehicle_page_names_every_link_counter() -> None:
+    from dataclasses import fields
+
+    from trisar_fleet.mavlink.codec import LinkCounters
+
+    page = _read(ROOT / "docs" / "vehicle-mavlink.md")
+    missing = [f.name for f in fields(LinkCounters) if f"`{f.name}`" not in page]
+    assert not missing, f"docs/vehicle-mavlink.md#bad-input-and-link-statistics lacks {missing}"
