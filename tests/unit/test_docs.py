@@ -182,3 +182,20 @@ def test_the_vehicle_page_names_every_link_counter() -> None:
     page = _read(ROOT / "docs" / "vehicle-mavlink.md")
     missing = [f.name for f in fields(LinkCounters) if f"`{f.name}`" not in page]
     assert not missing, f"docs/vehicle-mavlink.md#bad-input-and-link-statistics lacks {missing}"
+
+
+def test_the_readme_quick_start_is_what_ci_runs() -> None:
+    readme = _read(ROOT / "README.md")
+    start = readme.index("## Quick start")
+    blocks = re.findall(r"```\n(.*?)\n```", readme[start : readme.index("\n## ", start + 1)], re.S)
+    install, tests = blocks[0], blocks[1]
+    ci = _read(ROOT / ".ci" / "run")
+    for command in install.split(" && "):
+        words = command.split()
+        if words[:2] == ["pip", "install"]:
+            assert f"python3 -m pip install --quiet {' '.join(words[2:])}" in ci, command
+        else:
+            assert words[:2] == ["trisar", "run"] and "trisar run --out" in ci, command
+    for installed in re.findall(r"python3 -m pip install --quiet ([^#\n]+)", ci):
+        assert f"pip install {installed.strip()}" in install, installed
+    assert tests == "pytest" and ci.rstrip().endswith("pytest")
