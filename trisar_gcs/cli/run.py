@@ -11,6 +11,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from trisar_fleet.contract import argtypes
 from trisar_gcs.backends import BACKENDS, DEFAULT_BACKEND, launching_backends
 
 DEFAULT_SEED = 1
@@ -67,7 +68,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--seed",
-        type=int,
+        type=argtypes.seed,
         default=DEFAULT_SEED,
         help="episode seed: jitter, GA and PSO draws (default %(default)s)",
     )
