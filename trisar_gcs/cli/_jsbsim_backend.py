@@ -15,14 +15,17 @@ import sys
 import time
 import uuid
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import closing, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.drone_options import drone_argv, parse_vec3
 from trisar_fleet.contract.frames import Vec3
 from trisar_fleet.contract.personality import Personality
+from trisar_fleet.contract.signing import add_signing_argument
+from trisar_gcs.progress import note, terminal_bar
 
 if TYPE_CHECKING:
     from trisar_gcs.mission.scenario import Scenario
@@ -50,12 +53,13 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
     )
     group.add_argument(
         "--speedup",
-        type=float,
+        type=argtypes.positive_float,
         default=1.0,
         help="realtime only: sim seconds per wall second (default %(default)s)",
     )
     group.add_argument(
         "--zenoh-connect",
+        type=argtypes.zenoh_endpoint,
         default=None,
         metavar="tcp/HOST:PORT",
         help="join this Zenoh router instead of serving one (default: serve on "
@@ -68,6 +72,7 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
         metavar="E,N,U",
         help="steady wind, local ENU m/s (default 0,0,0)",
     )
+    add_signing_argument(group)
     group.add_argument(
         "--no-tlogs",
         action="store_true",
@@ -121,11 +126,12 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
         tlog_dir=None if (out is None or args.no_tlogs) else out / "tlogs",
         drone_args=_drone_args(args),
         wind_enu_m_s=args.wind,
+        signing_key=args.signing_key,
     )
 
     def say(text: str) -> None:
         if not quiet:
-            print(text, file=sys.stderr, flush=True)
+            note(text)
 
     with _sigterm_as_interrupt():
         say(
@@ -133,7 +139,14 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
             f"{args.clock})"
         )
         t0 = time.perf_counter()
-        with FleetStack(config) as stack:
+        count = len(config.spawns_enu_m)
+        bar = None if quiet else terminal_bar("drones up", count, "drone", sys.stderr)
+        try:  # start() stops whatever it started if it fails
+            stack = FleetStack(config, on_drone_ready=None if bar is None else bar.update).start()
+        finally:
+            if bar is not None:
+                bar.close()
+        with closing(stack):
             say(f"fleet up in {time.perf_counter() - t0:.1f} s (zenoh {stack.endpoint})")
             fleet = stack.episode_fleet(
                 [a.agent_id for a in scenario.agents], on_phase=lambda name: say(f"phase: {name}")

@@ -14,27 +14,20 @@ import argparse
 import signal
 import threading
 import time
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-if TYPE_CHECKING:
-    from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract import argtypes
+from trisar_fleet.contract.drone_options import parse_origin
+from trisar_gcs.cli.common import mavlink_url
 
 HEARTBEAT_LOST_S = 3.0
 POSITION_RATE_HZ = 10.0
 
 
-def _origin(text: str) -> GeodeticOrigin:
-    from trisar_fleet.contract.frames import GeodeticOrigin
-
-    try:
-        lat, lon, alt = (float(p) for p in text.split(","))
-        return GeodeticOrigin(lat, lon, alt)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"{text!r} is not LAT,LON,ALT: {exc}") from exc
-
-
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the subcommand."""
+    from trisar_fleet.contract.signing import add_signing_argument
+
     parser = sub.add_parser(
         "bridge",
         help="publish a MAVLink vehicle's telemetry on the Zenoh fleet bus",
@@ -45,6 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--mavlink",
+        type=mavlink_url,
         required=True,
         metavar="URL",
         help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT",
@@ -56,23 +50,25 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--zenoh-connect",
+        type=argtypes.zenoh_endpoint,
         default="tcp/127.0.0.1:7447",
         metavar="tcp/HOST:PORT",
         help="Zenoh router to join (default %(default)s)",
     )
     parser.add_argument(
         "--origin",
-        type=_origin,
+        type=argtypes.argtype(parse_origin, "origin"),
         default=None,
         metavar="LAT,LON,ALT",
         help="mission origin, degrees and m AMSL (default: the vehicle's LOCAL_POSITION_NED frame)",
     )
     parser.add_argument(
         "--connect-timeout",
-        type=float,
+        type=argtypes.positive_float,
         default=30.0,
         help="seconds to wait for the first heartbeat (default %(default)s)",
     )
+    add_signing_argument(parser)
     parser.set_defaults(run=run)
 
 
@@ -89,7 +85,10 @@ def run(args: argparse.Namespace) -> int:
         with (
             Bus(ZenohSettings(connect=(args.zenoh_connect,))) as bus,
             MavlinkLink(
-                args.mavlink, extra_msg_ids=TELEMETRY_MSG_IDS, on_message=inbox.append
+                args.mavlink,
+                extra_msg_ids=TELEMETRY_MSG_IDS,
+                on_message=inbox.append,
+                signing_key=args.signing_key.secret if args.signing_key else None,
             ) as link,
         ):
             _bridge(args, bus, link, inbox, stop)

@@ -11,8 +11,10 @@ import argparse
 import json
 import signal
 import socket
+import sys
 import threading
 
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.drone_options import add_fleet_arguments
 from trisar_fleet.contract.zenoh_config import DEFAULT_ZENOH_ENDPOINT
 
@@ -33,10 +35,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description=__doc__,
         epilog="example: trisar fleet up --count 3 --speedup 2",
     )
-    up.add_argument("--count", type=int, default=1, help="number of drones (default %(default)s)")
+    up.add_argument(
+        "--count",
+        type=argtypes.int_in(1, argtypes.MAX_SYSID - 1, "count"),
+        default=1,
+        help="number of drones (default %(default)s)",
+    )
     add_fleet_arguments(up)
     up.add_argument(
         "--zenoh-connect",
+        type=argtypes.zenoh_endpoint,
         action="append",
         default=[],
         metavar="tcp/HOST:PORT",
@@ -44,6 +52,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     up.add_argument(
         "--zenoh-listen",
+        type=argtypes.zenoh_endpoint,
         default=None,
         metavar="tcp/HOST:PORT",
         help=f"where the router this command opens listens (default {DEFAULT_ZENOH_ENDPOINT} "
@@ -51,7 +60,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     up.add_argument(
         "--ready-timeout",
-        type=float,
+        type=argtypes.positive_float,
         default=60.0,
         help="seconds to wait for every drone to come up (default %(default)s)",
     )
@@ -78,6 +87,7 @@ def run(args: argparse.Namespace) -> int:
     from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
     from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
     from trisar_gcs.links.bus import Bus
+    from trisar_gcs.progress import terminal_bar
 
     stop = threading.Event()
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -100,8 +110,19 @@ def run(args: argparse.Namespace) -> int:
                 mavlink_out=args.mavlink_out,
                 zenoh_connect=connect,
                 origin=args.origin,
+                signing_key=args.signing_key.path if args.signing_key else None,
             )
-            launcher = stack.enter_context(FleetLauncher(spec, ready_timeout_s=args.ready_timeout))
+            bar = terminal_bar("drones up", args.count, "drone", sys.stderr)
+            launcher = FleetLauncher(
+                spec,
+                ready_timeout_s=args.ready_timeout,
+                on_ready=None if bar is None else lambda _drone: bar.update(1),
+            )
+            try:
+                stack.enter_context(launcher)
+            finally:
+                if bar is not None:
+                    bar.close()
             for d in launcher.drones:
                 info = {
                     "sysid": d.sysid,

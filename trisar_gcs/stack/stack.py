@@ -23,6 +23,7 @@ from trisar_fleet.contract.free_ports import free_mavlink_block, free_tcp_endpoi
 from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec, spread_cpus
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import gcs_port
+from trisar_fleet.contract.signing import SigningKeyFile
 from trisar_fleet.contract.simcontrol import SimReset, SimWind, VehicleStart
 from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
 from trisar_gcs.errors import ConnectTimeout, GcsError
@@ -54,6 +55,7 @@ class StackConfig:
             instead of launching drones; spawns_enu_m may then be empty (no resets).
         zenoh_listen: serve the router on this endpoint instead of a free port.
         wind_enu_m_s: steady wind of a launched fleet, set before its first episode.
+        signing_key: MAVLink 2 signing key of every link (and of launched drones); None: none.
         pin_drones: lockstep: pin launched drone i to the (i + cpu_offset)-th CPU allowed, in
             turn (launcher.spread_cpus); parallel fleets take different offsets.
 
@@ -76,6 +78,7 @@ class StackConfig:
     wind_enu_m_s: Vec3 = (0.0, 0.0, 0.0)
     pin_drones: bool = True
     cpu_offset: int = 0
+    signing_key: SigningKeyFile | None = None
 
     @classmethod
     def for_scenario(cls, scenario: Scenario, fleet: str, **settings: Any) -> StackConfig:
@@ -97,8 +100,12 @@ class StackConfig:
 class FleetStack:
     """Drone processes + Zenoh session + fleet view + links + clock; a context manager."""
 
-    def __init__(self, config: StackConfig) -> None:
+    def __init__(
+        self, config: StackConfig, *, on_drone_ready: Callable[[], None] | None = None
+    ) -> None:
+        """`on_drone_ready` is called as each launched drone comes up (start-up progress)."""
         self.config = config
+        self._on_drone_ready = on_drone_ready
         self.count = len(config.mavlink_urls or config.spawns_enu_m)
         self.bus: Bus | None = None
         self.view: FleetView | None = None
@@ -157,7 +164,12 @@ class FleetStack:
         tlogs = self.config.tlog_dir
         for i, url in enumerate(urls):
             tlog = tlogs / f"vehicle{i + 1}.tlog" if tlogs else None
-            self.links.append(MavlinkLink(url, system_id=i + 1, tlog_path=tlog))
+            key = self.config.signing_key
+            self.links.append(
+                MavlinkLink(
+                    url, system_id=i + 1, tlog_path=tlog, signing_key=key.secret if key else None
+                )
+            )
 
     def _launch(self) -> None:
         cfg = self.config
@@ -179,8 +191,10 @@ class FleetStack:
             origin=cfg.origin,
             cpus=spread_cpus(cfg.cpu_offset) if cfg.lockstep and cfg.pin_drones else (),
             extra_args=cfg.drone_args,
+            signing_key=cfg.signing_key.path if cfg.signing_key else None,
         )
-        self.launcher = FleetLauncher(spec)
+        ready = self._on_drone_ready
+        self.launcher = FleetLauncher(spec, on_ready=None if ready is None else lambda _d: ready())
         self.launcher.start()
 
     def _await_fleet(self) -> None:
