@@ -64,6 +64,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--out", type=Path, default=Path("ablation"), help="output directory (default %(default)s)"
     )
     parser.add_argument(
+        "--dask-scheduler",
+        metavar="tcp://HOST:PORT",
+        default=None,
+        help="run the episodes on this running Dask cluster, one fleet per Dask worker "
+        "(needs the dask extra; docs/dask.md); --jobs is then unused",
+    )
+    parser.add_argument(
         "--report-only",
         action="store_true",
         help="write summary, report and figures from the records in DIR; run none",
@@ -105,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
         seed,
         n_agents=len(scenario.agents),
         design=args.design,
+        dask_scheduler=args.dask_scheduler,
     )
     failed: list[str] = []
     if not args.report_only:

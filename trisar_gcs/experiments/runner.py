@@ -27,7 +27,7 @@ from typing import IO, Any, TextIO
 from trisar_fleet.contract.free_ports import free_mavlink_block
 from trisar_fleet.contract.personality import Personality
 from trisar_gcs.atomic_files import atomic_write_text
-from trisar_gcs.backends import BACKENDS
+from trisar_gcs.backends import BACKENDS, StudySlot
 from trisar_gcs.episode.record import RECORD_NAME, read_record
 from trisar_gcs.experiments.design import DEFAULT_DESIGN, DESIGNS
 from trisar_gcs.experiments.errors import StudyError, StudyMismatch
@@ -56,6 +56,7 @@ class StudyConfig:
     master_seed: int
     n_agents: int = 5
     design: str = DEFAULT_DESIGN  # a key of design.DESIGNS
+    dask_scheduler: str | None = None  # tcp://HOST:PORT: run the episodes there (dask_pool.py)
 
 
 @dataclass(slots=True)
@@ -131,14 +132,26 @@ def collect_rows(out_dir: Path, jobs: list[EpisodeJob]) -> list[SummaryRow]:
     ]
 
 
+def worker_slot(token: str, index: int, n_agents: int, log_dir: Path, taken: set[int]) -> StudySlot:
+    """The fleet study worker `index` flies: its own name, free MAVLink port block and CPUs."""
+    port_base = free_mavlink_block(n_agents, Personality.ARDUCOPTER, taken=taken)
+    return StudySlot(f"abl{token}j{index}", port_base, log_dir, cpu_offset=index)
+
+
+def job_message(job: EpisodeJob) -> dict[str, Any]:
+    """The job as worker.run_job takes it (a local worker reads it as one JSON line)."""
+    return {"variant": job.variant, "index": job.index, "seed": job.seed, "name": job.name}
+
+
 class _Worker:
     """One worker subprocess and its line-buffered stdout."""
 
     def __init__(self, index: int, config: StudyConfig, token: str, taken: set[int]) -> None:
         self.index = index
-        self.fleet = f"abl{token}j{index}"
         log_dir = config.out_dir / "logs"
         log_dir.mkdir(exist_ok=True)
+        slot = worker_slot(token, index, config.n_agents, log_dir, taken)
+        self.fleet = slot.fleet_name
         self._log: IO[bytes] = (log_dir / f"worker-{index}.log").open("ab")
         cmd = [
             sys.executable,
@@ -153,11 +166,11 @@ class _Worker:
             "--fleet",
             self.fleet,
             "--port-base",
-            str(free_mavlink_block(config.n_agents, Personality.ARDUCOPTER, taken=taken)),
+            str(slot.port_base),
             "--parent-pid",
             str(os.getpid()),
             "--cpu-offset",
-            str(index),
+            str(slot.cpu_offset),
             "--log-level",
             logging.getLevelName(logging.getLogger().level),
         ]
@@ -171,12 +184,7 @@ class _Worker:
 
     def send(self, job: EpisodeJob) -> None:
         """Hand the worker one episode."""
-        line = (
-            json.dumps(
-                {"variant": job.variant, "index": job.index, "seed": job.seed, "name": job.name}
-            )
-            + "\n"
-        )
+        line = json.dumps(job_message(job)) + "\n"
         assert self.proc.stdin is not None
         self.proc.stdin.write(line.encode())
         self.job, self.since = job, time.monotonic()
@@ -321,7 +329,11 @@ def run_study(
     bar = ProgressBar(len(jobs), outcome.skipped, stream)
     bar.draw(force=True)
     if todo:
-        pool = _Pool(config, todo, bar, refresh_summary)
+        pool: Any = _Pool(config, todo, bar, refresh_summary)
+        if config.dask_scheduler:  # imports dask only when asked for
+            from trisar_gcs.experiments.dask_pool import DaskPool
+
+            pool = DaskPool(config, todo, bar, refresh_summary)
         try:
             pool.run()
         finally:
