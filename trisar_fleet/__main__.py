@@ -17,6 +17,7 @@ from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.drone_options import add_drone_arguments
 from trisar_fleet.contract.errors import TrisarError
 from trisar_fleet.contract.frames import DEFAULT_ORIGIN
+from trisar_fleet.contract.link_impairment import PERFECT_LINK
 from trisar_fleet.vehicle.types import Geofence
 
 if TYPE_CHECKING:
@@ -69,6 +70,9 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         geofence=None if box is None else Geofence(box[:3], box[3:]),
         cpu=args.cpu,
         signing_key=args.signing_key.secret if args.signing_key else None,
+        link_up=args.link_up or PERFECT_LINK,
+        link_down=args.link_down or PERFECT_LINK,
+        link_seed=args.link_seed,
     )
 
 

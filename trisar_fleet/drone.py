@@ -31,6 +31,7 @@ from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.drone_options import DEFAULT_LOOP_HZ
 from trisar_fleet.contract.errors import TrisarError
 from trisar_fleet.contract.frames import DEFAULT_ORIGIN, GeodeticOrigin
+from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset
@@ -83,6 +84,9 @@ class DroneConfig:
     geofence: Geofence | None = None
     cpu: int | None = None  # pin to this CPU (pin_process) before any thread starts
     signing_key: bytes | None = None  # MAVLink 2 signing secret (32 bytes); None: unsigned
+    link_up: LinkImpairment = PERFECT_LINK  # the radio, ground to vehicle (docs/trust.md)
+    link_down: LinkImpairment = PERFECT_LINK  # and vehicle to ground
+    link_seed: int = 0
 
     def __post_init__(self) -> None:
         if self.cpu is not None and self.cpu not in os.sched_getaffinity(0):
@@ -151,8 +155,12 @@ class Drone:
                 shared_gcs=config.mavlink_out,
                 tlog_path=config.tlog,
                 signing_key=config.signing_key,
+                uplink=config.link_up,
+                downlink=config.link_down,
+                impairment_seed=config.link_seed,
             ),
             params=params,
+            clock=self._radio_clock(),
         )
         self.bus: Any = None
         if config.zenoh_connect:
@@ -174,6 +182,12 @@ class Drone:
         self.missed_setpoints = 0
 
     # ---- shared pieces -----------------------------------------------------------------------
+
+    def _radio_clock(self) -> Callable[[], float]:
+        """The impaired radio's clock: sim time in lockstep (reproducible), else the wall's."""
+        if self.config.clock is ClockMode.LOCKSTEP:
+            return lambda: float(self.vehicle.sim_time_s)
+        return time.monotonic
 
     def _wait_fds(self, timeout_s: float, mavlink: bool = True) -> None:
         """Wait for a datagram (unless not `mavlink`) or a bus hand-over, at most timeout_s."""
@@ -254,6 +268,8 @@ class Drone:
         """Return the link counters (and lockstep's missed setpoints) as published."""
         counters = self.endpoint.counters.as_dict()
         counters["missed_setpoints"] = self.missed_setpoints
+        if self.endpoint.radio is not None:
+            counters |= self.endpoint.radio.counters()
         return LinkStats(self.sysid, sim_time_s, counters)
 
     def ready_line(self) -> str:

@@ -22,6 +22,7 @@ from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.argtypes import argtype
 from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
+from trisar_fleet.contract.link_impairment import LinkImpairment
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST
 from trisar_fleet.contract.signing import SIGNING_KEY_HELP, signing_key_arg
@@ -198,6 +199,32 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         None,
         SIGNING_KEY_HELP,
         metavar="FILE",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--link-up",
+        argtype(LinkImpairment.parse, "link impairment"),
+        None,
+        "impair the MAVLink radio from ground to vehicle: loss=P,latency_ms=T,jitter_ms=J,"
+        "baud=B, any subset (e.g. loss=0.1,latency_ms=100 or baud=57600; default: perfect)",
+        render=LinkImpairment.render,
+        metavar="SPEC",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--link-down",
+        argtype(LinkImpairment.parse, "link impairment"),
+        None,
+        "impair the MAVLink radio from vehicle to ground, as --link-up (default: perfect)",
+        render=LinkImpairment.render,
+        metavar="SPEC",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--link-seed",
+        argtypes.seed,
+        0,
+        "seed of the radio's losses and jitter (default %(default)s)",
         fleet_wide=True,
     ),
     DroneOption(

@@ -29,6 +29,7 @@ from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
 from trisar_fleet.contract.drone_options import Box6, drone_argv
 from trisar_fleet.contract.errors import TrisarError
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
+from trisar_fleet.contract.link_impairment import LinkImpairment
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
 
@@ -74,6 +75,9 @@ class FleetSpec:
     geofence: Box6 | None = None
     tlog_dir: Path | None = None
     signing_key: Path | None = None  # a key file (contract/signing.py) every drone is given
+    link_up: LinkImpairment | None = None  # every drone's radio (contract/link_impairment.py)
+    link_down: LinkImpairment | None = None
+    link_seed: int = 0
     first_instance: int = 0
     cpus: tuple[int, ...] = ()  # drone k is pinned to cpus[k % len(cpus)]; empty: not pinned
     extra_args: tuple[str, ...] = ()
@@ -108,6 +112,9 @@ class FleetSpec:
             "tlog": self.tlog_dir / f"vehicle{system_id(i)}.tlog" if self.tlog_dir else None,
             "geofence": self.geofence,
             "signing_key": self.signing_key,
+            "link_up": self.link_up,
+            "link_down": self.link_down,
+            "link_seed": self.link_seed,
             "cpu": self.cpus[k % len(self.cpus)] if self.cpus else None,
             "parent_pid": os.getpid(),
         }

@@ -5,8 +5,10 @@ without blocking and acts on it, `service(state)` sends what is due by sim time 
 included), runs PX4's offboard-loss rule and the mission protocol's retries (missions.py). It
 sends to HOST:gcs_port (contract/ports.py) from an ephemeral port, where clients' replies come
 back. Bad input is counted (LinkCounters) and dropped; it never raises out of drain() and never
-changes the vehicle's state. With a signing key (signing.py) only correctly signed, fresh frames
-are acted on, SETUP_SIGNING sets or clears the key, and it is never written to the tlog.
+changes the vehicle's state. An impaired radio (radio.py; loss, latency, jitter, a baud cap)
+may sit between the socket and the handlers, on the drone's clock. With a signing key
+(signing.py) only correctly signed, fresh frames are acted on, SETUP_SIGNING sets or clears the
+key, and it is never written to the tlog.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import logging
 import math
 import socket
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +26,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
 from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
 from trisar_fleet.contract.signing import SETUP_SIGNING_ID
@@ -55,6 +59,7 @@ from trisar_fleet.mavlink.params import (
     ParamSource,
     ScaledAlias,
 )
+from trisar_fleet.mavlink.radio import SETPOINT_IDS, Radio, first_frame
 from trisar_fleet.mavlink.schedule import ARDUCOPTER_RATES_HZ, TelemetrySchedule
 from trisar_fleet.mavlink.setpoints import (
     DecodedSetpoint,
@@ -135,6 +140,9 @@ class EndpointConfig:
     shared_gcs: tuple[str, int] | None = None
     tlog_path: Path | None = None
     signing_key: bytes | None = None  # the 32-byte secret; None: no signing
+    uplink: LinkImpairment = PERFECT_LINK  # ground to vehicle
+    downlink: LinkImpairment = PERFECT_LINK  # vehicle to ground
+    impairment_seed: int = 0
 
     @property
     def system_id(self) -> int:
@@ -166,8 +174,12 @@ class MavlinkEndpoint(Closing):
         config: EndpointConfig,
         params: Sequence[ParamSource] = (),
         takeoff_alt_param: str = "TKOFF_ALT",
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         self.config = config
+        impaired = config.uplink.active or config.downlink.active
+        seed = config.impairment_seed
+        self.radio = Radio(config.uplink, config.downlink, seed, clock) if impaired else None
         self.counters = LinkCounters()
         self._vehicle = vehicle
         self._sysid = config.system_id
@@ -261,6 +273,12 @@ class MavlinkEndpoint(Closing):
             self._batch.clear()
 
     def _send_datagram(self, data: bytes) -> None:
+        if self.radio is not None:
+            self.radio.send(data)
+            return
+        self._sendto(data)
+
+    def _sendto(self, data: bytes) -> None:
         for target in self._targets:
             try:
                 self._sock.sendto(data, target)
@@ -278,14 +296,42 @@ class MavlinkEndpoint(Closing):
             try:
                 data = self._sock.recv(MAX_DATAGRAM_BYTES)
             except (BlockingIOError, InterruptedError):
-                return count
+                break
             except OSError as exc:  # e.g. ECONNREFUSED reported for an earlier send
                 logger.debug("sysid %d: recv error: %s", self._sysid, exc)
                 continue
             count += 1
-            for msg in self._parser.parse(data):
-                self._handle(msg)
+            if self.radio is None:
+                self._take(data)
+            else:
+                self._arrived(data)
+                self.radio.receive(data)
+        self._pump_radio()
         return count
+
+    def _take(self, data: bytes) -> None:
+        for msg in self._parser.parse(data):
+            self._handle(msg)
+
+    def _arrived(self, data: bytes) -> None:
+        """Note a setpoint at the antenna: lockstep waits for it to arrive, not to get through.
+
+        A tick names the setpoint the ground sent for its step; once the radio has it (or lost
+        it) the vehicle steps, flying it when the radio delivers it, as a real one would.
+        """
+        frame = first_frame(data)
+        if frame is not None and frame[0] in SETPOINT_IDS:
+            self.last_setpoint_seq = frame[1]
+            self.setpoints_received += 1
+
+    def _pump_radio(self) -> None:
+        """Hand on what the radio delivers by now, both ways."""
+        if self.radio is None:
+            return
+        for data in self.radio.received():
+            self._take(data)
+        for data in self.radio.sendable():
+            self._sendto(data)
 
     # ---- periodic ----------------------------------------------------------------------------
 
@@ -301,6 +347,7 @@ class MavlinkEndpoint(Closing):
         finally:
             self._flush_batch()
             self._batch = None
+        self._pump_radio()
 
     def _service(self, state: VehicleState, wall_s: float) -> None:
         self._state = state
@@ -346,6 +393,8 @@ class MavlinkEndpoint(Closing):
         self._builder.restart()
         self.offboard.reset()
         self._latest = None
+        if self.radio is not None:
+            self.radio.restart()
 
     def _offboard_loss(self, state: VehicleState) -> None:
         if state.mode is not FlightMode.GUIDED:
@@ -448,8 +497,9 @@ class MavlinkEndpoint(Closing):
             self.statustext("warning", reply.reason)
 
     def _on_setpoint(self, msg: Message) -> None:
-        self.last_setpoint_seq = msg.get_seq()
-        self.setpoints_received += 1
+        if self.radio is None:  # else counted at the antenna (_arrived)
+            self.last_setpoint_seq = msg.get_seq()
+            self.setpoints_received += 1
         is_global = msg.get_type() == "SET_POSITION_TARGET_GLOBAL_INT"
         state = self._state
         decoded = decode_target(

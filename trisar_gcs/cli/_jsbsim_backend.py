@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.clock import ClockMode
-from trisar_fleet.contract.drone_options import drone_argv, parse_vec3
+from trisar_fleet.contract.drone_options import OPTION_BY_DEST, drone_argv, parse_vec3
 from trisar_fleet.contract.frames import Vec3
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.signing import add_signing_argument
@@ -73,6 +73,8 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
         help="steady wind, local ENU m/s (default 0,0,0)",
     )
     add_signing_argument(group)
+    for dest in ("link_up", "link_down", "link_seed"):  # the drone's own options, one table
+        OPTION_BY_DEST[dest].add_to(group)
     group.add_argument(
         "--no-tlogs",
         action="store_true",
@@ -127,6 +129,9 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
         drone_args=_drone_args(args),
         wind_enu_m_s=args.wind,
         signing_key=args.signing_key,
+        link_up=args.link_up,
+        link_down=args.link_down,
+        link_seed=args.link_seed,
     )
 
     def say(text: str) -> None:

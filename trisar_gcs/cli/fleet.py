@@ -111,6 +111,9 @@ def run(args: argparse.Namespace) -> int:
                 zenoh_connect=connect,
                 origin=args.origin,
                 signing_key=args.signing_key.path if args.signing_key else None,
+                link_up=args.link_up,
+                link_down=args.link_down,
+                link_seed=args.link_seed,
             )
             bar = terminal_bar("drones up", args.count, "drone", sys.stderr)
             launcher = FleetLauncher(

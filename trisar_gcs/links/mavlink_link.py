@@ -312,6 +312,9 @@ class MavlinkLink(Closing):
         self.frames_unsigned = 0  # decoded frames refused for a missing or wrong signature
         self._listeners: dict[int, list[Callable[[Any], None]]] = {}
         self._next_heartbeat_s = -math.inf
+        # Called while a blocking call waits here, so the owner can keep its other links alive:
+        # a command retried over a lossy radio must not starve the others of GCS heartbeats.
+        self.while_waiting: Callable[[], None] | None = None
 
     def _sign_with(self, secret: bytes) -> None:
         """Sign every frame from now on and accept only frames signed with the same key.
@@ -606,6 +609,8 @@ class MavlinkLink(Closing):
         while not txn.done:
             self.poll(0.02)
             txn.pump(time.monotonic())
+            if self.while_waiting is not None:
+                self.while_waiting()
         txn.check()
 
     def command(

@@ -102,6 +102,7 @@ class MavlinkFleet:
         self._on_phase = on_phase
         self.startup_wall_s = float("nan")  # set by whoever started the processes
         self.wind_enu_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)  # as the stack set it
+        self.link_info: dict[str, Any] = {}  # the launched drones' impaired radio, if any
         self._episode_t0: tuple[float, float] | None = None  # (sim s, wall s) after take-off
         self._episode_span: tuple[float, float] | None = None  # (sim s, wall s) of the episode
 
@@ -298,6 +299,7 @@ class MavlinkFleet:
             "clock": str(ClockMode.LOCKSTEP if self._clock.lockstep else ClockMode.REALTIME),
             "personality": self._links[0].personality.value,
             "wind_enu_m_s": list(self.wind_enu_m_s),
+            **({"link": self.link_info} if self.link_info else {}),
             "start_phase": None
             if start is None
             else {

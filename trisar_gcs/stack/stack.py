@@ -21,6 +21,7 @@ from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.contract.free_ports import free_mavlink_block, free_tcp_endpoint
 from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec, spread_cpus
+from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import gcs_port
 from trisar_fleet.contract.signing import SigningKeyFile
@@ -56,6 +57,7 @@ class StackConfig:
         zenoh_listen: serve the router on this endpoint instead of a free port.
         wind_enu_m_s: steady wind of a launched fleet, set before its first episode.
         signing_key: MAVLink 2 signing key of every link (and of launched drones); None: none.
+        link_up, link_down, link_seed: launched drones' impaired radio (None: perfect).
         pin_drones: lockstep: pin launched drone i to the (i + cpu_offset)-th CPU allowed, in
             turn (launcher.spread_cpus); parallel fleets take different offsets.
 
@@ -79,6 +81,9 @@ class StackConfig:
     pin_drones: bool = True
     cpu_offset: int = 0
     signing_key: SigningKeyFile | None = None
+    link_up: LinkImpairment | None = None
+    link_down: LinkImpairment | None = None
+    link_seed: int = 0
 
     @classmethod
     def for_scenario(cls, scenario: Scenario, fleet: str, **settings: Any) -> StackConfig:
@@ -170,6 +175,12 @@ class FleetStack:
                     url, system_id=i + 1, tlog_path=tlog, signing_key=key.secret if key else None
                 )
             )
+            self.links[-1].while_waiting = self._keep_links_alive
+
+    def _keep_links_alive(self) -> None:
+        """Heartbeat every link (1 Hz each) while one of them blocks on a command."""
+        for link in self.links:
+            link.keep_alive()
 
     def _launch(self) -> None:
         cfg = self.config
@@ -192,6 +203,9 @@ class FleetStack:
             cpus=spread_cpus(cfg.cpu_offset) if cfg.lockstep and cfg.pin_drones else (),
             extra_args=cfg.drone_args,
             signing_key=cfg.signing_key.path if cfg.signing_key else None,
+            link_up=cfg.link_up,
+            link_down=cfg.link_down,
+            link_seed=cfg.link_seed,
         )
         ready = self._on_drone_ready
         self.launcher = FleetLauncher(spec, on_ready=None if ready is None else lambda _d: ready())
@@ -232,7 +246,16 @@ class FleetStack:
         )
         fleet.startup_wall_s = self.startup_wall_s
         fleet.wind_enu_m_s = self.wind_enu_m_s
+        fleet.link_info = self._link_info()
         return fleet
+
+    def _link_info(self) -> dict[str, object]:
+        """What the record keeps about the launched drones' radio; empty for a perfect one."""
+        cfg = self.config
+        if cfg.link_up is None and cfg.link_down is None:
+            return {}
+        up, down = cfg.link_up or PERFECT_LINK, cfg.link_down or PERFECT_LINK
+        return {"up": up.as_dict(), "down": down.as_dict(), "seed": cfg.link_seed}
 
     def reset(self, episode: str, spawns_enu_m: Sequence[Vec3] | None = None) -> None:
         """Put every vehicle back on the ground at its spawn, sim time zero, batteries full."""

@@ -39,6 +39,7 @@ BAD_VALUES: dict[str, list[str]] = {
     "_wind": ["1,2", "x,0,0"],
     "Personality": ["bogus"],
     "ClockMode": ["bogus"],
+    "link impairment": ["loss=2", "speed=1", "latency_ms=x"],
 }
 UNCHECKED_TYPES = {"str", "Path"}  # free text and paths: checked when used (see RUN_CASES)
 FILL = {  # valid values for required arguments, so only the option under test is wrong

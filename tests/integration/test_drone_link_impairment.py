@@ -1,0 +1,60 @@
+"""A drone with an impaired radio: the loss and delay a client measures are what was asked.
+
+A pymavlink client pings a realtime drone whose radio loses 10 % each way and delays 50 ms each
+way (--link-up / --link-down): PARAM_REQUEST_READ by index, 20 a second, each answered by one
+PARAM_VALUE. About 0.9 x 0.9 = 81 % of the pings must come back, after about 100 ms (plus the
+drone's 50 Hz loop, which releases what is due once a pass, and the client's polling).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import pytest
+from pymavlink import mavutil
+
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
+PINGS = 300
+PERIOD_S = 0.05
+RADIO = "loss=0.1,latency_ms=50"
+
+
+def test_measured_loss_and_round_trip_match_the_radio_asked_for(fleet) -> None:
+    drone = fleet(
+        count=1, extra_args=(f"--link-up={RADIO}", f"--link-down={RADIO}", "--link-seed=11")
+    ).drones[0]
+    conn = mavutil.mavlink_connection(
+        f"udpin:{drone.gcs_host}:{drone.gcs_port}", source_system=255, source_component=190
+    )
+    try:
+        hb = conn.wait_heartbeat(timeout=15)
+        assert hb is not None
+        conn.mav.param_request_read_send(1, 1, b"", 0)
+        first = conn.recv_match(type="PARAM_VALUE", blocking=True, timeout=5)
+        while first is None:  # the request or its answer may be lost: ask again
+            conn.mav.param_request_read_send(1, 1, b"", 0)
+            first = conn.recv_match(type="PARAM_VALUE", blocking=True, timeout=1)
+        count = int(first.param_count)
+        sent_at: dict[int, float] = {}
+        rtts: list[float] = []
+        next_send = time.monotonic()
+        k = 0
+        deadline = time.monotonic() + PINGS * PERIOD_S + 2.0
+        while time.monotonic() < deadline:
+            now = time.monotonic()
+            if k < PINGS and now >= next_send:
+                index = k % count
+                sent_at[index] = now
+                conn.mav.param_request_read_send(1, 1, b"", index)
+                k += 1
+                next_send += PERIOD_S
+            msg = conn.recv_match(type="PARAM_VALUE", blocking=True, timeout=0.005)
+            if msg is not None and msg.param_index in sent_at:
+                rtts.append(time.monotonic() - sent_at.pop(msg.param_index))
+    finally:
+        conn.close()
+    answered = len(rtts) / PINGS
+    assert answered == pytest.approx(0.81, abs=0.08)  # binomial sd 0.023
+    assert 0.095 <= statistics.median(rtts) <= 0.16
+    assert min(rtts) >= 0.095
