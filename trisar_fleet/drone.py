@@ -161,6 +161,7 @@ class Drone:
             ),
             params=params,
             clock=self._radio_clock(),
+            pause_clock=time.monotonic if config.clock is ClockMode.LOCKSTEP else None,
         )
         self.bus: Any = None
         if config.zenoh_connect:

@@ -1,22 +1,28 @@
 """A drone with an impaired radio: the loss and delay a client measures are what was asked.
 
 A pymavlink client pings a realtime drone whose radio loses 10 % each way and delays 50 ms each
-way (--link-up / --link-down): PARAM_REQUEST_READ by index, 20 a second, each answered by one
+way (--link-up / --link-down): PARAM_REQUEST_READ by index, 40 a second, each answered by one
 PARAM_VALUE. About 0.9 x 0.9 = 81 % of the pings must come back, after about 100 ms (plus the
-drone's 50 Hz loop, which releases what is due once a pass, and the client's polling).
+drone's 50 Hz loop, which releases what is due once a pass, and the client's polling). Then the
+default mission, flown by `trisar run` in realtime through 10 % loss and 100 ms each way,
+completes, with no failsafe, and its record keeps the radio's settings.
 """
 
 from __future__ import annotations
 
 import statistics
 import time
+from pathlib import Path
 
 import pytest
 from pymavlink import mavutil
 
-pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
-PINGS = 300
-PERIOD_S = 0.05
+from tests.integration.mission_helpers import run_trisar
+from trisar_gcs.episode.record import read_record
+
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
+PINGS = 200
+PERIOD_S = 0.025
 RADIO = "loss=0.1,latency_ms=50"
 
 
@@ -55,6 +61,35 @@ def test_measured_loss_and_round_trip_match_the_radio_asked_for(fleet) -> None:
     finally:
         conn.close()
     answered = len(rtts) / PINGS
-    assert answered == pytest.approx(0.81, abs=0.08)  # binomial sd 0.023
+    assert answered == pytest.approx(0.81, abs=0.08)  # binomial sd 0.028
     assert 0.095 <= statistics.median(rtts) <= 0.16
     assert min(rtts) >= 0.095
+
+
+def test_default_mission_completes_over_a_lossy_slow_radio_in_realtime(tmp_path: Path) -> None:
+    radio = "loss=0.1,latency_ms=100"
+    out = tmp_path / "lossy"
+    done = run_trisar(
+        [
+            "run",
+            "--backend",
+            "jsbsim",
+            "--clock",
+            "realtime",
+            f"--link-up={radio}",
+            f"--link-down={radio}",
+            "--link-seed=3",
+            "--no-plot",
+            "--out",
+            str(out),
+        ],
+        timeout_s=200.0,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    rec = read_record(out)
+    assert rec["completed"] is True
+    link = rec["backend_info"]["link"]
+    assert link["seed"] == 3
+    assert link["up"]["loss"] == link["down"]["loss"] == 0.1
+    assert link["up"]["latency_ms"] == link["down"]["latency_ms"] == 100.0
+    assert "Failsafe" not in done.stderr, done.stderr[-2000:]

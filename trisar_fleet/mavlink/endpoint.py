@@ -174,12 +174,16 @@ class MavlinkEndpoint(Closing):
         config: EndpointConfig,
         params: Sequence[ParamSource] = (),
         takeoff_alt_param: str = "TKOFF_ALT",
+        *,
         clock: Callable[[], float] = time.monotonic,
+        pause_clock: Callable[[], float] | None = None,
     ) -> None:
         self.config = config
         impaired = config.uplink.active or config.downlink.active
         seed = config.impairment_seed
-        self.radio = Radio(config.uplink, config.downlink, seed, clock) if impaired else None
+        self.radio = (
+            Radio(config.uplink, config.downlink, seed, clock, pause_clock) if impaired else None
+        )
         self.counters = LinkCounters()
         self._vehicle = vehicle
         self._sysid = config.system_id

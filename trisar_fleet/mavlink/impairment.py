@@ -10,6 +10,9 @@ as over one radio. `now_s` is whatever clock the caller runs on: wall seconds in
 seconds in lockstep. Each stream (a message id) draws from its own generator seeded from (seed,
 direction, stream), so the fate of a lockstep episode's setpoints does not depend on how many
 wall-clock heartbeats happened to pass in between: the same seed gives the same losses.
+A datagram pushed with `wall_s` may also be released once its delay has passed on that clock:
+in lockstep everything but the setpoints travels so while sim time stands still (before the
+first tick, while the ground station waits on a command), and may then overtake a setpoint.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ class PipeCounters:
 class _InFlight:
     due_s: float
     data: bytes
+    wall_due_s: float = float("inf")
 
 
 @dataclass(slots=True)
@@ -59,7 +63,7 @@ class ImpairedPipe:
             rng = self._rngs[stream] = random.Random(f"{self.seed}/{self.direction}/{stream}")
         return rng
 
-    def push(self, data: bytes, stream: int, now_s: float) -> None:
+    def push(self, data: bytes, stream: int, now_s: float, wall_s: float | None = None) -> None:
         """Offer one datagram to the radio at now_s; it is lost, overflows or is queued."""
         imp = self.impairment
         self.counters.offered += 1
@@ -78,14 +82,22 @@ class ImpairedPipe:
             start_s = self._line_free_s
         due_s = max(start_s + max(0.0, imp.latency_s + jitter), self._last_due_s)
         self._last_due_s = due_s
-        self._queue.append(_InFlight(due_s, data))
+        wall_due_s = float("inf") if wall_s is None else wall_s + (due_s - now_s)
+        self._queue.append(_InFlight(due_s, data, wall_due_s))
 
-    def release(self, now_s: float) -> list[bytes]:
-        """Return the datagrams due by now_s, in the order they came."""
-        out: list[bytes] = []
+    def release(self, now_s: float, wall_s: float = -float("inf")) -> list[bytes]:
+        """Return the datagrams due by now_s (or by wall_s, if pushed with one), in order."""
         queue = self._queue
-        while queue and queue[0].due_s <= now_s:
-            out.append(queue.popleft().data)
+        if not queue or (queue[0].due_s > now_s and min(i.wall_due_s for i in queue) > wall_s):
+            return []
+        out: list[bytes] = []
+        keep: deque[_InFlight] = deque()
+        for item in queue:
+            if item.due_s <= now_s or item.wall_due_s <= wall_s:
+                out.append(item.data)
+            else:
+                keep.append(item)
+        self._queue = keep
         self.counters.delivered += len(out)
         return out
 

@@ -5,6 +5,8 @@ enter the uplink pipe and are handled when it releases them, datagrams to send e
 downlink pipe and reach the socket when it releases them. The clock is the drone's: wall
 seconds in realtime, sim seconds in lockstep (so a lockstep episode's delays are sim time and
 reproducible). Each datagram's random draws come from its first frame's message id's stream.
+In lockstep `pause_clock` is the wall clock: what is not a setpoint also arrives once its delay
+has passed there, so links work while sim time stands still (impairment.py).
 """
 
 from __future__ import annotations
@@ -35,28 +37,39 @@ class Radio:
         downlink: LinkImpairment,
         seed: int,
         clock: Callable[[], float],
+        pause_clock: Callable[[], float] | None = None,
     ) -> None:
         self.up = ImpairedPipe(uplink, seed, "up")
         self.down = ImpairedPipe(downlink, seed, "down")
         self._clock = clock
+        self._pause_clock = pause_clock
+
+    def _push(self, pipe: ImpairedPipe, data: bytes) -> None:
+        frame = first_frame(data)
+        stream = -1 if frame is None else frame[0]
+        paused = self._pause_clock is not None and stream not in SETPOINT_IDS
+        pipe.push(data, stream, self._clock(), self._pause_clock() if paused else None)
+
+    def _release(self, pipe: ImpairedPipe) -> list[bytes]:
+        if self._pause_clock is None:
+            return pipe.release(self._clock())
+        return pipe.release(self._clock(), self._pause_clock())
 
     def receive(self, data: bytes) -> None:
         """A datagram arrived at the vehicle's antenna."""
-        frame = first_frame(data)
-        self.up.push(data, -1 if frame is None else frame[0], self._clock())
+        self._push(self.up, data)
 
     def received(self) -> list[bytes]:
         """Return the datagrams the uplink hands to the vehicle now."""
-        return self.up.release(self._clock())
+        return self._release(self.up)
 
     def send(self, data: bytes) -> None:
         """A datagram leaves the vehicle."""
-        frame = first_frame(data)
-        self.down.push(data, -1 if frame is None else frame[0], self._clock())
+        self._push(self.down, data)
 
     def sendable(self) -> list[bytes]:
         """Return the datagrams the downlink delivers to the ground now."""
-        return self.down.release(self._clock())
+        return self._release(self.down)
 
     def restart(self) -> None:
         """The clock moved back (sim reset): re-time both pipes."""

@@ -74,3 +74,12 @@ def test_spec_text_round_trips_and_bad_specs_say_why() -> None:
     for bad, why in (("loss=2", "loss"), ("speed=3", "not one of"), ("latency_ms=-1", "latency")):
         with pytest.raises(ValueError, match=why):
             LinkImpairment.parse(bad)
+
+
+def test_while_sim_time_stands_still_only_wall_timed_datagrams_get_through() -> None:
+    pipe = ImpairedPipe(LinkImpairment(latency_s=0.1), 1, "down")
+    pipe.push(b"setpoint", 84, now_s=5.0)  # sim-timed only
+    pipe.push(b"ack", 77, now_s=5.0, wall_s=100.0)  # also wall-timed
+    assert pipe.release(5.0, wall_s=100.05) == []
+    assert pipe.release(5.0, wall_s=100.1) == [b"ack"]  # sim time has not moved
+    assert pipe.release(5.1, wall_s=100.1) == [b"setpoint"]
