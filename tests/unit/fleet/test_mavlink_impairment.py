@@ -83,3 +83,13 @@ def test_while_sim_time_stands_still_only_wall_timed_datagrams_get_through() -> 
     assert pipe.release(5.0, wall_s=100.05) == []
     assert pipe.release(5.0, wall_s=100.1) == [b"ack"]  # sim time has not moved
     assert pipe.release(5.1, wall_s=100.1) == [b"setpoint"]
+
+
+def test_a_fleet_spec_hands_its_radio_to_every_drone() -> None:
+    from trisar_fleet.__main__ import build_parser
+    from trisar_fleet.contract.launcher import FleetSpec
+
+    radio = LinkImpairment(loss=0.1, latency_s=0.1, baud=57600.0)
+    argv = FleetSpec(count=2, link_up=radio, link_down=radio, link_seed=9).command(1)[3:]
+    args = build_parser().parse_args(argv)
+    assert (args.link_up, args.link_down, args.link_seed) == (radio, radio, 9)
