@@ -63,6 +63,7 @@ GCS_CORES = (
     "trisar_gcs.plans.wpl",
     "trisar_gcs.plans.qgc_plan",
     "trisar_gcs.plans.files",
+    "trisar_gcs.plans.wire",
     "trisar_gcs.links.mavframe",
     "trisar_gcs.links.bridge",
     # Not listed: experiments.stats (and analysis, reading through it) import scipy.stats, which
