@@ -51,6 +51,7 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         speedup=args.speedup,
         mavlink_host=args.mavlink_host,
         mavlink_port_base=args.mavlink_port_base,
+        mavlink_out=args.mavlink_out,
         zenoh_connect=tuple(args.zenoh_connect),
         spawn_enu_m=args.spawn,
         yaw_enu_rad=args.yaw,
@@ -61,6 +62,7 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         parent_pid=args.parent_pid,
         geofence=None if box is None else Geofence(box[:3], box[3:]),
         cpu=args.cpu,
+        signing_key=args.signing_key.secret if args.signing_key else None,
     )
 
 

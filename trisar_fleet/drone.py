@@ -71,6 +71,7 @@ class DroneConfig:
     speedup: float = 1.0
     mavlink_host: str = "127.0.0.1"
     mavlink_port_base: int | None = None
+    mavlink_out: tuple[str, int] | None = None  # a shared ground-station address, besides
     zenoh_connect: tuple[str, ...] = ()
     spawn_enu_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     yaw_enu_rad: float = 0.0
@@ -81,6 +82,7 @@ class DroneConfig:
     parent_pid: int | None = None  # stop when this process is no longer our parent
     geofence: Geofence | None = None
     cpu: int | None = None  # pin to this CPU (pin_process) before any thread starts
+    signing_key: bytes | None = None  # MAVLink 2 signing secret (32 bytes); None: unsigned
 
     def __post_init__(self) -> None:
         if self.cpu is not None and self.cpu not in os.sched_getaffinity(0):
@@ -146,7 +148,9 @@ class Drone:
                 origin=config.origin,
                 host=config.mavlink_host,
                 port_base=config.mavlink_port_base,
+                shared_gcs=config.mavlink_out,
                 tlog_path=config.tlog,
+                signing_key=config.signing_key,
             ),
             params=params,
         )

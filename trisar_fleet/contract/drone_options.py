@@ -21,6 +21,7 @@ from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST
+from trisar_fleet.contract.signing import SIGNING_KEY_HELP, signing_key_arg
 
 DEFAULT_LOOP_HZ = 50.0
 Box6 = tuple[float, float, float, float, float, float]
@@ -52,6 +53,14 @@ def parse_origin(text: str) -> GeodeticOrigin:
 def parse_box(text: str) -> Box6:
     """Parse 'XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX' (local ENU m)."""
     return floats(text, 6, "--geofence")  # type: ignore[return-value]
+
+
+def parse_address(text: str) -> tuple[str, int]:
+    """Parse 'HOST:PORT' (a UDP address)."""
+    host, sep, port = text.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ValueError(f"--mavlink-out = {text!r} is not HOST:PORT")
+    return host, int(port)
 
 
 def _argtype(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
@@ -166,6 +175,17 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         fleet_wide=True,
     ),
     DroneOption(
+        "--mavlink-out",
+        _argtype(parse_address, "address"),
+        None,
+        "also send every vehicle's stream to this one shared ground-station address, "
+        "replies going back to each vehicle (e.g. 127.0.0.1:14550 for QGroundControl; "
+        "default none)",
+        render=lambda a: f"{a[0]}:{a[1]}",
+        metavar="HOST:PORT",
+        fleet_wide=True,
+    ),
+    DroneOption(
         "--origin",
         _argtype(parse_origin, "origin"),
         None,
@@ -173,6 +193,14 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         "(default ArduPilot SITL's CMAC field)",
         render=_render_origin,
         metavar="LAT,LON,ALT",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--signing-key",
+        signing_key_arg,
+        None,
+        SIGNING_KEY_HELP,
+        metavar="FILE",
         fleet_wide=True,
     ),
     DroneOption(

@@ -66,12 +66,14 @@ class FleetSpec:
     speedup: float = 1.0
     mavlink_host: str = DEFAULT_MAVLINK_HOST
     mavlink_port_base: int | None = None
+    mavlink_out: tuple[str, int] | None = None  # one shared ground-station address
     zenoh_connect: tuple[str, ...] = ()
     spawns: tuple[Vec3, ...] = ()
     yaws_rad: tuple[float, ...] = ()
     origin: GeodeticOrigin | None = None
     geofence: Box6 | None = None
     tlog_dir: Path | None = None
+    signing_key: Path | None = None  # a key file (contract/signing.py) every drone is given
     first_instance: int = 0
     cpus: tuple[int, ...] = ()  # drone k is pinned to cpus[k % len(cpus)]; empty: not pinned
     extra_args: tuple[str, ...] = ()
@@ -98,12 +100,14 @@ class FleetSpec:
             "speedup": self.speedup,
             "mavlink_host": self.mavlink_host,
             "mavlink_port_base": self.mavlink_port_base,
+            "mavlink_out": self.mavlink_out,
             "origin": self.origin,
             "zenoh_connect": self.zenoh_connect,
             "spawn": self.spawns[k] if self.spawns else None,
             "yaw": self.yaws_rad[k] if self.yaws_rad else None,
             "tlog": self.tlog_dir / f"vehicle{system_id(i)}.tlog" if self.tlog_dir else None,
             "geofence": self.geofence,
+            "signing_key": self.signing_key,
             "cpu": self.cpus[k % len(self.cpus)] if self.cpus else None,
             "parent_pid": os.getpid(),
         }

@@ -23,6 +23,7 @@ from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.drone_options import drone_argv, parse_vec3
 from trisar_fleet.contract.frames import Vec3
 from trisar_fleet.contract.personality import Personality
+from trisar_fleet.contract.signing import add_signing_argument
 
 if TYPE_CHECKING:
     from trisar_gcs.mission.scenario import Scenario
@@ -68,6 +69,7 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
         metavar="E,N,U",
         help="steady wind, local ENU m/s (default 0,0,0)",
     )
+    add_signing_argument(group)
     group.add_argument(
         "--no-tlogs",
         action="store_true",
@@ -121,6 +123,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
         tlog_dir=None if (out is None or args.no_tlogs) else out / "tlogs",
         drone_args=_drone_args(args),
         wind_enu_m_s=args.wind,
+        signing_key=args.signing_key,
     )
 
     def say(text: str) -> None:

@@ -97,8 +97,10 @@ def run(args: argparse.Namespace) -> int:
                 speedup=args.speedup,
                 mavlink_host=args.mavlink_host,
                 mavlink_port_base=args.mavlink_port_base,
+                mavlink_out=args.mavlink_out,
                 zenoh_connect=connect,
                 origin=args.origin,
+                signing_key=args.signing_key.path if args.signing_key else None,
             )
             launcher = stack.enter_context(FleetLauncher(spec, ready_timeout_s=args.ready_timeout))
             for d in launcher.drones:
