@@ -272,6 +272,7 @@ def _grid(count: int) -> tuple[PlanItem, ...]:
 
 def _upload_pymavlink(drone: Drone, count: int, reps: int) -> list[float]:
     wire = to_wire(_grid(count), MissionType.MISSION, drone.nav.home_at_seq0)
+    drone.nav.transfer.upload(MissionType.MISSION, wire)  # warm-up, not timed
     times = []
     for _ in range(reps):
         start = time.perf_counter()
@@ -312,6 +313,7 @@ async def _upload_mavsdk(url: str, home_at_seq0: bool, sizes: tuple[int, ...], r
                     for w in wire
                 ]
                 out[count] = []
+                await mission.upload_mission(items)  # warm-up, not timed
                 for _ in range(reps):
                     start = time.perf_counter()
                     await mission.upload_mission(items)
