@@ -12,7 +12,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.clock import DEFAULT_CLOCK, ClockMode
+from trisar_gcs.cli.common import mavlink_url
 
 DEFAULT_SEED = 1
 
@@ -32,6 +34,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--mavlink",
+        type=mavlink_url,
         action="append",
         required=True,
         metavar="URL",
@@ -52,7 +55,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="ablation cell or ALLOCATOR+AVOIDANCE (default %(default)s)",
     )
     parser.add_argument(
-        "--seed", type=int, default=DEFAULT_SEED, help="episode seed (default %(default)s)"
+        "--seed",
+        type=argtypes.seed,
+        default=DEFAULT_SEED,
+        help="episode seed (default %(default)s)",
     )
     parser.add_argument(
         "--fleet",
@@ -62,12 +68,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
         "--zenoh-connect",
+        type=argtypes.zenoh_endpoint,
         default=None,
         metavar="tcp/HOST:PORT",
         help="join this Zenoh router (default: serve one, see --zenoh-listen)",
     )
     where.add_argument(
         "--zenoh-listen",
+        type=argtypes.zenoh_endpoint,
         default=None,
         metavar="tcp/HOST:PORT",
         help="serve the Zenoh router here (default tcp/127.0.0.1:7447)",
@@ -99,21 +107,26 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Attach to the vehicles, fly one episode, write its record."""
     from trisar_gcs.backends import BACKENDS
-    from trisar_gcs.cli.run import _progress, summary_line
+    from trisar_gcs.cli._episode_progress import episode_progress
+    from trisar_gcs.cli.run import summary_line
     from trisar_gcs.episode.loop import run_episode
     from trisar_gcs.episode.outputs import write_episode
     from trisar_gcs.episode.variants import Variant
     from trisar_gcs.mission.scenario import default_scenario_path, load_scenario
 
     scenario = load_scenario(args.scenario or default_scenario_path())
-    with BACKENDS["mavlink"].open_fleet(args, scenario) as fleet:
+    quiet = getattr(args, "quiet", False)
+    with (
+        BACKENDS["mavlink"].open_fleet(args, scenario) as fleet,
+        episode_progress(quiet, scenario.thresholds.max_steps) as progress,
+    ):
         result = run_episode(
             scenario,
             Variant.parse(args.variant),
             args.seed,
             fleet,
             backend=f"mavlink-{args.clock}",
-            progress=_progress(getattr(args, "quiet", False)),
+            progress=progress,
         )
     path = write_episode(result, args.out, plot=not args.no_plot)
     print(summary_line(result.record.to_dict(), path))
