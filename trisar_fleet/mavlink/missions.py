@@ -223,8 +223,9 @@ class MissionServer:
             self._ack(partner, int(up.mission_type), item.result, item.reason)
             return
         up.items.append(item)
+        # Keep the request kind that was answered, not the item's kind: DroneKit answers
+        # MISSION_REQUEST with the home it downloaded as MISSION_ITEM_INT, then MISSION_ITEMs.
         up.answered = True
-        up.use_int = scaled
         up.tries = 0
         if len(up.items) < up.count:
             self._request(up)
