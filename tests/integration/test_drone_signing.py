@@ -246,7 +246,9 @@ def test_mavproxy_signing_module_flies_a_keyed_vehicle(fleet, tmp_path: Path) ->
             os.killpg(proxy.pid, signal.SIGKILL)
 
 
-def test_ground_link_signs_its_commands_and_names_a_wrong_key(fleet, tmp_path: Path) -> None:
+def test_ground_link_signs_its_commands_and_names_a_wrong_key(
+    fleet, tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
     from trisar_gcs.errors import ConnectTimeout
     from trisar_gcs.links.mavlink_link import MavlinkLink, message_interval_command
 
@@ -257,6 +259,9 @@ def test_ground_link_signs_its_commands_and_names_a_wrong_key(fleet, tmp_path: P
         pytest.raises(ConnectTimeout, match="refused for their signature"),
     ):
         wrong.wait_heartbeat(3.0)
+    with MavlinkLink(url) as plain:  # no key: hears the vehicle, says why it will be refused
+        plain.wait_heartbeat(10.0)
+    assert "the vehicle signs its frames" in caplog.text
     with MavlinkLink(url, signing_key=KEY, tlog_path=tmp_path / "gcs.tlog") as link:
         assert link.wait_heartbeat(10.0).system_id == drone.sysid
         link.command(message_interval_command(mavlink2.MAVLINK_MSG_ID_ATTITUDE, 4.0))

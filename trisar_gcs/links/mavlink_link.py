@@ -310,6 +310,7 @@ class MavlinkLink(Closing):
         self.frames_in = 0
         self.frames_bad = 0
         self.frames_unsigned = 0  # decoded frames refused for a missing or wrong signature
+        self._warned_signed = False
         self._listeners: dict[int, list[Callable[[Any], None]]] = {}
         self._next_heartbeat_s = -math.inf
         # Called while a blocking call waits here, so the owner can keep its other links alive:
@@ -367,6 +368,8 @@ class MavlinkLink(Closing):
         return count
 
     def _dispatch(self, raw: bytes, now_s: float) -> None:
+        if raw[0] == 0xFD and raw[2] & 0x01 and self._mav.signing.secret_key is None:
+            self._warn_signed()
         try:
             msg = self._mav.decode(bytearray(raw))
         except (mavlink2.MAVError, struct.error) as exc:
@@ -405,6 +408,15 @@ class MavlinkLink(Closing):
             self._on_message(msg)
         for listener in self._listeners.get(msg_id, ()):
             listener(msg)
+
+    def _warn_signed(self) -> None:
+        if not self._warned_signed:
+            self._warned_signed = True
+            logger.warning(
+                "link %s: the vehicle signs its frames; without --signing-key it will refuse "
+                "every command (docs/trust.md)",
+                self.url,
+            )
 
     def subscribe(
         self, msg_ids: frozenset[int], listener: Callable[[Any], None]
