@@ -13,6 +13,8 @@ import pandas as pd
 import pytest
 
 from trisar_fleet.contract.energy import EnergyModel
+from trisar_gcs.allocation import GaParams
+from trisar_gcs.allocation.ga import evolve, fitness_function
 from trisar_gcs.control.geometry import BoxArrays
 from trisar_gcs.episode.fleet import FleetSnapshot
 from trisar_gcs.episode.metrics import MetricsAccumulator
@@ -213,3 +215,23 @@ def test_a_zero_cell_gets_pseudo_counts_in_every_cell() -> None:
         means["ga", "off"] / means["greedy", "off"]
     )
     assert r.estimate == pytest.approx(expected, rel=1e-6)
+
+
+# ---- GA (trisar_gcs/allocation/ga.py) ---------------------------------------------------------
+
+
+def test_two_tasks_are_searched_not_taken_in_index_order() -> None:
+    # Both tasks are cheaper for agent 1 and capacity sends the second-decoded task to agent 0,
+    # so flying order [1, 0] costs 11.82 and [0, 1] 13.91 (the paper's decode: c(a, t) summed).
+    costs = np.array(
+        [[8.245026313708422, 8.271467107628443], [5.637930049379278, 3.5722124207932744]]
+    )
+    both = fitness_function(costs, 500.0)(np.array([[0, 1], [1, 0]]))
+    assert both[1] < both[0]
+    order, generations = evolve(costs, GaParams(), 500.0, np.random.default_rng(0))
+    assert order.tolist() == [1, 0] and generations > 0
+
+
+def test_a_single_task_runs_no_generation() -> None:
+    order, generations = evolve(np.ones((2, 1)), GaParams(), 500.0, np.random.default_rng(0))
+    assert (order.tolist(), generations) == ([0], 0)
