@@ -5,8 +5,10 @@ without blocking and acts on it, `service(state)` sends what is due by sim time 
 included), runs PX4's offboard-loss rule and the mission protocol's retries (missions.py). It
 sends to HOST:gcs_port (contract/ports.py) from an ephemeral port, where clients' replies come
 back. Bad input is counted (LinkCounters) and dropped; it never raises out of drain() and never
-changes the vehicle's state. With a signing key (signing.py) only correctly signed, fresh frames
-are acted on, SETUP_SIGNING sets or clears the key, and it is never written to the tlog.
+changes the vehicle's state. An impaired radio (radio.py; loss, latency, jitter, a baud cap)
+may sit between the socket and the handlers, on the drone's clock. With a signing key
+(signing.py) only correctly signed, fresh frames are acted on, SETUP_SIGNING sets or clears the
+key, and it is never written to the tlog.
 """
 
 from __future__ import annotations
@@ -14,15 +16,17 @@ from __future__ import annotations
 import logging
 import math
 import socket
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar, Protocol
+from typing import ClassVar, Protocol, cast
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
 from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
 from trisar_fleet.contract.signing import SETUP_SIGNING_ID
@@ -45,7 +49,7 @@ from trisar_fleet.mavlink.commands import (
 )
 from trisar_fleet.mavlink.goto import GUIDED_ALTITUDE, GUIDED_GOTO
 from trisar_fleet.mavlink.messages import Identity, MessageBuilder
-from trisar_fleet.mavlink.missions import MissionServer
+from trisar_fleet.mavlink.missions import MissionServer, MissionVehicle
 from trisar_fleet.mavlink.offboard import DEFAULT_LOSS_TIMEOUT_S, LossAction, OffboardWatch
 from trisar_fleet.mavlink.params import (
     LocalParams,
@@ -55,6 +59,7 @@ from trisar_fleet.mavlink.params import (
     ParamSource,
     ScaledAlias,
 )
+from trisar_fleet.mavlink.radio import SETPOINT_IDS, Radio, first_frame
 from trisar_fleet.mavlink.schedule import ARDUCOPTER_RATES_HZ, TelemetrySchedule
 from trisar_fleet.mavlink.setpoints import (
     DecodedSetpoint,
@@ -68,6 +73,7 @@ from trisar_fleet.vehicle.mission import MissionResult
 from trisar_fleet.vehicle.types import (
     Accepted,
     CommandOutcome,
+    NavStatus,
     PositionTarget,
     Refused,
     VehicleState,
@@ -123,6 +129,15 @@ class EndpointVehicle(CommandedVehicle, Protocol):
     def gcs_heartbeat(self) -> None: ...
 
 
+class NavigatingVehicle(EndpointVehicle, MissionVehicle, Protocol):
+    """A vehicle that also flies positions and missions (the real one; test doubles may not)."""
+
+    def set_target(self, target: PositionTarget) -> CommandOutcome: ...
+    def nav_status(self) -> NavStatus: ...
+    def mission_reached(self) -> list[int]: ...
+    def configure_missions(self, first_seq: int, end_in_hold: bool) -> None: ...
+
+
 @dataclass(frozen=True, slots=True)
 class EndpointConfig:
     """Who the vehicle is and where it talks: instance i has system id i + 1."""
@@ -135,6 +150,9 @@ class EndpointConfig:
     shared_gcs: tuple[str, int] | None = None
     tlog_path: Path | None = None
     signing_key: bytes | None = None  # the 32-byte secret; None: no signing
+    uplink: LinkImpairment = PERFECT_LINK  # ground to vehicle
+    downlink: LinkImpairment = PERFECT_LINK  # vehicle to ground
+    impairment_seed: int = 0
 
     @property
     def system_id(self) -> int:
@@ -166,8 +184,16 @@ class MavlinkEndpoint(Closing):
         config: EndpointConfig,
         params: Sequence[ParamSource] = (),
         takeoff_alt_param: str = "TKOFF_ALT",
+        *,
+        clock: Callable[[], float] = time.monotonic,
+        pause_clock: Callable[[], float] | None = None,
     ) -> None:
         self.config = config
+        impaired = config.uplink.active or config.downlink.active
+        seed = config.impairment_seed
+        self.radio = (
+            Radio(config.uplink, config.downlink, seed, clock, pause_clock) if impaired else None
+        )
         self.counters = LinkCounters()
         self._vehicle = vehicle
         self._sysid = config.system_id
@@ -211,13 +237,14 @@ class MavlinkEndpoint(Closing):
             ),
         )
         self._state = vehicle.state()
-        self._navigates = hasattr(vehicle, "nav_status")  # test doubles may fly velocity only
-        if self._navigates:
+        navigates = hasattr(vehicle, "nav_status")  # test doubles may fly velocity only
+        self._nav = cast(NavigatingVehicle, vehicle) if navigates else None
+        if self._nav is not None:
             # ArduCopter keeps home at mission seq 0 and ends a mission loitering in AUTO;
             # PX4 numbers from 0 and ends it in AUTO.LOITER.
-            vehicle.configure_missions(0 if self._px4 else 1, end_in_hold=self._px4)  # type: ignore[attr-defined]
+            self._nav.configure_missions(0 if self._px4 else 1, end_in_hold=self._px4)
         self.missions = MissionServer(
-            vehicle,  # type: ignore[arg-type]
+            cast(MissionVehicle, vehicle),
             self._mav,
             self._writer.send,
             origin=config.origin,
@@ -261,6 +288,12 @@ class MavlinkEndpoint(Closing):
             self._batch.clear()
 
     def _send_datagram(self, data: bytes) -> None:
+        if self.radio is not None:
+            self.radio.send(data)
+            return
+        self._sendto(data)
+
+    def _sendto(self, data: bytes) -> None:
         for target in self._targets:
             try:
                 self._sock.sendto(data, target)
@@ -278,14 +311,42 @@ class MavlinkEndpoint(Closing):
             try:
                 data = self._sock.recv(MAX_DATAGRAM_BYTES)
             except (BlockingIOError, InterruptedError):
-                return count
+                break
             except OSError as exc:  # e.g. ECONNREFUSED reported for an earlier send
                 logger.debug("sysid %d: recv error: %s", self._sysid, exc)
                 continue
             count += 1
-            for msg in self._parser.parse(data):
-                self._handle(msg)
+            if self.radio is None:
+                self._take(data)
+            else:
+                self._arrived(data)
+                self.radio.receive(data)
+        self._pump_radio()
         return count
+
+    def _take(self, data: bytes) -> None:
+        for msg in self._parser.parse(data):
+            self._handle(msg)
+
+    def _arrived(self, data: bytes) -> None:
+        """Note a setpoint at the antenna: lockstep waits for it to arrive, not to get through.
+
+        A tick names the setpoint the ground sent for its step; once the radio has it (or lost
+        it) the vehicle steps, flying it when the radio delivers it, as a real one would.
+        """
+        frame = first_frame(data)
+        if frame is not None and frame[0] in SETPOINT_IDS:
+            self.last_setpoint_seq = frame[1]
+            self.setpoints_received += 1
+
+    def _pump_radio(self) -> None:
+        """Hand on what the radio delivers by now, both ways."""
+        if self.radio is None:
+            return
+        for data in self.radio.received():
+            self._take(data)
+        for data in self.radio.sendable():
+            self._sendto(data)
 
     # ---- periodic ----------------------------------------------------------------------------
 
@@ -301,6 +362,7 @@ class MavlinkEndpoint(Closing):
         finally:
             self._flush_batch()
             self._batch = None
+        self._pump_radio()
 
     def _service(self, state: VehicleState, wall_s: float) -> None:
         self._state = state
@@ -308,8 +370,8 @@ class MavlinkEndpoint(Closing):
         if self._px4:
             self._offboard_loss(state)
         self.missions.service()
-        if self._navigates:
-            self._mission_progress(state)
+        if self._nav is not None:
+            self._mission_progress(self._nav, state)
         due = self.schedule.due(state.sim_time_s)
         wall_due = wall_s - self._last_heartbeat_wall_s >= HEARTBEAT_WALL_PERIOD_S
         changed = (state.mode, state.armed) != self._beat_status  # mode changes show at once
@@ -321,11 +383,11 @@ class MavlinkEndpoint(Closing):
             if msg_id != ids.HEARTBEAT:
                 self._writer.send(self._builder.build(msg_id, state))
 
-    def _mission_progress(self, state: VehicleState) -> None:
+    def _mission_progress(self, vehicle: NavigatingVehicle, state: VehicleState) -> None:
         """Hand the nav status to the builder; report reached items and a new current item."""
-        nav = self._vehicle.nav_status()  # type: ignore[attr-defined]
+        nav = vehicle.nav_status()
         self._builder.nav = nav
-        for seq in self._vehicle.mission_reached():  # type: ignore[attr-defined]
+        for seq in vehicle.mission_reached():
             self._writer.send(self._mav.mission_item_reached_encode(seq))
         if nav.mission_seq != self._mission_seq:
             self._mission_seq = nav.mission_seq
@@ -346,6 +408,8 @@ class MavlinkEndpoint(Closing):
         self._builder.restart()
         self.offboard.reset()
         self._latest = None
+        if self.radio is not None:
+            self.radio.restart()
 
     def _offboard_loss(self, state: VehicleState) -> None:
         if state.mode is not FlightMode.GUIDED:
@@ -367,7 +431,9 @@ class MavlinkEndpoint(Closing):
     def _fly_setpoint(self, decoded: DecodedSetpoint) -> CommandOutcome:
         sp = decoded.setpoint
         if isinstance(sp, PositionTarget):
-            return self._vehicle.set_target(sp)  # type: ignore[attr-defined]
+            if self._nav is None:
+                return Refused("Setpoint: this vehicle flies velocity only")
+            return self._nav.set_target(sp)
         return self._vehicle.set_velocity(sp)
 
     # ---- incoming ----------------------------------------------------------------------------
@@ -448,8 +514,9 @@ class MavlinkEndpoint(Closing):
             self.statustext("warning", reply.reason)
 
     def _on_setpoint(self, msg: Message) -> None:
-        self.last_setpoint_seq = msg.get_seq()
-        self.setpoints_received += 1
+        if self.radio is None:  # else counted at the antenna (_arrived)
+            self.last_setpoint_seq = msg.get_seq()
+            self.setpoints_received += 1
         is_global = msg.get_type() == "SET_POSITION_TARGET_GLOBAL_INT"
         state = self._state
         decoded = decode_target(
@@ -496,17 +563,10 @@ class MavlinkEndpoint(Closing):
         self.missions.on_item(msg, scaled)
 
     def _guided_goto(self, msg: Message, scaled: bool) -> None:
-        """ArduPilot's guided goto: fly to the item's position in GUIDED; one MISSION_ACK."""
-        p = (0.0, 0.0, 0.0, 0.0, float(msg.x), float(msg.y), msg.z)
-        here = self._vehicle.state().pos_enu_m
-        target = self._commander.goto.position(p, msg.frame, scaled=scaled, keep_missing=False)
-        outcome: CommandOutcome
-        if isinstance(target, Refused):
-            outcome = target
-        else:
-            if msg.current == GUIDED_ALTITUDE:
-                target = (here[0], here[1], target[2])
-            outcome = self._vehicle.goto(target)  # type: ignore[attr-defined]
+        """ArduPilot's guided goto (goto.GotoCommands.guided_goto); one MISSION_ACK."""
+        outcome = self._commander.goto.guided_goto(
+            msg.current, msg.frame, (msg.x, msg.y, msg.z), scaled
+        )
         result = MissionResult.ACCEPTED if isinstance(outcome, Accepted) else MissionResult.ERROR
         self._writer.send(
             self._mav.mission_ack_encode(
@@ -514,10 +574,10 @@ class MavlinkEndpoint(Closing):
             )
         )
         if isinstance(outcome, Refused):
-            self.statustext("warning", outcome.reason)
+            self.missions.tell(outcome.reason, (msg.get_srcSystem(), msg.get_srcComponent()))
 
     def _on_mission_set_current(self, msg: Message) -> None:
-        if self.missions.on_set_current(msg) and self._navigates:
+        if self.missions.on_set_current(msg) and self._nav is not None:
             self._mission_seq = -1  # MISSION_CURRENT goes out with the next pass
 
     def _send_param(self, entry: ParamEntry) -> None:
