@@ -1,7 +1,8 @@
 """A drone's MAVLink link counters as published on trisar/<fleet>/vehicle/<id>/stats.
 
 How many datagrams arrived and how many were dropped, by reason (bad CRC or length, bad prefix,
-truncated, unknown id, addressed elsewhere, invalid values, unsupported), plus messages sent.
+truncated, unknown id, addressed elsewhere, invalid values, unsupported, and on a signed link
+unsigned, bad signature, replayed), plus messages sent and, with an impaired radio, what it lost.
 """
 
 from __future__ import annotations
