@@ -12,13 +12,18 @@ from __future__ import annotations
 
 import statistics
 import time
+import uuid
 from pathlib import Path
 
+import numpy as np
 import pytest
 from pymavlink import mavutil
 
 from tests.integration.mission_helpers import run_trisar
+from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.link_impairment import LinkImpairment
 from trisar_gcs.episode.record import read_record
+from trisar_gcs.stack.stack import FleetStack, StackConfig
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
 PINGS = 200
@@ -93,3 +98,34 @@ def test_default_mission_completes_over_a_lossy_slow_radio_in_realtime(tmp_path:
     assert link["up"]["loss"] == link["down"]["loss"] == 0.1
     assert link["up"]["latency_ms"] == link["down"]["latency_ms"] == 100.0
     assert "Failsafe" not in done.stderr, done.stderr[-2000:]
+
+
+def test_lockstep_over_a_lossy_radio_is_reproducible_across_a_reset() -> None:
+    """The same seed gives bit-identical flights: fresh, and after a sim reset of the fleet."""
+    config = StackConfig(
+        fleet=f"radio{uuid.uuid4().hex[:8]}",
+        spawns_enu_m=((-3.0, 2.0, 0.0), (-3.0, -2.0, 0.0)),
+        origin=GeodeticOrigin(-35.363261, 149.165230, 584.0),
+        link_up=LinkImpairment(loss=0.2, latency_s=0.15, jitter_s=0.05),
+        link_down=LinkImpairment(loss=0.1, latency_s=0.1),
+        link_seed=5,
+    )
+    start = np.array([(-3.0, 2.0, 10.0), (-3.0, -2.0, 10.5)])
+    vel = np.array([(1.5, -0.7, 0.3), (-0.4, 1.1, -0.2)])
+
+    def episode(stack: FleetStack) -> list[np.ndarray]:
+        fleet = stack.episode_fleet(("UAV_1", "UAV_2"), land_at_finish=False)
+        track = [np.asarray(fleet.bring_to_start(start).pos_enu_m)]
+        for _ in range(40):
+            fleet.send_setpoints(vel)
+            track.append(np.asarray(fleet.step().pos_enu_m))
+        return track
+
+    with FleetStack(config) as stack:
+        fresh = episode(stack)
+        stack.reset("again")
+        again = episode(stack)
+    assert len(fresh) == len(again)
+    for k, (a, b) in enumerate(zip(fresh, again, strict=True)):
+        assert np.array_equal(a, b), f"step {k}: {a} != {b}"
+    assert np.linalg.norm(fresh[-1] - start) > 3.0  # it really flew, setpoints got through

@@ -102,7 +102,11 @@ class ImpairedPipe:
         return out
 
     def restart(self) -> None:
-        """Forget the line's timing after the clock moved back (a sim reset); keep what waits."""
+        """Start over from the seed after a sim reset moved the clock back; keep what waits.
+
+        So an episode after a reset meets the same losses and jitter as a fresh fleet's first.
+        """
+        self._rngs.clear()
         self._line_free_s = -float("inf")
         self._last_due_s = -float("inf")
         for item in self._queue:
