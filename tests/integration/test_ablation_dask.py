@@ -8,18 +8,16 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
+from tests.dask_cluster import Cluster, dask_cluster
 from tests.records import assert_same_study
-from trisar_fleet.contract.free_ports import free_port
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
 
@@ -27,70 +25,10 @@ SEED = 4242
 EPISODES = 3  # per variant: 12 episodes, enough for a kill to land mid-study
 
 
-@dataclass
-class Cluster:
-    address: str
-    scheduler: subprocess.Popen[bytes]
-    workers: list[subprocess.Popen[bytes]]
-
-
-def _spawn(module: str, *args: str, log: Path) -> subprocess.Popen[bytes]:
-    with log.open("wb") as f:
-        return subprocess.Popen(
-            [sys.executable, "-m", module, *args], stdout=f, stderr=subprocess.STDOUT
-        )
-
-
-def _wait_for_workers(address: str, n: int) -> None:
-    from distributed import Client
-
-    with Client(address, timeout=30) as client:
-        client.wait_for_workers(n, timeout=60)
-
-
 @pytest.fixture
 def cluster(tmp_path: Path) -> Iterator[Cluster]:
-    port = free_port(socket.SOCK_STREAM)
-    address = f"tcp://127.0.0.1:{port}"
-    procs: list[subprocess.Popen[bytes]] = []
-    try:
-        scheduler = _spawn(
-            "distributed.cli.dask_scheduler",
-            "--host",
-            "127.0.0.1",
-            "--port",
-            str(port),
-            "--no-dashboard",
-            log=tmp_path / "scheduler.log",
-        )
-        procs.append(scheduler)
-        workers = []
-        for i in range(2):
-            worker_port = free_port(socket.SOCK_STREAM)
-            workers.append(
-                _spawn(
-                    "distributed.cli.dask_worker",
-                    address,
-                    "--nthreads",
-                    "1",
-                    "--no-nanny",
-                    "--no-dashboard",
-                    "--host",
-                    "127.0.0.1",
-                    "--worker-port",
-                    str(worker_port),
-                    "--local-directory",
-                    str(tmp_path / f"worker-{i}"),
-                    log=tmp_path / f"worker-{i}.log",
-                )
-            )
-        procs.extend(workers)
-        _wait_for_workers(address, 2)
-        yield Cluster(address, scheduler, workers)
-    finally:
-        for p in procs:
-            p.kill()
-            p.wait(timeout=10)
+    with dask_cluster(tmp_path) as running:
+        yield running
 
 
 def _ablation(out: Path, episodes: int, *extra: str) -> list[str]:
@@ -111,15 +49,21 @@ def _ablation(out: Path, episodes: int, *extra: str) -> list[str]:
     ]
 
 
+# Dask's own knob for how long the client waits to (re)connect: 30 s by default, short here
+ENV = {**os.environ, "DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "5s"}
+
+
 def _run(cmd: list[str]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=150)
+    return subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=150, env=ENV)
 
 
 def _kill_after_first_episode(
     cmd: list[str], out: Path, victim: subprocess.Popen[bytes]
 ) -> subprocess.CompletedProcess[str]:
     """Run the study and SIGKILL `victim` once the first episode is in the study folder."""
-    study = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    study = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV
+    )
     try:
         deadline = time.monotonic() + 60
         episodes = out / "episodes"

@@ -1,4 +1,4 @@
-"""`trisar ablation` on the JSBSim stack: drone processes reset between episodes, exact repeats."""
+"""`trisar ablation` on the JSBSim stack: fleets reset between episodes, exact repeats on Dask."""
 
 from __future__ import annotations
 
@@ -9,12 +9,13 @@ from pathlib import Path
 
 import pytest
 
+from tests.dask_cluster import dask_cluster
 from tests.records import assert_same_study, summary_rows
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(300)]
 
 
-def _study(out: Path) -> list[dict[str, str]]:
+def _study(out: Path, *where: str) -> list[dict[str, str]]:
     cmd = [
         sys.executable,
         "-m",
@@ -22,12 +23,11 @@ def _study(out: Path) -> list[dict[str, str]]:
         "ablation",
         "--episodes",
         "1",
-        "--jobs",
-        "1",
         "--seed",
         "99",
         "--out",
         str(out),
+        *where,
     ]  # default backend: jsbsim
     done = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=240)
     assert done.returncode == 0, done.stderr[-2000:]
@@ -35,7 +35,7 @@ def _study(out: Path) -> list[dict[str, str]]:
 
 
 def test_jsbsim_study_runs_on_reused_fleets_and_repeats_exactly(tmp_path: Path) -> None:
-    first = _study(tmp_path / "a")
+    first = _study(tmp_path / "a", "--jobs", "1")
     assert len(first) == 4 and all(r["completed"] == "True" for r in first)
     records = [json.loads(p.read_text()) for p in (tmp_path / "a" / "episodes").glob("*/*.json")]
     assert {r["backend"] for r in records} == {"jsbsim"}
@@ -48,6 +48,7 @@ def test_jsbsim_study_runs_on_reused_fleets_and_repeats_exactly(tmp_path: Path) 
             [],
         )
         assert info["start_phase"]["steps"] > 0 and info["timing"]["episode_sim_s"] > 0
-    second = _study(tmp_path / "b")
+    with dask_cluster(tmp_path, n_workers=2) as cluster:  # the repeat on two Dask workers' fleets
+        second = _study(tmp_path / "b", "--dask-scheduler", cluster.address)
     assert second == first  # less its wall-clock column, as every record below
     assert_same_study(tmp_path / "a", tmp_path / "b")

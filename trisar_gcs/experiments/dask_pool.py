@@ -37,7 +37,6 @@ except ImportError:  # the dask extra is not installed: DaskPool says so
 
 logger = logging.getLogger(__name__)
 
-CONNECT_TIMEOUT_S = 10.0  # to connect, and to reconnect before the study stops
 EpisodeFiles = dict[str, bytes]  # path inside the episode directory -> content
 
 
@@ -117,7 +116,7 @@ class DaskPool:
     def _connect(self) -> Any:
         address = self._config.dask_scheduler
         try:
-            return Client(address, timeout=CONNECT_TIMEOUT_S)
+            return Client(address)  # connect/reconnect wait: distributed.comm.timeouts.connect
         except (OSError, TimeoutError) as exc:
             raise StudyError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
 
