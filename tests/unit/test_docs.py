@@ -39,8 +39,12 @@ PAGES = (
     "avoidance.md",
     "missions.md",
     "trust.md",
+    "testing.md",
+    "dask.md",
     "extending.md",
     "trust.md",
+    "testing.md",
+    "dask.md",
 )
 WRITTEN_BY_THE_CODE = frozenset(
     {"report.md", "extended.md"}
