@@ -10,9 +10,10 @@ item just taken is a late duplicate and is ignored); any refused item or plan en
 and leaves the stored list exactly as it was.
 
 Requests: clients differ in what they answer. MAVSDK answers only MISSION_REQUEST_INT (and nacks
-MISSION_REQUEST with UNSUPPORTED), DroneKit only MISSION_REQUEST. The vehicle asks with
-MISSION_REQUEST_INT unless the client already spoke the legacy messages, alternates the two while
-no item has come, and then keeps to the one the client answered.
+MISSION_REQUEST with UNSUPPORTED), DroneKit only MISSION_REQUEST (with either item kind). The
+vehicle asks with MISSION_REQUEST_INT unless the client downloaded with MISSION_REQUEST before,
+alternates the two while no item has come, then keeps asking the way that was answered; a nack
+UNSUPPORTED of MISSION_REQUEST switches to _INT.
 
 Timing is link time (time.monotonic, injected): a transfer is between two programs and must time
 out in lockstep too, where sim time stands still while the ground station uploads.
@@ -200,7 +201,6 @@ class MissionServer:
     def on_item(self, msg: Message, scaled: bool) -> None:
         """MISSION_ITEM(_INT) of an upload (current = 2 / 3 goto is the endpoint's)."""
         partner = (msg.get_srcSystem(), msg.get_srcComponent())
-        (self._legacy.discard if scaled else self._legacy.add)(partner)
         up = self.upload
         if up is None or up.partner != partner or msg.mission_type != up.mission_type:
             self._counters.unsupported += 1
@@ -223,9 +223,8 @@ class MissionServer:
             self._ack(partner, int(up.mission_type), item.result, item.reason)
             return
         up.items.append(item)
-        up.answered = True
-        up.use_int = scaled
-        up.tries = 0
+        up.answered = True  # keep asking the way just answered (DroneKit answers the legacy
+        up.tries = 0  # request with MISSION_ITEM_INT: the item's kind says nothing of it)
         if len(up.items) < up.count:
             self._request(up)
             return
@@ -268,7 +267,7 @@ class MissionServer:
         partner = (msg.get_srcSystem(), msg.get_srcComponent())
         if up is None or up.partner != partner:
             return
-        if msg.type == MissionResult.UNSUPPORTED and not up.use_int and not up.answered:
+        if msg.type == MissionResult.UNSUPPORTED and not up.use_int:
             up.use_int = True  # MAVSDK's way of asking for MISSION_REQUEST_INT
             self._request(up)
             return

@@ -121,3 +121,15 @@ def test_unsupported_nack_asks_for_int_and_silence_cancels() -> None:
     ack = rig.sent[-1]
     assert ack.type == mavlink2.MAV_MISSION_OPERATION_CANCELLED
     assert rig.vehicle.store.items(MissionType.MISSION) == ()
+
+
+def test_a_legacy_request_answered_with_an_int_item_stays_legacy() -> None:
+    rig = Rig()  # DroneKit: downloads with MISSION_REQUEST, uploads the _INT items it got
+    rig.server.on_request(rig.recv(rig._client.mission_request_encode(1, 1, 0, 0)), legacy=True)
+    rig.kinds()
+    rig.server.on_count(rig.recv(rig._client.mission_count_encode(1, 1, 2, 0)))
+    assert rig.kinds() == ["MISSION_REQUEST"]
+    rig.server.on_item(rig.item(0, legacy=False), scaled=True)
+    assert rig.kinds() == ["MISSION_REQUEST"]
+    rig.server.on_item(rig.item(1, legacy=False), scaled=True)
+    assert rig.sent[-1].type == mavlink2.MAV_MISSION_ACCEPTED
