@@ -73,6 +73,7 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         link_up=args.link_up or PERFECT_LINK,
         link_down=args.link_down or PERFECT_LINK,
         link_seed=args.link_seed,
+        serial=args.serial,
     )
 
 

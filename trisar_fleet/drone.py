@@ -87,6 +87,7 @@ class DroneConfig:
     link_up: LinkImpairment = PERFECT_LINK  # the radio, ground to vehicle (docs/trust.md)
     link_down: LinkImpairment = PERFECT_LINK  # and vehicle to ground
     link_seed: int = 0
+    serial: tuple[str, int] | None = None  # (device, baud): MAVLink over a serial line
 
     def __post_init__(self) -> None:
         if self.cpu is not None and self.cpu not in os.sched_getaffinity(0):
@@ -158,6 +159,7 @@ class Drone:
                 uplink=config.link_up,
                 downlink=config.link_down,
                 impairment_seed=config.link_seed,
+                serial=config.serial,
             ),
             params=params,
             clock=self._radio_clock(),

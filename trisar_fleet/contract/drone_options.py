@@ -25,6 +25,7 @@ from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.contract.link_impairment import LinkImpairment
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST
+from trisar_fleet.contract.serial_port import parse_serial
 from trisar_fleet.contract.signing import SIGNING_KEY_HELP, signing_key_arg
 
 DEFAULT_LOOP_HZ = 50.0
@@ -200,6 +201,15 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         SIGNING_KEY_HELP,
         metavar="FILE",
         fleet_wide=True,
+    ),
+    DroneOption(
+        "--serial",
+        argtype(parse_serial, "serial link"),
+        None,
+        "speak MAVLink over this serial device instead of UDP, as a flight controller's "
+        "telemetry port: DEVICE,BAUD (e.g. /dev/ttyUSB0,57600; default: UDP)",
+        render=lambda s: f"{s[0]},{s[1]}",
+        metavar="DEVICE,BAUD",
     ),
     DroneOption(
         "--link-up",

@@ -104,7 +104,10 @@ class LinkCounters:
 class FrameParser:
     """Decode MAVLink 1/2 frames from independent datagrams, counting whatever is not clean."""
 
-    def __init__(self, counters: LinkCounters, signing: LinkSigning | None = None) -> None:
+    def __init__(
+        self, counters: LinkCounters, signing: LinkSigning | None = None, *, stream: bool = False
+    ) -> None:
+        self._stream = stream  # a serial line: frames straddle reads, the parser keeps state
         self._mav = SigningMAVLink(None)
         self._mav.robust_parsing = True
         self._counters = counters
@@ -115,13 +118,14 @@ class FrameParser:
         """Return the clean messages of one datagram; count and drop everything else."""
         counters = self._counters
         counters.datagrams += 1
-        if not datagram or datagram[0] not in _MAGICS:  # a sender's datagram starts a frame
-            counters.bad_prefix += 1
-            return []
         mav = self._mav
-        mav.buf = bytearray()
-        mav.buf_index = 0
-        mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
+        if not self._stream:
+            if not datagram or datagram[0] not in _MAGICS:  # a datagram starts with a frame
+                counters.bad_prefix += 1
+                return []
+            mav.buf = bytearray()
+            mav.buf_index = 0
+            mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
         out: list[Message] = []
         try:
             msgs = mav.parse_buffer(datagram) or []
@@ -142,7 +146,7 @@ class FrameParser:
                 counters.unknown_ids += 1
             else:
                 out.append(msg)
-        if mav.buf_len() > 0:
+        if mav.buf_len() > 0 and not self._stream:
             counters.truncated += 1
         counters.messages += len(out)
         return out

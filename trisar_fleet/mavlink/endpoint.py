@@ -29,6 +29,7 @@ from trisar_fleet.contract.frames import GeodeticOrigin
 from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
 from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
+from trisar_fleet.contract.serial_port import SerialPort
 from trisar_fleet.contract.signing import SETUP_SIGNING_ID
 from trisar_fleet.mavlink import schedule as ids
 from trisar_fleet.mavlink.codec import (
@@ -150,6 +151,7 @@ class EndpointConfig:
     shared_gcs: tuple[str, int] | None = None
     tlog_path: Path | None = None
     signing_key: bytes | None = None  # the 32-byte secret; None: no signing
+    serial: tuple[str, int] | None = None  # (device, baud): MAVLink over this serial line
     uplink: LinkImpairment = PERFECT_LINK  # ground to vehicle
     downlink: LinkImpairment = PERFECT_LINK  # vehicle to ground
     impairment_seed: int = 0
@@ -204,9 +206,10 @@ class MavlinkEndpoint(Closing):
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECV_BUFFER_BYTES)
         self._sock.bind((config.host, 0))
         self._sock.setblocking(False)
+        self._serial = SerialPort(*config.serial) if config.serial else None
         self._tlog = TlogWriter(config.tlog_path) if config.tlog_path else None
         self.signing = LinkSigning(config.signing_key)
-        self._parser = FrameParser(self.counters, self.signing)
+        self._parser = FrameParser(self.counters, self.signing, stream=self._serial is not None)
         self._writer = FrameWriter(self._sysid, self._emit, self.counters, self.signing)
         self._mav = self._writer.mav
         modes = mode_table(config.personality)
@@ -269,7 +272,7 @@ class MavlinkEndpoint(Closing):
 
     def fileno(self) -> int:
         """Return the socket's descriptor, for select()."""
-        return self._sock.fileno()
+        return (self._serial or self._sock).fileno()
 
     def _emit(self, frame: bytes) -> None:
         if self._tlog is not None:
@@ -294,6 +297,9 @@ class MavlinkEndpoint(Closing):
         self._sendto(data)
 
     def _sendto(self, data: bytes) -> None:
+        if self._serial is not None:
+            self._serial.write(data)
+            return
         for target in self._targets:
             try:
                 self._sock.sendto(data, target)
@@ -309,12 +315,14 @@ class MavlinkEndpoint(Closing):
         count = 0
         while count < max_datagrams:
             try:
-                data = self._sock.recv(MAX_DATAGRAM_BYTES)
+                data = self._read()
             except (BlockingIOError, InterruptedError):
                 break
             except OSError as exc:  # e.g. ECONNREFUSED reported for an earlier send
                 logger.debug("sysid %d: recv error: %s", self._sysid, exc)
                 continue
+            if data is None:
+                break
             count += 1
             if self.radio is None:
                 self._take(data)
@@ -323,6 +331,12 @@ class MavlinkEndpoint(Closing):
                 self.radio.receive(data)
         self._pump_radio()
         return count
+
+    def _read(self) -> bytes | None:
+        """Return one datagram (or the serial bytes waiting); None or BlockingIOError: none."""
+        if self._serial is not None:
+            return self._serial.read()
+        return self._sock.recv(MAX_DATAGRAM_BYTES)
 
     def _take(self, data: bytes) -> None:
         for msg in self._parser.parse(data):
@@ -661,6 +675,8 @@ class MavlinkEndpoint(Closing):
     def close(self) -> None:
         """Close the socket and the tlog; safe to call twice."""
         self._sock.close()
+        if self._serial is not None:
+            self._serial.close()
         if self._tlog is not None:
             self._tlog.close()
 

@@ -41,7 +41,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         type=mavlink_url,
         required=True,
         metavar="URL",
-        help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT",
+        help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or DEVICE,BAUD",
     )
     parser.add_argument(
         "--fleet",

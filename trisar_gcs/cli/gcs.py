@@ -38,7 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         action="append",
         required=True,
         metavar="URL",
-        help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT, "
+        help="vehicle link udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or DEVICE,BAUD, "
         "one per vehicle in agent order (repeatable)",
     )
     parser.add_argument(

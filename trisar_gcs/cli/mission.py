@@ -52,7 +52,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             type=mavlink_url,
             default=DEFAULT_URL,
             metavar="URL",
-            help="vehicle link, pymavlink style (udpin:HOST:PORT, udpout:, tcp:; "
+            help="vehicle link, pymavlink style (udpin:HOST:PORT, udpout:, tcp:, DEVICE,BAUD; "
             "default %(default)s, vehicle 1 of `trisar fleet up`)",
         )
         action.add_argument(

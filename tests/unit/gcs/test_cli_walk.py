@@ -28,7 +28,7 @@ BAD_VALUES: dict[str, list[str]] = {
     "number": NOT_A_NUMBER,
     "rate": [*NOT_A_NUMBER, "0.5", "5000"],
     "log_level": ["LOUD"],
-    "MAVLink URL": ["foo:bar", "udpin:127.0.0.1:99999"],
+    "MAVLink URL": ["foo:bar", "udpin:127.0.0.1:99999", "/dev/ttyUSB0,12345"],
     "zenoh endpoint": ["127.0.0.1:7447", "tcp/nohost"],
     "signing_key_arg": ["/nonexistent/key"],
     "origin": ["1,2", "91,0,0", "0,0,nan"],
@@ -40,6 +40,7 @@ BAD_VALUES: dict[str, list[str]] = {
     "Personality": ["bogus"],
     "ClockMode": ["bogus"],
     "link impairment": ["loss=2", "speed=1", "latency_ms=x"],
+    "serial link": ["/dev/ttyUSB0", "ttyUSB0,57600", "/dev/ttyUSB0,12345"],
 }
 UNCHECKED_TYPES = {"str", "Path"}  # free text and paths: checked when used (see RUN_CASES)
 FILL = {  # valid values for required arguments, so only the option under test is wrong
