@@ -203,3 +203,15 @@ def test_the_readme_quick_start_is_what_ci_runs() -> None:
     for installed in re.findall(r"python3 -m pip install --quiet ([^#\n]+)", ci):
         assert f"pip install {installed.strip()}" in install, installed
     assert tests == "pytest" and ci.rstrip().endswith("pytest")
+
+
+def test_the_readme_names_every_trisar_command() -> None:
+    import argparse
+
+    from trisar_gcs.cli.main import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    readme = _read(ROOT / "README.md")
+    missing = [name for name in sub.choices if f"`{name}`" not in readme]
+    assert not missing, f"README's tour does not name {missing}"
