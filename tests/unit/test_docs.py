@@ -213,5 +213,9 @@ def test_the_readme_names_every_trisar_command() -> None:
     parser = build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     readme = _read(ROOT / "README.md")
-    missing = [name for name in sub.choices if f"`{name}`" not in readme]
-    assert not missing, f"README's tour does not name {missing}"
+    listed = re.search(r"`trisar --help` lists every command \(([^)]*)\)", readme)
+    assert listed, "README's tour lost its list of commands"
+    named = set(re.findall(r"`([\w-]+)`", listed.group(1)))
+    assert named == set(sub.choices), (
+        f"README lists {sorted(named)}, the CLI has {sorted(sub.choices)}"
+    )
