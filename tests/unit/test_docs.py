@@ -39,8 +39,12 @@ PAGES = (
     "avoidance.md",
     "missions.md",
     "trust.md",
+    "testing.md",
+    "dask.md",
     "extending.md",
     "trust.md",
+    "testing.md",
+    "dask.md",
 )
 WRITTEN_BY_THE_CODE = frozenset(
     {"report.md", "extended.md"}
@@ -199,3 +203,19 @@ def test_the_readme_quick_start_is_what_ci_runs() -> None:
     for installed in re.findall(r"python3 -m pip install --quiet ([^#\n]+)", ci):
         assert f"pip install {installed.strip()}" in install, installed
     assert tests == "pytest" and ci.rstrip().endswith("pytest")
+
+
+def test_the_readme_names_every_trisar_command() -> None:
+    import argparse
+
+    from trisar_gcs.cli.main import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    readme = _read(ROOT / "README.md")
+    listed = re.search(r"`trisar --help` lists every command \(([^)]*)\)", readme)
+    assert listed, "README's tour lost its list of commands"
+    named = set(re.findall(r"`([\w-]+)`", listed.group(1)))
+    assert named == set(sub.choices), (
+        f"README lists {sorted(named)}, the CLI has {sorted(sub.choices)}"
+    )
