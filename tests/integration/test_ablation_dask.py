@@ -18,6 +18,7 @@ import pytest
 
 from tests.dask_cluster import Cluster, dask_cluster
 from tests.records import assert_same_study
+from trisar_gcs.cli.main import EXIT_INTERRUPTED
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
 
@@ -57,10 +58,13 @@ def _run(cmd: list[str]) -> subprocess.CompletedProcess[str]:
     return subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=150, env=ENV)
 
 
-def _kill_after_first_episode(
-    cmd: list[str], out: Path, victim: subprocess.Popen[bytes]
+def _signal_after_first_episode(
+    cmd: list[str],
+    out: Path,
+    victim: subprocess.Popen[bytes] | None,
+    sig: signal.Signals = signal.SIGKILL,
 ) -> subprocess.CompletedProcess[str]:
-    """Run the study and SIGKILL `victim` once the first episode is in the study folder."""
+    """Run the study and send `sig` to `victim` (None: the study) once an episode is recorded."""
     study = subprocess.Popen(
         cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV
     )
@@ -71,11 +75,20 @@ def _kill_after_first_episode(
             if episodes.is_dir() and any(not p.name.startswith(".") for p in episodes.iterdir()):
                 break
             time.sleep(0.01)
-        os.kill(victim.pid, signal.SIGKILL)
+        os.kill(study.pid if victim is None else victim.pid, sig)
         stdout, stderr = study.communicate(timeout=150)
     finally:
         study.kill()
     return subprocess.CompletedProcess(cmd, study.returncode, stdout, stderr)
+
+
+def _study_plugins(address: str) -> list[str]:
+    """The study plugins (each holding a fleet) still registered on the cluster's workers."""
+    from distributed import Client
+
+    with Client(address, timeout=30) as client:
+        names = client.run(lambda dask_worker: list(dask_worker.plugins))
+    return [n for worker in names.values() for n in worker if n.startswith("trisar-study-")]
 
 
 @pytest.fixture(scope="module")
@@ -94,6 +107,20 @@ def test_dask_study_equals_the_local_one(cluster: Cluster, local: Path, tmp_path
     assert "12 run, 0 failed" in done.stdout and "ETA" in done.stderr
     assert_same_study(local, dask)  # summary, records and trajectories, less wall time
     assert not list((dask / "episodes").glob(".tmp-*"))
+    assert _study_plugins(cluster.address) == []  # every worker closed its fleet
+
+
+def test_ctrl_c_closes_the_fleets_and_the_study_resumes(
+    cluster: Cluster, local: Path, tmp_path: Path
+) -> None:
+    dask = tmp_path / "dask"
+    cmd = _ablation(dask, EPISODES, "--dask-scheduler", cluster.address)
+    done = _signal_after_first_episode(cmd, dask, None, signal.SIGINT)
+    assert done.returncode == EXIT_INTERRUPTED, done.stderr[-2000:]
+    assert _study_plugins(cluster.address) == []
+    resumed = _run(cmd)
+    assert resumed.returncode == 0, resumed.stderr
+    assert_same_study(local, dask)
 
 
 def test_a_worker_killed_mid_study_costs_no_episode(
@@ -101,7 +128,7 @@ def test_a_worker_killed_mid_study_costs_no_episode(
 ) -> None:
     dask = tmp_path / "dask"
     cmd = _ablation(dask, EPISODES, "--dask-scheduler", cluster.address)
-    done = _kill_after_first_episode(cmd, dask, cluster.workers[0])
+    done = _signal_after_first_episode(cmd, dask, cluster.workers[0])
     assert done.returncode == 0, done.stderr
     assert cluster.workers[0].poll() is not None  # it really died mid-study
     assert_same_study(local, dask)
@@ -112,7 +139,7 @@ def test_a_lost_scheduler_stops_the_study_resumably(
 ) -> None:
     out = tmp_path / "study"
     cmd = _ablation(out, EPISODES, "--dask-scheduler", cluster.address)
-    done = _kill_after_first_episode(cmd, out, cluster.scheduler)
+    done = _signal_after_first_episode(cmd, out, cluster.scheduler)
     assert done.returncode == 1
     errors = [line for line in done.stderr.splitlines() if line.startswith("trisar ablation:")]
     assert len(errors) == 1 and "lost the Dask scheduler" in errors[0], done.stderr[-2000:]

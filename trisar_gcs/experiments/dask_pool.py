@@ -13,6 +13,7 @@ worker flies which episode does not change any result. Needs the `dask` extra.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import shutil
@@ -53,35 +54,51 @@ class StudyFleetsPlugin(WorkerPlugin):  # type: ignore[misc,valid-type]
         self._scratch = Path(worker.local_directory) / f"trisar-study-{self.token}"
         (self._scratch / EPISODES_DIR).mkdir(parents=True, exist_ok=True)
         self._index = int(worker.port)  # unique among the workers of one host
+        self._retired = False
 
     def teardown(self, worker: Any) -> None:
-        """Close the fleet (drone processes, sessions) and drop the scratch directory."""
-        with self._lock:
-            if self._fleets is not None:
-                self._fleets.close()
-                self._fleets = None
-            shutil.rmtree(self._scratch, ignore_errors=True)
+        """Close the fleet now, or, mid-episode, as soon as that episode ends (never blocks)."""
+        self._retired = True
+        if self._lock.acquire(blocking=False):
+            try:
+                self._close()
+            finally:
+                self._lock.release()
+
+    def _close(self) -> None:
+        """Stop the fleet (drone processes, sessions) and drop the scratch directory."""
+        if self._fleets is not None:
+            self._fleets.close()
+            self._fleets = None
+        shutil.rmtree(self._scratch, ignore_errors=True)
 
     def run(self, job: dict[str, Any]) -> tuple[dict[str, Any], EpisodeFiles]:
         """Run one episode through run_job; return its answer and its files."""
+        with self._lock:
+            try:
+                return self._run(job)
+            finally:
+                if self._retired:  # the study ended or the worker is leaving mid-episode
+                    self._close()
+
+    def _run(self, job: dict[str, Any]) -> tuple[dict[str, Any], EpisodeFiles]:
         from trisar_gcs.backends import BACKENDS
         from trisar_gcs.experiments.worker import run_job
 
-        with self._lock:
-            if self._fleets is None:
-                log_dir = self._scratch / "logs"
-                log_dir.mkdir(exist_ok=True)
-                slot = worker_slot(self.token, self._index, self.n_agents, log_dir, set())
-                study_fleets = BACKENDS[self.backend].study_fleets
-                assert study_fleets is not None  # the parser offers study backends only
-                self._fleets = study_fleets(self.scenario, slot)
-            answer = run_job(job, self.scenario, self._fleets, self.backend, self._scratch)
-            done = self._scratch / EPISODES_DIR / str(job["name"])
-            files = {}
-            if answer["ok"]:
-                files = {p.name: p.read_bytes() for p in sorted(done.iterdir()) if p.is_file()}
-            shutil.rmtree(done, ignore_errors=True)
-            return answer, files
+        if self._fleets is None:
+            log_dir = self._scratch / "logs"
+            log_dir.mkdir(exist_ok=True)
+            slot = worker_slot(self.token, self._index, self.n_agents, log_dir, set())
+            study_fleets = BACKENDS[self.backend].study_fleets
+            assert study_fleets is not None  # the parser offers study backends only
+            self._fleets = study_fleets(self.scenario, slot)
+        answer = run_job(job, self.scenario, self._fleets, self.backend, self._scratch)
+        done = self._scratch / EPISODES_DIR / str(job["name"])
+        files = {}
+        if answer["ok"]:
+            files = {p.name: p.read_bytes() for p in sorted(done.iterdir()) if p.is_file()}
+        shutil.rmtree(done, ignore_errors=True)
+        return answer, files
 
 
 def run_on_worker(job: dict[str, Any], plugin_name: str) -> tuple[dict[str, Any], EpisodeFiles]:
@@ -153,7 +170,6 @@ class DaskPool:
                 answer, files = future.result()
                 self._record(job, answer, files)
                 left.discard(job.name)
-            client.unregister_worker_plugin(plugin_name)  # closes every worker's fleet
         except Exception as exc:
             if not _scheduler_gone(client):
                 raise
@@ -162,7 +178,10 @@ class DaskPool:
                 f"({type(exc).__name__}); {len(left)} episodes not run, "
                 "every finished one is kept: re-run the same command to resume"
             ) from None
-        finally:
+        finally:  # also on Ctrl-C: no fleet is left running on the workers
+            if client.status == "running":
+                with contextlib.suppress(Exception):
+                    client.unregister_worker_plugin(plugin_name)
             client.close(timeout=5)
 
 
