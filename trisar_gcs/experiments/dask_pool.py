@@ -23,6 +23,7 @@ import uuid
 from pathlib import Path
 from typing import Any
 
+from trisar_gcs.backends import BACKENDS
 from trisar_gcs.experiments.errors import StudyError
 from trisar_gcs.experiments.progress import ProgressBar
 from trisar_gcs.experiments.runner import StudyConfig, job_message, worker_slot
@@ -31,7 +32,7 @@ from trisar_gcs.experiments.worker import EPISODES_DIR, TMP_PREFIX
 from trisar_gcs.mission.scenario import Scenario, load_scenario
 
 try:
-    from distributed import Client, WorkerPlugin, as_completed, get_worker
+    from distributed import Client, WorkerPlugin, get_worker, wait
 except ImportError:  # the dask extra is not installed: DaskPool says so
     Client = None  # type: ignore[assignment,misc]
     WorkerPlugin = object  # type: ignore[assignment,misc]
@@ -82,7 +83,6 @@ class StudyFleetsPlugin(WorkerPlugin):  # type: ignore[misc,valid-type]
                     self._close()
 
     def _run(self, job: dict[str, Any]) -> tuple[dict[str, Any], EpisodeFiles]:
-        from trisar_gcs.backends import BACKENDS
         from trisar_gcs.experiments.worker import run_job
 
         if self._fleets is None:
@@ -148,6 +148,30 @@ class DaskPool:
         self._bar.advance(ok=bool(answer["ok"]))
         self._bar.draw()
 
+    def _collect(self, futures: dict[Any, EpisodeJob], left: set[str]) -> None:
+        """Record results as they come; stop if none came for longer than an episode may take."""
+        backend = BACKENDS[self._config.backend]
+        stall_s = backend.ready_timeout_s + backend.episode_timeout_s  # fleet start + one episode
+        pending, last = set(futures), time.monotonic()
+        while pending:
+            try:
+                done, pending = wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                if time.monotonic() - last > stall_s:
+                    raise StudyError(
+                        f"no episode finished on the Dask cluster at {self._config.dask_scheduler} "
+                        f"for {stall_s:.0f} s (no workers, or they hang: see their logs); "
+                        "re-run the same command to resume"
+                    ) from None
+                self._bar.draw()
+                continue
+            for future in done:
+                job = futures[future]
+                answer, files = future.result()
+                self._record(job, answer, files)
+                left.discard(job.name)
+            last = time.monotonic()
+
     def run(self) -> None:
         """Run every job on the cluster; a lost scheduler stops the study, resumable."""
         token = uuid.uuid4().hex[:6]
@@ -165,11 +189,7 @@ class DaskPool:
                 ): j
                 for j in self._todo
             }
-            for future in as_completed(futures):
-                job = futures[future]
-                answer, files = future.result()
-                self._record(job, answer, files)
-                left.discard(job.name)
+            self._collect(futures, left)
         except Exception as exc:
             if not _scheduler_gone(client):
                 raise
