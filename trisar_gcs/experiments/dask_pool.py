@@ -86,7 +86,7 @@ class StudyFleetsPlugin(WorkerPlugin):  # type: ignore[misc,valid-type]
         from trisar_gcs.experiments.worker import run_job
 
         if self._fleets is None:
-            log_dir = self._scratch / "logs"
+            log_dir = self._scratch.with_name(f"{self._scratch.name}-logs")  # outlives the study
             log_dir.mkdir(exist_ok=True)
             slot = worker_slot(self.token, self._index, self.n_agents, log_dir, set())
             study_fleets = BACKENDS[self.backend].study_fleets

@@ -5,7 +5,8 @@ Layout of DIR: `study.json` (master seed, scenario and its hash, backend), `epis
 once complete, renamed from `episodes/.tmp-*`), `summary.csv`, `report.md`, the figures, and
 `logs/worker-J.log`. Resuming skips every planned episode whose record exists; stale temp dirs
 of a killed run are removed. Each worker gets its own fleet name, MAVLink port block and Zenoh
-endpoint, so parallel fleets never cross. Every wait is bounded.
+endpoint, so parallel fleets never cross. Every wait is bounded. With `dask_scheduler` set the
+same episodes run on a Dask cluster instead (dask_pool.py).
 """
 
 from __future__ import annotations
