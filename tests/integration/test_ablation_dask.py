@@ -1,7 +1,8 @@
 """`trisar ablation --dask-scheduler`: a real scheduler and two workers on 127.0.0.1.
 
-The same seeds give the same study as the local pool; a worker killed mid-study costs nothing;
-a scheduler killed mid-study stops the study with one clear line, and a local resume completes it.
+The same seeds give the same study as the local pool, across a Ctrl-C (which closes every
+worker's fleet) and a resume; a worker killed mid-study costs nothing; a scheduler killed
+mid-study stops the study with one clear line, and a local resume completes it.
 """
 
 from __future__ import annotations
@@ -100,27 +101,22 @@ def local(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def test_dask_study_equals_the_local_one(cluster: Cluster, local: Path, tmp_path: Path) -> None:
-    dask = tmp_path / "dask"
-    done = _run(_ablation(dask, EPISODES, "--dask-scheduler", cluster.address))
-    assert done.returncode == 0, done.stderr
-    assert "12 run, 0 failed" in done.stdout and "ETA" in done.stderr
-    assert_same_study(local, dask)  # summary, records and trajectories, less wall time
-    assert not list((dask / "episodes").glob(".tmp-*"))
-    assert _study_plugins(cluster.address) == []  # every worker closed its fleet
-
-
-def test_ctrl_c_closes_the_fleets_and_the_study_resumes(
+def test_dask_study_equals_the_local_one_across_a_ctrl_c(
     cluster: Cluster, local: Path, tmp_path: Path
 ) -> None:
     dask = tmp_path / "dask"
     cmd = _ablation(dask, EPISODES, "--dask-scheduler", cluster.address)
     done = _signal_after_first_episode(cmd, dask, None, signal.SIGINT)
     assert done.returncode == EXIT_INTERRUPTED, done.stderr[-2000:]
-    assert _study_plugins(cluster.address) == []
+    assert _study_plugins(cluster.address) == []  # every worker closed its fleet
+    kept = [p for p in (dask / "episodes").iterdir() if not p.name.startswith(".")]
     resumed = _run(cmd)
     assert resumed.returncode == 0, resumed.stderr
-    assert_same_study(local, dask)
+    assert f"{len(kept)} already recorded, {12 - len(kept)} run, 0 failed" in resumed.stdout
+    assert "ETA" in resumed.stderr
+    assert_same_study(local, dask)  # summary, records and trajectories, less wall time
+    assert not list((dask / "episodes").glob(".tmp-*"))
+    assert _study_plugins(cluster.address) == []
 
 
 def test_a_worker_killed_mid_study_costs_no_episode(
