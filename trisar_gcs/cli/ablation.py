@@ -8,12 +8,22 @@ the same command skips the episodes already recorded; a killed run loses no fini
 from __future__ import annotations
 
 import argparse
+import re
 import shlex
 import sys
 from pathlib import Path
 
 from trisar_fleet.contract import argtypes
 from trisar_gcs.backends import DEFAULT_BACKEND, study_backends
+
+_SCHEDULER = re.compile(r"(tcp|tls)://(\[[0-9a-fA-F:.]+\]|[^\s:/\[\]]+):\d{1,5}")
+
+
+def scheduler_address(text: str) -> str:
+    """A Dask scheduler's address, tcp://HOST:PORT (or tls://), checked before anything runs."""
+    if not _SCHEDULER.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a scheduler address tcp://HOST:PORT")
+    return text
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -66,6 +76,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--dask-scheduler",
         metavar="tcp://HOST:PORT",
+        type=scheduler_address,
         default=None,
         help="run the episodes on this running Dask cluster, one fleet per Dask worker "
         "(needs the dask extra; docs/dask.md); --jobs is then unused",
