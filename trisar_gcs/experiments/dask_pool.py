@@ -39,14 +39,23 @@ except ImportError:  # the dask extra is not installed: DaskPool says so
 
 logger = logging.getLogger(__name__)
 
+IDLE_CLOSE_S = 60.0  # a fleet with no episode for this long closes (its client was killed)
 EpisodeFiles = dict[str, bytes]  # path inside the episode directory -> content
 
 
 class StudyFleetsPlugin(WorkerPlugin):  # type: ignore[misc,valid-type]
     """One study's long-lived fleet on one Dask worker, opened at its first episode."""
 
-    def __init__(self, scenario: Scenario, backend: str, token: str, n_agents: int) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        backend: str,
+        token: str,
+        n_agents: int,
+        idle_close_s: float = IDLE_CLOSE_S,
+    ) -> None:
         self.scenario, self.backend, self.token, self.n_agents = scenario, backend, token, n_agents
+        self.idle_close_s = idle_close_s
         self._fleets: Any = None
 
     def setup(self, worker: Any) -> None:
@@ -56,6 +65,7 @@ class StudyFleetsPlugin(WorkerPlugin):  # type: ignore[misc,valid-type]
         (self._scratch / EPISODES_DIR).mkdir(parents=True, exist_ok=True)
         self._index = int(worker.port)  # unique among the workers of one host
         self._retired = False
+        self._idle: threading.Timer | None = None
 
     def teardown(self, worker: Any) -> None:
         """Close the fleet now, or, mid-episode, as soon as that episode ends (never blocks)."""
@@ -68,19 +78,41 @@ class StudyFleetsPlugin(WorkerPlugin):  # type: ignore[misc,valid-type]
 
     def _close(self) -> None:
         """Stop the fleet (drone processes, sessions) and drop the scratch directory."""
+        self._close_fleet()
+        shutil.rmtree(self._scratch, ignore_errors=True)
+
+    def _close_fleet(self) -> None:
+        if self._idle is not None:
+            self._idle.cancel()
         if self._fleets is not None:
             self._fleets.close()
             self._fleets = None
-        shutil.rmtree(self._scratch, ignore_errors=True)
+
+    def _close_if_idle(self) -> None:
+        """No episode came for a while: the client is gone, so free the drones (a next
+        episode would start a fresh fleet)."""
+        if self._lock.acquire(blocking=False):
+            try:
+                if self._fleets is not None:
+                    logger.warning("no episode for %.0f s: closing the fleet", self.idle_close_s)
+                    self._close_fleet()
+            finally:
+                self._lock.release()
 
     def run(self, job: dict[str, Any]) -> tuple[dict[str, Any], EpisodeFiles]:
         """Run one episode through run_job; return its answer and its files."""
         with self._lock:
+            if self._idle is not None:
+                self._idle.cancel()
             try:
                 return self._run(job)
             finally:
                 if self._retired:  # the study ended or the worker is leaving mid-episode
                     self._close()
+                else:
+                    self._idle = threading.Timer(self.idle_close_s, self._close_if_idle)
+                    self._idle.daemon = True
+                    self._idle.start()
 
     def _run(self, job: dict[str, Any]) -> tuple[dict[str, Any], EpisodeFiles]:
         from trisar_gcs.experiments.worker import run_job
