@@ -15,6 +15,9 @@ import pytest
 from trisar_fleet.contract.energy import EnergyModel
 from trisar_gcs.allocation import GaParams
 from trisar_gcs.allocation.ga import evolve, fitness_function
+from trisar_gcs.allocation.ga_tour import GaTourAllocator
+from trisar_gcs.allocation.params import CostParams
+from trisar_gcs.allocation.problem import AllocationProblem
 from trisar_gcs.control.geometry import BoxArrays
 from trisar_gcs.episode.fleet import FleetSnapshot
 from trisar_gcs.episode.metrics import MetricsAccumulator
@@ -235,3 +238,62 @@ def test_two_tasks_are_searched_not_taken_in_index_order() -> None:
 def test_a_single_task_runs_no_generation() -> None:
     order, generations = evolve(np.ones((2, 1)), GaParams(), 500.0, np.random.default_rng(0))
     assert (order.tolist(), generations) == ([0], 0)
+
+
+def test_a_flat_landscape_stops_after_exactly_the_stall_generations() -> None:
+    # Every order costs the same, so no generation improves and the stall count alone ends it.
+    for stall in (1, 5):
+        params = GaParams(stall_generations=stall)
+        assert evolve(np.ones((2, 4)), params, 500.0, np.random.default_rng(0))[1] == stall
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("population", 1, "population = 1 must be >= 2"),
+        ("elites", -1, r"elites = -1 must be in \[0, population\)"),
+        ("elites", 40, r"elites = 40 must be in \[0, population\)"),
+        ("tournament", 0, r"tournament = 0 must be in \[1, population\]"),
+        ("tournament", 41, r"tournament = 41 must be in \[1, population\]"),
+        ("max_generations", -1, "max_generations must be >= 0 and stall_generations >= 1"),
+        ("stall_generations", 0, "max_generations must be >= 0 and stall_generations >= 1"),
+        ("crossover_prob", -0.1, r"crossover_prob = -0.1 must be in \[0, 1\]"),
+        ("mutation_prob", 1.5, r"mutation_prob = 1.5 must be in \[0, 1\]"),
+    ],
+)
+def test_ga_parameters_out_of_range_are_refused_by_name(
+    field: str, value: float, message: str
+) -> None:
+    with pytest.raises(ValueError, match=f"^{message}$"):
+        GaParams(**{field: value})
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {"population": 2, "elites": 0, "tournament": 1, "max_generations": 0},
+        {"population": 2, "elites": 1, "tournament": 2, "stall_generations": 1},
+        {"crossover_prob": 0.0, "mutation_prob": 1.0},
+        {"crossover_prob": 1.0, "mutation_prob": 0.0},
+    ],
+)
+def test_ga_parameters_at_their_bounds_are_accepted(fields: dict[str, float]) -> None:
+    params = GaParams(**fields)
+    assert all(getattr(params, name) == value for name, value in fields.items())
+
+
+def test_ga_tour_runs_the_parameters_it_is_given() -> None:
+    p = AllocationProblem(
+        ("a0", "a1"),
+        np.array([[0.0, 0, 0], [100.0, 0, 0]]),
+        np.array([100.0, 50.0]),
+        ("t0", "t1", "t2"),
+        np.array([[30.0, 0, 0], [60.0, 0, 0], [80.0, 0, 0]]),
+        np.array([1.0, 6.0, 10.0]),
+        np.array([1.0, 1.25, 1.0]),
+        10.0,
+        CostParams(),
+    )
+    rng = np.random.default_rng(0)
+    assert GaTourAllocator(GaParams(max_generations=0)).allocate(p, rng).generations == 0
+    assert GaTourAllocator(GaParams(max_generations=3)).allocate(p, rng).generations == 3
