@@ -194,3 +194,30 @@ def test_generated_scenario_runs_through_the_study(tmp_path: Path) -> None:
     assert len(rows) == 4
     record = json.loads(next((out / "episodes").glob("full-*/episode.json")).read_text())
     assert len(record["vehicles"]) == 7 and len(record["targets"]) == 10
+
+
+def test_chaos_run_loses_no_record_and_resume_reruns_exactly_the_faulted(tmp_path: Path) -> None:
+    out, episodes = tmp_path / "study", 2
+    chaos = _run(_ablation(out, episodes, "--chaos", "0.25", "--episode-timeout", "5"))
+    assert chaos.returncode == 1, chaos.stderr  # faulted episodes are failures, said so
+    planned = {j.name for j in study_jobs(SEED, episodes)}
+    faults = json.loads((out / "study.json").read_text())["chaos"][0]["faults"]
+    kinds = {f.split()[0] for f in faults.values()}
+    assert kinds == {"kill", "hang"}, faults  # SEED's plan holds one of each
+    failures = {p.stem: json.loads(p.read_text()) for p in (out / "failures").glob("*.json")}
+    before = _finished(out)
+    assert set(before) | set(failures) == planned  # every episode: a record or a reason
+    assert set(failures) == set(faults) and not set(before) & set(failures)
+    for name, entry in failures.items():
+        assert entry["fault"] == faults[name]
+        expected = "exit status -9" if faults[name].startswith("kill") else "hung: over"
+        assert expected in entry["reason"], entry
+    assert len(_summary(out)) == len(before)
+
+    done = _run(_ablation(out, episodes))  # the resume runs without faults
+    assert done.returncode == 0, done.stderr
+    assert f"{len(before)} already recorded, {len(faults)} run, 0 failed" in done.stdout
+    after = _finished(out)
+    assert set(after) == planned and all(after[n] == raw for n, raw in before.items())
+    assert not list((out / "failures").glob("*.json"))
+    assert json.loads((out / "study.json").read_text())["chaos"][0]["faults"] == faults

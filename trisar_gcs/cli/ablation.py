@@ -82,6 +82,23 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "(needs the dask extra; docs/dask.md); --jobs is then unused",
     )
     parser.add_argument(
+        "--chaos",
+        metavar="SHARE",
+        type=argtypes.float_in(0.0, 1.0, name="share"),
+        default=0.0,
+        help="fault this share of the episodes on purpose (their worker is killed or hangs "
+        "mid-episode, drawn from --seed, listed in study.json); each is left in failures/ with "
+        "its reason and a re-run without --chaos runs exactly those (docs/trust.md)",
+    )
+    parser.add_argument(
+        "--episode-timeout",
+        metavar="S",
+        type=argtypes.float_in(0.0, low_open=True, name="seconds"),
+        default=None,
+        help="retire a worker whose episode takes longer as hung (default: the backend's, "
+        "120 s kinematic, 900 s jsbsim)",
+    )
+    parser.add_argument(
         "--report-only",
         action="store_true",
         help="write summary, report and figures from the records in DIR; run none",
@@ -107,6 +124,12 @@ def run(args: argparse.Namespace) -> int:
     if args.episodes < 1 or (args.jobs is not None and args.jobs < 1):
         print("trisar ablation: --episodes and --jobs must be >= 1", file=sys.stderr)
         return 2
+    if args.chaos > 0 and args.dask_scheduler:
+        print(
+            "trisar ablation: --chaos runs on local workers only, not --dask-scheduler",
+            file=sys.stderr,
+        )
+        return 2
     seed = DEFAULT_MASTER_SEED if args.seed is None else args.seed
     backend = args.backend
     manifest = args.out / MANIFEST
@@ -124,6 +147,8 @@ def run(args: argparse.Namespace) -> int:
         n_agents=len(scenario.agents),
         design=args.design,
         dask_scheduler=args.dask_scheduler,
+        chaos=args.chaos,
+        episode_timeout_s=args.episode_timeout,
     )
     failed: list[str] = []
     if not args.report_only:

@@ -25,6 +25,7 @@ from typing import Any
 
 from trisar_gcs.backends import BACKENDS
 from trisar_gcs.experiments.errors import StudyError
+from trisar_gcs.experiments.failures import clear_failure, record_failure
 from trisar_gcs.experiments.progress import ProgressBar
 from trisar_gcs.experiments.runner import StudyConfig, job_message, worker_slot
 from trisar_gcs.experiments.seeds import EpisodeJob
@@ -172,10 +173,12 @@ class DaskPool:
     def _record(self, job: EpisodeJob, answer: dict[str, Any], files: EpisodeFiles) -> None:
         if answer["ok"]:
             place_episode(self._config.out_dir, job.name, files)
+            clear_failure(self._config.out_dir, job.name)
             self.ran += 1
             self._on_done()
         else:
             logger.warning("episode %s failed: %s", job.name, answer["error"])
+            record_failure(self._config.out_dir, job.name, str(answer["error"]))
             self.failed.append(job.name)
         self._bar.advance(ok=bool(answer["ok"]))
         self._bar.draw()

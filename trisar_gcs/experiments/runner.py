@@ -11,11 +11,13 @@ same episodes run on a Dask cluster instead (dask_pool.py).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
 import selectors
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -30,8 +32,10 @@ from trisar_fleet.contract.personality import Personality
 from trisar_gcs.atomic_files import atomic_write_text
 from trisar_gcs.backends import BACKENDS, StudySlot
 from trisar_gcs.episode.record import RECORD_NAME, read_record
+from trisar_gcs.experiments.chaos import Fault, chaos_plan
 from trisar_gcs.experiments.design import DEFAULT_DESIGN, DESIGNS
 from trisar_gcs.experiments.errors import StudyError, StudyMismatch
+from trisar_gcs.experiments.failures import clear_failure, record_failure
 from trisar_gcs.experiments.progress import ProgressBar
 from trisar_gcs.experiments.seeds import EpisodeJob, study_jobs
 from trisar_gcs.experiments.summary import SummaryRow, row_from_record, write_summary
@@ -58,6 +62,12 @@ class StudyConfig:
     n_agents: int = 5
     design: str = DEFAULT_DESIGN  # a key of design.DESIGNS
     dask_scheduler: str | None = None  # tcp://HOST:PORT: run the episodes there (dask_pool.py)
+    chaos: float = 0.0  # share of the episodes faulted on purpose (chaos.py)
+    episode_timeout_s: float | None = None  # None: the backend's limit
+
+    def episode_limit_s(self) -> float:
+        """How long one episode may take before its worker is retired as hung."""
+        return self.episode_timeout_s or BACKENDS[self.backend].episode_timeout_s
 
 
 @dataclass(slots=True)
@@ -100,8 +110,13 @@ def set_aside_unusable(out_dir: Path, jobs: list[EpisodeJob]) -> list[str]:
     return moved
 
 
-def prepare_out_dir(config: StudyConfig, scenario_sha256: str) -> None:
-    """Create DIR, drop a killed run's temp dirs, and write or check the manifest."""
+def prepare_out_dir(
+    config: StudyConfig, scenario_sha256: str, faults: dict[str, Fault] | None = None
+) -> None:
+    """Create DIR, drop a killed run's temp dirs, and write or check the manifest.
+
+    A chaos run appends its share and planned faults to the manifest's `chaos` list.
+    """
     episodes = config.out_dir / EPISODES_DIR
     episodes.mkdir(parents=True, exist_ok=True)
     for stale in episodes.glob(f"{TMP_PREFIX}*"):
@@ -114,6 +129,7 @@ def prepare_out_dir(config: StudyConfig, scenario_sha256: str) -> None:
         "design": config.design,
     }
     path = config.out_dir / MANIFEST
+    old: dict[str, Any] = {}
     if path.is_file():
         old = json.loads(path.read_text(encoding="utf-8"))
         old.setdefault("design", DEFAULT_DESIGN)  # studies from before designs were paper ones
@@ -123,6 +139,12 @@ def prepare_out_dir(config: StudyConfig, scenario_sha256: str) -> None:
                     f"{config.out_dir}: holds a study with {key} = "
                     f"{old.get(key)!r}, not {manifest[key]!r}; use another --out"
                 )
+    chaos = old.get("chaos", [])
+    if config.chaos > 0:
+        planned = {name: f.describe() for name, f in sorted((faults or {}).items())}
+        chaos = [*chaos, {"share": config.chaos, "faults": planned}]
+    if chaos:
+        manifest["chaos"] = chaos
     atomic_write_text(path, json.dumps(manifest, indent=2) + "\n")
 
 
@@ -139,9 +161,17 @@ def worker_slot(token: str, index: int, n_agents: int, log_dir: Path, taken: set
     return StudySlot(f"abl{token}j{index}", port_base, log_dir, cpu_offset=index)
 
 
-def job_message(job: EpisodeJob) -> dict[str, Any]:
+def job_message(job: EpisodeJob, fault: Fault | None = None) -> dict[str, Any]:
     """The job as worker.run_job takes it (a local worker reads it as one JSON line)."""
-    return {"variant": job.variant, "index": job.index, "seed": job.seed, "name": job.name}
+    message: dict[str, Any] = {
+        "variant": job.variant,
+        "index": job.index,
+        "seed": job.seed,
+        "name": job.name,
+    }
+    if fault is not None:
+        message["fault"] = {"kind": fault.kind, "at_step": fault.at_step}
+    return message
 
 
 class _Worker:
@@ -183,9 +213,9 @@ class _Worker:
         self.job: EpisodeJob | None = None
         self.since = time.monotonic()
 
-    def send(self, job: EpisodeJob) -> None:
+    def send(self, job: EpisodeJob, fault: Fault | None = None) -> None:
         """Hand the worker one episode."""
-        line = json.dumps(job_message(job)) + "\n"
+        line = json.dumps(job_message(job, fault)) + "\n"
         assert self.proc.stdin is not None
         self.proc.stdin.write(line.encode())
         self.job, self.since = job, time.monotonic()
@@ -228,9 +258,15 @@ class _Pool:
     """
 
     def __init__(
-        self, config: StudyConfig, todo: list[EpisodeJob], bar: ProgressBar, on_done: Any
+        self,
+        config: StudyConfig,
+        todo: list[EpisodeJob],
+        bar: ProgressBar,
+        on_done: Any,
+        faults: dict[str, Fault] | None = None,
     ) -> None:
         self._config, self._bar, self._on_done = config, bar, on_done
+        self._faults = faults or {}
         n = max(1, min(config.jobs, len(todo)))
         self._queues = {j: deque(todo[j::n]) for j in range(n)}
         self._token = uuid.uuid4().hex[:6]
@@ -246,14 +282,20 @@ class _Pool:
         self._sel.register(w.proc.stdout, selectors.EVENT_READ, w)
         return w
 
+    def _failed(self, job: EpisodeJob, reason: str) -> None:
+        """Count the episode as failed and leave its reason in the study folder."""
+        logger.warning("episode %s failed: %s", job.name, reason)
+        fault = self._faults.get(job.name)
+        record_failure(self._config.out_dir, job.name, reason, fault and fault.describe())
+        self.failed.append(job.name)
+        self._bar.advance(ok=False)
+
     def _retire(self, w: _Worker, why: str) -> None:
-        if w.job is not None:
-            logger.warning("episode %s lost: worker %d %s", w.job.name, w.index, why)
-            self.failed.append(w.job.name)
-            self._bar.advance(ok=False)
         assert w.proc.stdout is not None
         self._sel.unregister(w.proc.stdout)
         w.stop(timeout_s=5.0)
+        if w.job is not None:
+            self._failed(w.job, f"worker {w.index} {why} (exit status {w.proc.returncode})")
         self._workers.remove(w)
         self._respawns += 1
         if self._queues[w.index] and self._respawns <= MAX_RESPAWNS * self._config.jobs:
@@ -268,25 +310,27 @@ class _Pool:
         elif w.job is not None:
             if msg["ok"]:
                 self.ran += 1
+                clear_failure(self._config.out_dir, w.job.name)
                 self._on_done()
+                self._bar.advance(ok=True)
             else:
-                logger.warning("episode %s failed: %s", w.job.name, msg["error"])
-                self.failed.append(w.job.name)
-            self._bar.advance(ok=bool(msg["ok"]))
+                self._failed(w.job, str(msg["error"]))
             w.job = None
         queue = self._queues[w.index]
         if w.ready and w.job is None and queue:
-            w.send(queue.popleft())
+            job = queue.popleft()
+            w.send(job, self._faults.get(job.name))
 
     def _check_timeouts(self) -> None:
         now = time.monotonic()
-        backend = BACKENDS[self._config.backend]
-        ready_s, episode_s = backend.ready_timeout_s, backend.episode_timeout_s
+        ready_s = BACKENDS[self._config.backend].ready_timeout_s
+        episode_s = self._config.episode_limit_s()
         for w in list(self._workers):
             if not w.ready and now - w.since > ready_s:
                 self._retire(w, f"not ready after {ready_s:.0f} s")
             elif w.job is not None and now - w.since > episode_s:
-                self._retire(w, f"over {episode_s:.0f} s")
+                _wake_to_terminate(w.proc)
+                self._retire(w, f"hung: over the episode limit of {episode_s:g} s")
 
     def run(self) -> None:
         """Dispatch every job; returns when the queue is empty and no worker is busy."""
@@ -312,15 +356,31 @@ class _Pool:
             self._sel.close()
 
 
+def _wake_to_terminate(proc: subprocess.Popen[bytes]) -> None:
+    """SIGTERM a hung worker, then SIGCONT it in case it is stopped, so it exits with its fleet
+    closed and its half episode left in a temp dir (not finished into place)."""
+    proc.terminate()
+    with contextlib.suppress(ProcessLookupError):
+        os.kill(proc.pid, signal.SIGCONT)
+
+
 def run_study(
     config: StudyConfig, scenario_sha256: str, stream: TextIO = sys.stderr
 ) -> StudyOutcome:
     """Run (or resume) the study's episodes and keep summary.csv current; no report here."""
     t0 = time.monotonic()
-    prepare_out_dir(config, scenario_sha256)
     jobs = study_jobs(config.master_seed, config.episodes, DESIGNS[config.design])
+    faults = {
+        name: fault
+        for name, fault in chaos_plan(config.master_seed, config.chaos, jobs).items()
+        if not (config.out_dir / EPISODES_DIR / name / RECORD_NAME).is_file()
+    }
+    prepare_out_dir(config, scenario_sha256, faults)
     set_aside_unusable(config.out_dir, jobs)
     todo = [j for j in jobs if not is_done(config.out_dir, j)]
+    for job in jobs:
+        if is_done(config.out_dir, job):  # e.g. a hung worker finished it while being retired
+            clear_failure(config.out_dir, job.name)
     outcome = StudyOutcome(planned=len(jobs), skipped=len(jobs) - len(todo))
     summary = config.out_dir / SUMMARY
 
@@ -330,7 +390,7 @@ def run_study(
     bar = ProgressBar(len(jobs), outcome.skipped, stream)
     bar.draw(force=True)
     if todo:
-        pool: Any = _Pool(config, todo, bar, refresh_summary)
+        pool: Any = _Pool(config, todo, bar, refresh_summary, faults)
         if config.dask_scheduler:  # imports dask only when asked for
             from trisar_gcs.experiments.dask_pool import DaskPool
 

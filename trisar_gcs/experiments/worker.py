@@ -1,11 +1,12 @@
 """One study worker: a long-lived process that runs the episodes the runner hands it.
 
 Protocol (stdin/stdout, one JSON object per line): the runner writes a job
-`{"variant", "index", "seed", "name"}`; the worker runs it and answers
-`{"name", "ok", "wall_s", "error"}`. An empty stdin (EOF) ends the worker, which then closes its
-fleet. Each episode is written into DIR/episodes/.tmp-NAME-PID/ and renamed to DIR/episodes/NAME
-when complete, so a killed worker leaves no half record where the runner looks. The worker dies
-with the runner (PR_SET_PDEATHSIG on Linux). Logs go to stderr; stdout carries only answers.
+`{"variant", "index", "seed", "name"}` (plus `"fault"` in a chaos run, chaos.py); the worker runs
+it and answers `{"name", "ok", "wall_s", "error"}`. An empty stdin (EOF) ends the worker, which
+then closes its fleet. Each episode is written into DIR/episodes/.tmp-NAME-PID/ and renamed to
+DIR/episodes/NAME when complete, so a killed worker leaves no half record where the runner looks.
+The worker dies with the runner (PR_SET_PDEATHSIG on Linux). Logs go to stderr; stdout carries
+only answers.
 
 Backends come from the one registry (`trisar_gcs.backends`): `kinematic` builds a fresh
 point-mass fleet per episode (costs nothing); `jsbsim` keeps one fleet of drone processes for
@@ -28,9 +29,10 @@ from pathlib import Path
 from typing import Any
 
 from trisar_gcs.backends import BACKENDS, EpisodeFleets, StudySlot, study_backends
-from trisar_gcs.episode.loop import run_episode
+from trisar_gcs.episode.loop import Progress, run_episode
 from trisar_gcs.episode.outputs import write_episode
 from trisar_gcs.episode.variants import Variant
+from trisar_gcs.experiments.chaos import Fault, fault_trigger
 from trisar_gcs.mission.scenario import Scenario, load_scenario
 
 logger = logging.getLogger(__name__)
@@ -59,9 +61,17 @@ def _attempt(
 ) -> None:
     """Run the episode into tmp; raise EpisodeUnusable if a vehicle was lost on the way."""
     shutil.rmtree(tmp, ignore_errors=True)
+    progress: Progress | None = None
+    if job.get("fault"):  # chaos: this episode's worker dies or hangs mid-episode on purpose
+        progress = fault_trigger(Fault(**job["fault"]))
     with fleets.episode_fleet() as fleet:
         result = run_episode(
-            scenario, Variant.parse(job["variant"]), int(job["seed"]), fleet, backend=backend
+            scenario,
+            Variant.parse(job["variant"]),
+            int(job["seed"]),
+            fleet,
+            backend=backend,
+            progress=progress,
         )
     lost = [v for v, rec in result.record.vehicles.items() if rec.lost_at_step is not None]
     if lost:  # the study's vehicles never fail on purpose: a loss is a stalled or dead process
