@@ -93,7 +93,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--episode-timeout",
         metavar="S",
-        type=argtypes.float_in(0.0, low_open=True, name="seconds"),
+        type=argtypes.positive_float,
         default=None,
         help="retire a worker whose episode takes longer as hung (default: the backend's, "
         "120 s kinematic, 900 s jsbsim)",

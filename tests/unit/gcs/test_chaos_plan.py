@@ -1,0 +1,26 @@
+"""The chaos plan: drawn from the master seed, reproducible, its share honoured, stable under n."""
+
+from __future__ import annotations
+
+from trisar_gcs.experiments.chaos import FAULTS, MAX_FAULT_STEP, chaos_plan
+from trisar_gcs.experiments.seeds import study_jobs
+
+
+def test_plan_is_reproducible_and_extends_with_the_study() -> None:
+    small, large = study_jobs(7, 5), study_jobs(7, 50)
+    plan = chaos_plan(7, 0.3, large)
+    assert plan == chaos_plan(7, 0.3, large)
+    assert chaos_plan(7, 0.3, small) == {
+        n: f for n, f in plan.items() if n in {j.name for j in small}
+    }
+    assert plan != chaos_plan(8, 0.3, study_jobs(8, 50))
+
+
+def test_share_bounds_and_fault_fields() -> None:
+    jobs = study_jobs(11, 100)
+    assert chaos_plan(11, 0.0, jobs) == {}
+    assert set(chaos_plan(11, 1.0, jobs)) == {j.name for j in jobs}
+    plan = chaos_plan(11, 0.2, jobs)
+    assert 40 <= len(plan) <= 120  # 400 episodes at 20 %: 80 expected
+    assert {f.kind for f in plan.values()} == set(FAULTS)
+    assert all(1 <= f.at_step < MAX_FAULT_STEP for f in plan.values())
