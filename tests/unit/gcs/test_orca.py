@@ -120,3 +120,24 @@ def test_an_agent_whose_goal_is_straight_behind_a_building_climbs_over_it() -> N
     start, goal = np.array([[0.5, 0.0, 3.0]]), np.array([[0.5, 40.0, 3.0]])
     _, left, steps, in_box = _fly(start, goal, boxes)
     assert in_box == 0 and left < 1.0 and steps < 200
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {"accel_limit_m_s2": 0.0},
+        {"accel_limit_m_s2": -1.0},
+        {"margin_m": -0.1},
+        {"max_neighbours": -1},
+    ],
+)
+def test_orca_parameters_out_of_range_are_refused(fields: dict[str, float]) -> None:
+    with pytest.raises(
+        ValueError, match=r"^accel_limit_m_s2 must be > 0, margin_m and max_neighbours >= 0$"
+    ):
+        OrcaParams(**fields)
+
+
+def test_orca_parameters_at_their_bounds_are_accepted() -> None:
+    params = OrcaParams(accel_limit_m_s2=1e-9, margin_m=0.0, max_neighbours=0)
+    assert (params.margin_m, params.max_neighbours) == (0.0, 0)
