@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from trisar_gcs.control.geometry import BoxArrays, inside_boxes
-from trisar_gcs.control.orca import OrcaParams, orca_velocities, solve_velocity
+from trisar_gcs.control.orca import OrcaParams, agent_planes, orca_velocities, solve_velocity
 
 D_SAFE, V_MAX, DT = 2.5, 15.0, 0.1
 PARAMS = OrcaParams()
@@ -141,3 +141,24 @@ def test_orca_parameters_out_of_range_are_refused(fields: dict[str, float]) -> N
 def test_orca_parameters_at_their_bounds_are_accepted() -> None:
     params = OrcaParams(accel_limit_m_s2=1e-9, margin_m=0.0, max_neighbours=0)
     assert (params.margin_m, params.max_neighbours) == (0.0, 0)
+
+
+def _planes(x: list[float], max_neighbours: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    pos = np.array([[v, 0.0, 10.0] for v in x])
+    return agent_planes(
+        pos, np.zeros_like(pos), 1.0, tau_s=2.0, dt_s=0.1, max_neighbours=max_neighbours
+    )
+
+
+def test_each_agent_gets_a_plane_per_nearest_neighbour_facing_away_from_it() -> None:
+    # At rest on the x axis at 0, 3 and 10 m: agent 0's nearest is 1 (to its east), agent 1's
+    # is 0 (west, 3 m against 7 m) and agent 2's is 1 (west).
+    owner, _, normal = _planes([0.0, 3.0, 10.0], max_neighbours=1)
+    assert owner.tolist() == [0, 1, 2]
+    assert np.sign(normal[:, 0]).tolist() == [-1.0, 1.0, 1.0]
+    owner, _, normal = _planes([0.0, 3.0, 10.0], max_neighbours=5)
+    assert owner.tolist() == [0, 0, 1, 1, 2, 2]
+    assert np.sign(normal[:, 0]).tolist() == [-1.0, -1.0, 1.0, -1.0, 1.0, 1.0]
+    owner, _, normal = _planes([0.0, 3.0], max_neighbours=5)
+    assert owner.tolist() == [0, 1]
+    assert _planes([0.0, 3.0], max_neighbours=0)[0].size == 0
