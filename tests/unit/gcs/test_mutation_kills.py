@@ -18,7 +18,9 @@ from trisar_gcs.allocation.ga import evolve, fitness_function
 from trisar_gcs.allocation.ga_tour import GaTourAllocator
 from trisar_gcs.allocation.params import CostParams
 from trisar_gcs.allocation.problem import AllocationProblem
+from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import BoxArrays
+from trisar_gcs.control.params import AvoidanceParams, PsoParams
 from trisar_gcs.episode.fleet import FleetSnapshot
 from trisar_gcs.episode.metrics import MetricsAccumulator
 from trisar_gcs.experiments import stats
@@ -297,3 +299,52 @@ def test_ga_tour_runs_the_parameters_it_is_given() -> None:
     rng = np.random.default_rng(0)
     assert GaTourAllocator(GaParams(max_generations=0)).allocate(p, rng).generations == 0
     assert GaTourAllocator(GaParams(max_generations=3)).allocate(p, rng).generations == 3
+
+
+# ---- Control parameters (trisar_gcs/control/params.py, config.py) ----------------------------
+
+
+@pytest.mark.parametrize(
+    ("cls", "fields", "message"),
+    [
+        (PsoParams, {"particles": 0}, "particles must be >= 1 and iterations >= 0"),
+        (PsoParams, {"iterations": -1}, "particles must be >= 1 and iterations >= 0"),
+        (PsoParams, {"noise_std_m_s": -0.1}, "noise_std_m_s and collision_penalty must be >= 0"),
+        (PsoParams, {"collision_penalty": -1.0}, "noise_std_m_s and collision_penalty must be"),
+        (AvoidanceParams, {"d_safe_m": 0.0}, "d_safe_m must be > 0 and k_rep_m_s >= 0"),
+        (AvoidanceParams, {"k_rep_m_s": -0.1}, "d_safe_m must be > 0 and k_rep_m_s >= 0"),
+        (ControlConfig, {"v_max_m_s": 0.0, "dt_s": 0.1}, "v_max_m_s = 0.0 and dt_s = 0.1 must"),
+        (ControlConfig, {"v_max_m_s": 5.0, "dt_s": 0.0}, "v_max_m_s = 5.0 and dt_s = 0.0 must"),
+    ],
+)
+def test_control_parameters_out_of_range_are_refused(
+    cls: type, fields: dict[str, float], message: str
+) -> None:
+    with pytest.raises(ValueError, match=f"^{message}"):
+        cls(**fields)
+
+
+def test_control_parameters_at_their_bounds_are_accepted() -> None:
+    pso = PsoParams(particles=1, iterations=0, noise_std_m_s=0.0, collision_penalty=0.0)
+    assert (pso.particles, pso.iterations) == (1, 0)
+    assert AvoidanceParams(d_safe_m=1e-9, k_rep_m_s=0.0).k_rep_m_s == 0.0
+    assert ControlConfig(v_max_m_s=1e-9, dt_s=1e-9).dt_s == 1e-9
+
+
+@pytest.mark.parametrize(
+    ("shapes", "message"),
+    [
+        (((2, 3), (1, 3), (2, 3), (2,)), "positions, velocities and targets must all be"),
+        (((2, 3), (2, 3), (2, 2), (2,)), "positions, velocities and targets must all be"),
+        (((2, 2), (2, 2), (2, 2), (2,)), "positions, velocities and targets must all be"),
+        (((2, 3), (2, 3), (2, 3), (3,)), r"has_target must be \(N,\)"),
+    ],
+)
+def test_control_input_shapes_are_checked(
+    shapes: tuple[tuple[int, ...], ...], message: str
+) -> None:
+    pos, vel, target, has = shapes
+    with pytest.raises(ValueError, match=message):
+        ControlInput(np.zeros(pos), np.zeros(vel), np.zeros(target), np.zeros(has, dtype=bool))
+    ok = ControlInput(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)), np.ones(2, bool))
+    assert ok.count == 2
