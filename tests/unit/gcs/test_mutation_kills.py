@@ -348,3 +348,22 @@ def test_control_input_shapes_are_checked(
         ControlInput(np.zeros(pos), np.zeros(vel), np.zeros(target), np.zeros(has, dtype=bool))
     ok = ControlInput(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)), np.ones(2, bool))
     assert ok.count == 2
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"rooftop_factor": 0.0}, "type factors must be > 0"),
+        ({"ground_factor": 0.0}, "type factors must be > 0"),
+        ({"ground_factor": -1.0}, "type factors must be > 0"),
+        ({"unassigned_penalty": -1.0}, "unassigned_penalty = -1.0 must be >= 0"),
+    ],
+)
+def test_cost_parameters_out_of_range_are_refused(fields: dict[str, float], message: str) -> None:
+    with pytest.raises(ValueError, match=f"^{message}$"):
+        CostParams(**fields)
+
+
+def test_cost_parameters_at_their_bounds_are_accepted() -> None:
+    params = CostParams(rooftop_factor=1e-9, ground_factor=1e-9, unassigned_penalty=0.0)
+    assert params.unassigned_penalty == 0.0
