@@ -11,10 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import os
-import signal
 import socket
-import subprocess
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -24,7 +21,7 @@ from pymavlink import mavutil
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from tests.conftest import find_free_port
-from tests.integration.console_scripts import console_script
+from tests.integration.mavproxy import mavproxy_daemon
 from tests.integration.pymavlink_gcs import PymavlinkGcs
 from trisar_fleet.contract import keys
 from trisar_fleet.contract.linkstats import LinkStats
@@ -202,30 +199,12 @@ def test_setup_signing_sets_and_clears_the_key_and_stays_out_of_the_tlog(
 
 
 def test_mavproxy_signing_module_flies_a_keyed_vehicle(fleet, tmp_path: Path) -> None:
-    exe = console_script("mavproxy.py")  # README install: pip install --no-deps MAVProxy
     passphrase = "trisar-mavproxy"
     key = hashlib.sha256(passphrase.encode()).digest()  # MAVProxy's passphrase_to_key
     drone = fleet(count=1, speedup=2.0, signing_key=_key_file(tmp_path, key)).drones[0]
     out_port = find_free_port(socket.SOCK_DGRAM)
-    proxy = subprocess.Popen(
-        [
-            exe,
-            f"--master=udpin:{drone.gcs_host}:{drone.gcs_port}",
-            f"--out=udp:127.0.0.1:{out_port}",
-            "--daemon",
-            "--non-interactive",
-            f"--state-basedir={tmp_path}",
-            "--logfile",
-            str(tmp_path / "proxy.tlog"),
-            f"--cmd=signing key {passphrase}",
-        ],
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        start_new_session=True,
-        cwd=tmp_path,
-    )
-    try:
+    master = f"udpin:{drone.gcs_host}:{drone.gcs_port}"
+    with mavproxy_daemon(master, out_port, tmp_path, f"--cmd=signing key {passphrase}"):
         gcs = _signed_gcs("127.0.0.1", out_port, None)  # unsigned: MAVProxy signs for it
         try:
             gcs.conn.set_mode(GUIDED)
@@ -234,16 +213,6 @@ def test_mavproxy_signing_module_flies_a_keyed_vehicle(fleet, tmp_path: Path) ->
             assert ack.result == mavlink2.MAV_RESULT_ACCEPTED
         finally:
             gcs.close()
-        assert proxy.poll() is None, "MAVProxy died"
-    finally:
-        os.killpg(proxy.pid, signal.SIGTERM)
-        try:
-            proxy.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            proxy.kill()
-            proxy.wait(timeout=5)
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(proxy.pid, signal.SIGKILL)
 
 
 def test_ground_link_signs_its_commands_and_names_a_wrong_key(

@@ -7,10 +7,6 @@ MISSION_ACKs, reads the stored lists back once MAVProxy is idle, and follows the
 
 from __future__ import annotations
 
-import contextlib
-import os
-import shutil
-import signal
 import socket
 import subprocess
 from pathlib import Path
@@ -20,6 +16,7 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink2
 
 from tests.conftest import find_free_port
+from tests.integration.mavproxy import start_mavproxy, stop_process_group
 from tests.integration.plan_helpers import METROPOLIS_ORIGIN, MISSION_FILES, latlon, until
 from trisar_gcs.links.mavlink_link import MavlinkLink
 from trisar_gcs.links.navigator import Navigator
@@ -35,24 +32,17 @@ class MavproxyConsole:
     """mavproxy.py reading commands from a pipe, in its own process group; stopped on exit."""
 
     def __init__(self, master: str, out_port: int, workdir: Path) -> None:
-        exe = shutil.which("mavproxy.py")
-        assert exe is not None, "mavproxy.py is not on PATH"
         self.log = workdir / "mavproxy.out"
         self._log_file = self.log.open("w")
-        self.proc = subprocess.Popen(
-            [
-                exe,
-                f"--master={master}",
-                f"--out=udp:127.0.0.1:{out_port}",
-                "--nowait",
-                f"--state-basedir={workdir}",
-            ],
+        self.proc = start_mavproxy(
+            master,
+            out_port,
+            workdir,
+            "--nowait",
             stdin=subprocess.PIPE,
             stdout=self._log_file,
             stderr=subprocess.STDOUT,
             text=True,
-            start_new_session=True,
-            cwd=workdir,
         )
 
     def send(self, command: str) -> None:
@@ -65,16 +55,7 @@ class MavproxyConsole:
         return self
 
     def __exit__(self, *exc: object) -> None:
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(self.proc.pid, signal.SIGTERM)
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            self.proc.wait(timeout=5)
-        if self.proc.stdin is not None:
-            self.proc.stdin.close()
-        self._log_file.close()
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(self.proc.pid, signal.SIGKILL)
-        self.proc.wait(timeout=5)
+        stop_process_group(self.proc)
         if self.proc.stdin is not None:
             self.proc.stdin.close()
         self._log_file.close()
