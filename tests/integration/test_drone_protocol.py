@@ -93,8 +93,8 @@ def test_commands_acks_and_refusals(fleet) -> None:
         assert gcs.command(400, 0, 21196).result == mavlink2.MAV_RESULT_ACCEPTED
         gcs.wait("disarmed", lambda: not gcs.armed(), 5.0)
         k = len(gcs.seen)
-        assert gcs.command(176, 1, 2).result == mavlink2.MAV_RESULT_DENIED  # ALT_HOLD: not flown
-        gcs.wait_msg("STATUSTEXT", lambda m: "ALT_HOLD" in m.text, 5.0, since=k)
+        assert gcs.command(176, 1, 7).result == mavlink2.MAV_RESULT_DENIED  # CIRCLE: not flown
+        gcs.wait_msg("STATUSTEXT", lambda m: "CIRCLE" in m.text, 5.0, since=k)
         # NAV_TAKEOFF as COMMAND_INT in a relative-altitude frame (position stream back on).
         gcs.mav.request_data_stream_send(1, 1, mavlink2.MAV_DATA_STREAM_POSITION, 5, 1)
         gcs.wait_msg("GLOBAL_POSITION_INT", lambda m: True, 5.0)

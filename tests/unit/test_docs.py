@@ -35,6 +35,7 @@ PAGES = (
     "index.md",
     "architecture.md",
     "vehicle-mavlink.md",
+    "manual-flight.md",
     "study.md",
     "avoidance.md",
     "missions.md",

@@ -21,10 +21,13 @@ MAV_AUTOPILOT_PX4 = 12
 class FlightMode(enum.Enum):
     """What the vehicle is doing, independent of how an autopilot numbers it."""
 
-    MANUAL = "manual"  # boot mode: ArduCopter STABILIZE, PX4 POSCTL
+    MANUAL = "manual"  # sticks to attitude, throttle to thrust: ArduCopter STABILIZE, PX4 MANUAL
+    ALT_HOLD = "alt_hold"  # lean from the sticks, altitude held: ArduCopter ALT_HOLD, PX4 ALTCTL
+    POSCTL = "posctl"  # sticks to velocity, position held when centred: LOITER, PX4 POSCTL
+    POSHOLD = "poshold"  # ArduCopter POSHOLD: sticks to lean angle, brakes and holds when centred
     GUIDED = "guided"  # external velocity setpoints: ArduCopter GUIDED, PX4 OFFBOARD
     TAKEOFF = "takeoff"
-    HOLD = "hold"  # ArduCopter LOITER (BRAKE decodes here too), PX4 AUTO.LOITER
+    HOLD = "hold"  # the autopilot's own hold, no sticks: ArduCopter BRAKE, PX4 AUTO.LOITER
     LAND = "land"
     RTL = "rtl"
     AUTO = "auto"  # flies the uploaded mission: ArduCopter AUTO, PX4 AUTO.MISSION
@@ -55,7 +58,10 @@ def px4_custom_mode(main_mode: int, sub_mode: int = 0) -> int:
     return (main_mode << 16) | (sub_mode << 24)
 
 
+PX4_MAIN_MANUAL = 1
+PX4_MAIN_ALTCTL = 2
 PX4_MAIN_POSCTL = 3
+PX4_MAIN_STABILIZED = 7
 PX4_MAIN_AUTO = 4
 PX4_MAIN_OFFBOARD = 6
 PX4_AUTO_TAKEOFF = 2
@@ -93,22 +99,40 @@ class ModeTable:
 
 ARDUCOPTER_MODES = ModeTable(
     # ArduCopter takes off in GUIDED: NAV_TAKEOFF does not change the reported mode.
+    # LOITER (5) decodes to the stick-flown POSCTL; the autopilot's own HOLD still shows as it.
     encode={
         FlightMode.MANUAL: 0,
+        FlightMode.ALT_HOLD: 2,
         FlightMode.AUTO: 3,
         FlightMode.GUIDED: 4,
         FlightMode.TAKEOFF: 4,
+        FlightMode.POSCTL: 5,
         FlightMode.HOLD: 5,
         FlightMode.RTL: 6,
         FlightMode.LAND: 9,
+        FlightMode.POSHOLD: 16,
     },
-    names={0: "STABILIZE", 3: "AUTO", 4: "GUIDED", 5: "LOITER", 6: "RTL", 9: "LAND", 17: "BRAKE"},
-    aliases={17: FlightMode.HOLD, 16: FlightMode.HOLD},
+    names={
+        0: "STABILIZE",
+        2: "ALT_HOLD",
+        3: "AUTO",
+        4: "GUIDED",
+        5: "LOITER",
+        6: "RTL",
+        9: "LAND",
+        16: "POSHOLD",
+        17: "BRAKE",
+    },
+    aliases={17: FlightMode.HOLD},
 )
 
 PX4_MODES = ModeTable(
+    # PX4 has no POSHOLD: a vehicle never enters it as PX4 (POSCTL decodes first).
     encode={
-        FlightMode.MANUAL: px4_custom_mode(PX4_MAIN_POSCTL),
+        FlightMode.MANUAL: px4_custom_mode(PX4_MAIN_MANUAL),
+        FlightMode.ALT_HOLD: px4_custom_mode(PX4_MAIN_ALTCTL),
+        FlightMode.POSCTL: px4_custom_mode(PX4_MAIN_POSCTL),
+        FlightMode.POSHOLD: px4_custom_mode(PX4_MAIN_POSCTL),
         FlightMode.GUIDED: px4_custom_mode(PX4_MAIN_OFFBOARD),
         FlightMode.TAKEOFF: px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_TAKEOFF),
         FlightMode.HOLD: px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_LOITER),
@@ -117,7 +141,10 @@ PX4_MODES = ModeTable(
         FlightMode.AUTO: px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_MISSION),
     },
     names={
+        px4_custom_mode(PX4_MAIN_MANUAL): "MANUAL",
+        px4_custom_mode(PX4_MAIN_ALTCTL): "ALTCTL",
         px4_custom_mode(PX4_MAIN_POSCTL): "POSCTL",
+        px4_custom_mode(PX4_MAIN_STABILIZED): "STABILIZED",
         px4_custom_mode(PX4_MAIN_OFFBOARD): "OFFBOARD",
         px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_TAKEOFF): "TAKEOFF",
         px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_LOITER): "LOITER",
@@ -125,8 +152,19 @@ PX4_MODES = ModeTable(
         px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_LAND): "LAND",
         px4_custom_mode(PX4_MAIN_AUTO, PX4_AUTO_MISSION): "MISSION",
     },
-    aliases={},
+    aliases={px4_custom_mode(PX4_MAIN_STABILIZED): FlightMode.MANUAL},  # the same on a multicopter
 )
+
+
+STICK_MODES = frozenset(
+    {FlightMode.MANUAL, FlightMode.ALT_HOLD, FlightMode.POSCTL, FlightMode.POSHOLD}
+)
+"""The modes flown from the sticks (docs/manual-flight.md)."""
+
+
+def boot_mode(personality: Personality) -> FlightMode:
+    """Return the mode after power-up: ArduCopter STABILIZE, PX4 POSCTL."""
+    return FlightMode.MANUAL if personality is Personality.ARDUCOPTER else FlightMode.POSCTL
 
 
 def mode_table(personality: Personality) -> ModeTable:

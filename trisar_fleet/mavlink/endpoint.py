@@ -31,6 +31,7 @@ from trisar_fleet.contract.personality import FlightMode, Personality, mode_tabl
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
 from trisar_fleet.contract.serial_port import SerialPort
 from trisar_fleet.contract.signing import SETUP_SIGNING_ID
+from trisar_fleet.mavlink import rc
 from trisar_fleet.mavlink import schedule as ids
 from trisar_fleet.mavlink.codec import (
     MAV_COMP_ID_AUTOPILOT1,
@@ -113,6 +114,13 @@ PX4_ALIASES: dict[str, str | ScaledAlias] = {
     "MPC_Z_V_AUTO_DN": "WP_SPEED_DN",
     "MPC_ACC_HOR": "WP_ACCEL",
     "NAV_ACC_RAD": "WP_RADIUS",
+    "RC_MAP_ROLL": "RCMAP_ROLL",
+    "RC_MAP_PITCH": "RCMAP_PITCH",
+    "RC_MAP_THROTTLE": "RCMAP_THROTTLE",
+    "RC_MAP_YAW": "RCMAP_YAW",
+    "MPC_VEL_MANUAL": "MAN_SPD_XY",
+    "MPC_MAN_TILT_MAX": "ANGLE_MAX",
+    "MPC_MAN_Y_MAX": "YAW_RATE_MAX",
 }
 ARDUCOPTER_ALIASES: dict[str, str | ScaledAlias] = {  # ArduCopter's WPNAV_* are centimetres
     "WPNAV_SPEED": ScaledAlias("WP_SPEED", 100.0),
@@ -120,6 +128,7 @@ ARDUCOPTER_ALIASES: dict[str, str | ScaledAlias] = {  # ArduCopter's WPNAV_* are
     "WPNAV_SPEED_DN": ScaledAlias("WP_SPEED_DN", 100.0),
     "WPNAV_ACCEL": ScaledAlias("WP_ACCEL", 100.0),
     "WPNAV_RADIUS": ScaledAlias("WP_RADIUS", 100.0),
+    "LOIT_SPEED": ScaledAlias("MAN_SPD_XY", 100.0),
 }
 
 
@@ -246,6 +255,10 @@ class MavlinkEndpoint(Closing):
             # ArduCopter keeps home at mission seq 0 and ends a mission loitering in AUTO;
             # PX4 numbers from 0 and ends it in AUTO.LOITER.
             self._nav.configure_missions(0 if self._px4 else 1, end_in_hold=self._px4)
+        self._rc = cast(rc.RcVehicle, vehicle) if hasattr(vehicle, "rc_override") else None
+        if hasattr(vehicle, "configure_rc"):
+            vehicle.configure_rc(config.personality)  # its RC rules and boot mode
+            self._state = vehicle.state()
         self.missions = MissionServer(
             cast(MissionVehicle, vehicle),
             self._mav,
@@ -387,6 +400,8 @@ class MavlinkEndpoint(Closing):
         if self._nav is not None:
             self._mission_progress(self._nav, state)
         due = self.schedule.due(state.sim_time_s)
+        if self._rc is not None and (ids.RC_CHANNELS in due or ids.SERVO_OUTPUT_RAW in due):
+            self._builder.rc = rc.snapshot(self._rc)
         wall_due = wall_s - self._last_heartbeat_wall_s >= HEARTBEAT_WALL_PERIOD_S
         changed = (state.mode, state.armed) != self._beat_status  # mode changes show at once
         if ids.HEARTBEAT in due or wall_due or changed:
@@ -564,6 +579,17 @@ class MavlinkEndpoint(Closing):
             if isinstance(outcome, Accepted):
                 self._builder.target_ned = (decoded.vel_ned_m_s, decoded.yaw_ned_rad)
 
+    def _on_rc_override(self, msg: Message) -> None:
+        if self._rc is not None:
+            self._rc.rc_override(rc.override_values(msg))
+
+    def _on_manual_control(self, msg: Message) -> None:
+        if msg.target not in (0, self._sysid):  # MANUAL_CONTROL names its target `target`
+            self.counters.other_target += 1
+            return
+        if self._rc is not None:
+            self._rc.manual_control(msg.x, msg.y, msg.z, msg.r)
+
     def _on_request_data_stream(self, msg: Message) -> None:
         now = self._state.sim_time_s
         self.schedule.set_stream(msg.req_stream_id, msg.req_message_rate, bool(msg.start_stop), now)
@@ -655,6 +681,8 @@ class MavlinkEndpoint(Closing):
         "SET_POSITION_TARGET_LOCAL_NED": _on_setpoint,
         "SET_POSITION_TARGET_GLOBAL_INT": _on_setpoint,
         "REQUEST_DATA_STREAM": _on_request_data_stream,
+        "RC_CHANNELS_OVERRIDE": _on_rc_override,
+        "MANUAL_CONTROL": _on_manual_control,
         "MISSION_COUNT": lambda self, m: self.missions.on_count(m),
         "MISSION_ITEM": _on_mission_item,
         "MISSION_ITEM_INT": _on_mission_item,

@@ -19,6 +19,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3, enu_to_geodetic, enu_to_ned
 from trisar_fleet.contract.personality import FlightMode, ModeTable, Personality
+from trisar_fleet.mavlink import rc
 from trisar_fleet.mavlink import schedule as ids
 from trisar_fleet.vehicle.position import cross_track_m
 from trisar_fleet.vehicle.types import NavStatus, VehicleState
@@ -141,6 +142,7 @@ class MessageBuilder:
         self._id = identity
         self.target_ned: tuple[Vec3, float] = NO_TARGET_NED
         self.nav = NO_NAV
+        self.rc = rc.NO_RC  # the endpoint hands the channels over when they are due
         self.settled = False  # GPS fix and attitude estimate converged (latched; reset clears)
         self._builders = {
             ids.HEARTBEAT: self.heartbeat,
@@ -160,6 +162,8 @@ class MessageBuilder:
             ids.MISSION_CURRENT: self.mission_current,
             ids.EKF_STATUS_REPORT: self.ekf_status_report,
             ids.NAV_CONTROLLER_OUTPUT: self.nav_controller_output,
+            ids.RC_CHANNELS: lambda s: rc.rc_channels(self._mav, _ms(s), self.rc),
+            ids.SERVO_OUTPUT_RAW: lambda s: rc.servo_output_raw(self._mav, _us(s), self.rc),
         }
 
     def can_build(self, msg_id: int) -> bool:
@@ -397,6 +401,10 @@ class MessageBuilder:
 
 def _ms(state: VehicleState) -> int:
     return int(state.sim_time_s * 1000) & 0xFFFFFFFF
+
+
+def _us(state: VehicleState) -> int:
+    return round(state.sim_time_s * 1e6)
 
 
 def _cm(v_m_s: float) -> int:

@@ -23,7 +23,7 @@ import logging
 import math
 
 from trisar_fleet.contract.frames import wrap_pi
-from trisar_fleet.contract.personality import FlightMode
+from trisar_fleet.contract.personality import STICK_MODES, FlightMode
 from trisar_fleet.vehicle.auto import MissionState, SpeedOverride
 from trisar_fleet.vehicle.auto_flight import AutoFlight
 from trisar_fleet.vehicle.control import (
@@ -38,6 +38,7 @@ from trisar_fleet.vehicle.control import (
 )
 from trisar_fleet.vehicle.failsafe import FailsafeMonitor, FailsafeTrigger, Fence
 from trisar_fleet.vehicle.fence import CombinedFence, FenceZone, zones_of
+from trisar_fleet.vehicle.manual_flight import ManualFlight
 from trisar_fleet.vehicle.mission import MissionType
 from trisar_fleet.vehicle.params import FailsafeAction, ParamTable
 from trisar_fleet.vehicle.position import ApproachLimits
@@ -76,7 +77,7 @@ class RtlPhase(enum.Enum):
     LAND = "land"
 
 
-class Autopilot(AutoFlight):
+class Autopilot(AutoFlight, ManualFlight):
     """Mode state machine and navigation of one vehicle; mutable, owned by `Vehicle`."""
 
     def __init__(
@@ -94,6 +95,7 @@ class Autopilot(AutoFlight):
         self.events: list[VehicleEvent] = []
         self._vel_ctrl = VelocityController()
         self._init_auto()
+        self._init_manual()
         self._gains_version = -1
         self.gains = self._read_gains()
         self.nav = FdmSample(
@@ -103,10 +105,10 @@ class Autopilot(AutoFlight):
 
     # ----- lifecycle -------------------------------------------------------------------------
     def boot(self, nav: FdmSample) -> None:
-        """Start over as after power-up: disarmed, MANUAL, home here, nothing latched."""
+        """Start over as after power-up: disarmed, boot mode, home here, nothing latched."""
         self.nav = nav
         self.boot_time_s = nav.sim_time_s
-        self.mode = FlightMode.MANUAL
+        self.mode = self.boot_mode
         self.armed = False
         self.landed = True
         self.home_enu_m: Vec3 = nav.pos_enu_m
@@ -122,6 +124,7 @@ class Autopilot(AutoFlight):
         self._zones: tuple[FenceZone, ...] = ()
         self._zones_version = -1
         self._boot_auto()
+        self._boot_manual()
         self._guided_braking = False
         self._after_takeoff = FlightMode.HOLD
         self._takeoff_z = 0.0
@@ -290,6 +293,7 @@ class Autopilot(AutoFlight):
         if self.params.version != self._gains_version:
             self.gains = self._read_gains()
         self._detect_ground(dt_s)
+        self._watch_sticks(dt_s)
         if not self.armed:
             return None
         for trig in self.failsafes.check(
@@ -305,11 +309,17 @@ class Autopilot(AutoFlight):
         if not self.armed:
             return None
         self._accel_ff = None
+        if self.mode in STICK_MODES:
+            return self._stick_command(dt_s)
         demand = self._mode_velocity(dt_s)
         if demand is None:
             self._vel_ctrl.reset()
             return None
-        vel_sp, yaw_rate = demand
+        return self._fly_velocity(dt_s, *demand)
+
+    def _fly_velocity(self, dt_s: float, vel_sp: Vec3, yaw_rate: float) -> AttitudeCommand:
+        """Velocity loop (plus a position target's feed-forward) to roll, pitch and thrust."""
+        nav = self.nav
         acc = self._vel_ctrl.update(dt_s, vel_sp, nav.vel_enu_m_s, self.gains)
         ff = self._accel_ff
         if ff is not None:  # only position targets carry one: the velocity path is unchanged
@@ -360,6 +370,8 @@ class Autopilot(AutoFlight):
             return True
         if self.mode is FlightMode.TAKEOFF:
             return False
+        if self.mode in STICK_MODES:
+            return self.pilot_descending()
         if self.mode is FlightMode.RTL or (self.mode is FlightMode.AUTO and self.auto_rtl):
             return self._rtl_phase is RtlPhase.LAND
         return self._z_target <= self.nav.pos_enu_m[2] + 0.1 or self.mode is FlightMode.LAND
@@ -413,7 +425,7 @@ class Autopilot(AutoFlight):
             return self._land_velocity()
         if mode is FlightMode.RTL:
             return self._rtl_velocity()
-        return self._hold_velocity(0.0, dt_s)  # HOLD, and MANUAL airborne (no RC: hold)
+        return self._hold_velocity(0.0, dt_s)  # HOLD
 
     def _yaw_rate(self) -> float:
         return yaw_rate_to_hold(self._yaw_target, self.yaw_ned_rad, self.gains)

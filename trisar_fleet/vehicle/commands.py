@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 from trisar_fleet.contract.frames import yaw_ned_to_enu
-from trisar_fleet.contract.personality import FlightMode
+from trisar_fleet.contract.personality import STICK_MODES, FlightMode
 from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionResult, MissionType
 from trisar_fleet.vehicle.types import (
@@ -28,7 +28,7 @@ MAX_YAW_RATE_INPUT_RAD_S = 20.0
 MAX_COORD_M = 1e6  # a local position farther than 1000 km is a corrupt message
 MAX_COMMAND_SPEED_M_S = 50.0
 ARMABLE_MODES = (
-    FlightMode.MANUAL,
+    *STICK_MODES,
     FlightMode.GUIDED,
     FlightMode.HOLD,
     FlightMode.TAKEOFF,
@@ -64,7 +64,8 @@ def prearm_failure(ap: Autopilot, battery_pct: float) -> Refused | None:
         return Refused(f"PreArm: not level ({tilt:.0f} deg > {v['ARM_MAX_TILT']:.0f})", True)
     if battery_pct < v["BATT_ARM_PCT"]:
         return Refused(f"PreArm: battery low {battery_pct:.1f}% < {v['BATT_ARM_PCT']:.1f}%")
-    return None
+    rc = ap.rc_prearm_failure()
+    return None if rc is None else Refused(rc, temporary=True)
 
 
 def disarm(ap: Autopilot, force: bool) -> CommandOutcome:
@@ -82,8 +83,6 @@ def set_mode(ap: Autopilot, mode: FlightMode) -> CommandOutcome:
     if mode is ap.mode:
         return ACCEPTED
     flying = ap.armed and not ap.landed
-    if mode is FlightMode.MANUAL and flying:
-        return Refused("Mode MANUAL: no RC input, refused in flight", temporary=False)
     if mode is FlightMode.TAKEOFF:
         return takeoff(ap, ap.params.values["TKOFF_ALT"])
     if mode is FlightMode.RTL and not flying:

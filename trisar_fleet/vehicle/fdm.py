@@ -59,6 +59,7 @@ _WRITE = (
     "fcs/thrust-cmd-n",
     "fcs/armed",
 )
+_MOTORS = tuple(f"fcs/motor{i}-thrust-n" for i in range(1, 5))  # ArduCopter's motor order
 _WIND = ("atmosphere/wind-north-fps", "atmosphere/wind-east-fps", "atmosphere/wind-down-fps")
 _GAINS = ("fcs/gain/att-kp", "fcs/gain/rate-rp-kp", "fcs/gain/rate-y-kp")
 
@@ -81,6 +82,7 @@ class QuadFdm(Closing):
         self._get = [self._node(pm, n).get_double_value for n in _READ]
         self._set = [self._node(pm, n).set_double_value for n in _WRITE]
         self._wind = [self._node(pm, n).set_double_value for n in _WIND]
+        self._motors = [self._node(pm, n).get_double_value for n in _MOTORS]
         self._wind_enu_m_s: Vec3 = (0.0, 0.0, 0.0)
         self._gains = [self._node(pm, n).set_double_value for n in _GAINS]
         self._run = self._fdm.run
@@ -181,6 +183,10 @@ class QuadFdm(Closing):
             body_rates_rad_s=(p, q, r),
             height_agl_m=agl * FT_M - REST_HEIGHT_M,
         )
+
+    def motor_thrusts_n(self) -> tuple[float, ...]:
+        """Return each motor's thrust now, newtons, in ArduCopter's motor order."""
+        return tuple(g() for g in self._motors)
 
     def close(self) -> None:
         """Release the FDM; the object is unusable afterwards."""

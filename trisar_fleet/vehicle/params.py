@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 from trisar_fleet.vehicle.errors import ParamError
+from trisar_fleet.vehicle.rc_params import RC_PARAM_ROWS
 
 PARAM_ID_MAX_CHARS = 16
 
@@ -134,6 +135,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("BATT_FS_CRT_ACT", int, 2, 0, 3, "enum", f"action on critical battery: {_A}"),
     ParamSpec("FENCE_ENABLE", int, 1, 0, 1, "bool", "geofence (mission box, uploaded fences) on"),
     ParamSpec("FENCE_ACTION", int, 1, 0, 3, "enum", f"action on a geofence breach: {_A}"),
+    # RC input and the stick-flown modes.
+    *(ParamSpec(*row) for row in RC_PARAM_ROWS),
 )
 
 

@@ -16,13 +16,15 @@ from collections.abc import Mapping
 
 from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.energy import EnergyModel
-from trisar_fleet.contract.personality import FlightMode
+from trisar_fleet.contract.personality import FlightMode, Personality, boot_mode
 from trisar_fleet.vehicle import commands
 from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.battery import Battery
 from trisar_fleet.vehicle.fdm import DEFAULT_PHYSICS_HZ, QuadFdm
+from trisar_fleet.vehicle.manual_flight import Gesture
 from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionType
 from trisar_fleet.vehicle.params import ParamTable
+from trisar_fleet.vehicle.rc import RcStyle
 from trisar_fleet.vehicle.types import (
     CommandOutcome,
     FdmSample,
@@ -39,6 +41,8 @@ from trisar_fleet.vehicle.types import (
 DEFAULT_CONTROL_HZ = 50.0
 VehicleParams = ParamTable
 """The interface's name for the parameter table a Vehicle is built with."""
+PWM_MIN = 1000  # SERVO_OUTPUT_RAW: ArduCopter's MOT_PWM_MIN / MAX
+PWM_MAX = 2000
 THRUST_HEADROOM = 0.85
 """Collective thrust is capped below full so the mixer keeps roll and pitch authority."""
 _EPS_S = 1e-9
@@ -102,6 +106,8 @@ class Vehicle(Closing):
             fdm.set_gains(v["ATT_P"], v["RATE_RP_P"], v["RATE_Y_P"])
             self._fcs_version = self.params.version
         cmd = ap.update(self.period_s, s, self.battery.pct)
+        if ap.gesture is not None:
+            self._stick_gesture(ap.gesture)
         if cmd is None:
             fdm.command(0.0, 0.0, 0.0, 0.0, armed=False)
         else:
@@ -116,6 +122,17 @@ class Vehicle(Closing):
             self.battery.drain(_norm(v1), _norm(self._accel), self.period_s)
         self._sample = new
         ap.nav = new  # commands between periods see the state at the current time
+
+    def _stick_gesture(self, gesture: Gesture) -> None:
+        """Arm or disarm as a held stick gesture asks; a refusal is reported like a command's."""
+        self.autopilot.gesture = None
+        if gesture is Gesture.ARM:
+            outcome = commands.arm(self.autopilot, self.battery.pct, force=False)
+        else:
+            outcome = commands.disarm(self.autopilot, force=False)
+        reason = getattr(outcome, "reason", None)
+        if reason:
+            self.autopilot.emit(Severity.WARNING, reason)
 
     # ----- state -----------------------------------------------------------------------------
     def state(self) -> VehicleState:
@@ -258,6 +275,38 @@ class Vehicle(Closing):
     def set_geofence(self, geofence: Geofence | None) -> None:
         """Replace the geofence (the mission's bounds and ceiling); None removes it."""
         self.autopilot.geofence = geofence
+
+    # ----- RC ----------------------------------------------------------------------------------
+    def configure_rc(self, personality: Personality) -> None:
+        """Follow a personality's RC rules and boot mode (docs/manual-flight.md)."""
+        ap = self.autopilot
+        ap.rc.style = RcStyle.PX4 if personality is Personality.PX4 else RcStyle.ARDUPILOT
+        ap.boot_mode = boot_mode(personality)
+        if not ap.armed:
+            ap.mode = ap.boot_mode
+
+    def rc_override(self, values: list[int]) -> int:
+        """Take RC_CHANNELS_OVERRIDE's channel values; return how many channels it set."""
+        return self.autopilot.rc.override(values, self.sim_time_s)
+
+    def manual_control(self, x: float, y: float, z: float, r: float) -> int:
+        """Take MANUAL_CONTROL's axes onto the RCMAP channels; return how many it set."""
+        ap = self.autopilot
+        axes = {"pitch": x, "roll": y, "throttle": z, "yaw": r}
+        channel_of = {axis: ap.stick_channel(axis) for axis in axes}
+        return ap.rc.manual_control(axes, channel_of, self.sim_time_s)
+
+    def rc_channels(self) -> list[int]:
+        """Return the RC channels' PWM now (RC_CHANNELS; 0 where there is no value)."""
+        return self.autopilot.rc_channels()
+
+    def servo_outputs(self) -> list[int]:
+        """Return the motors' PWM (SERVO_OUTPUT_RAW): thrust ~ throttle squared, min when idle."""
+        if not self.autopilot.armed:
+            return [PWM_MIN] * 4
+        motor_max = self._fdm.motor_max_n
+        fracs = (min(max(t / motor_max, 0.0), 1.0) for t in self._fdm.motor_thrusts_n())
+        return [round(PWM_MIN + math.sqrt(f) * (PWM_MAX - PWM_MIN)) for f in fracs]
 
     def gcs_heartbeat(self) -> None:
         """Note that the ground station was heard now (feeds the GCS-loss failsafe)."""

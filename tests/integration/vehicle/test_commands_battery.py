@@ -57,7 +57,8 @@ def test_wrong_state_commands_are_refused_and_change_nothing(vehicle: Vehicle) -
     take_off(vehicle)
     assert isinstance(vehicle.takeoff(5.0), Refused)  # already flying
     assert isinstance(vehicle.disarm(), Refused)  # flying
-    assert isinstance(vehicle.set_mode(FlightMode.MANUAL), Refused)  # no RC in flight
+    assert isinstance(vehicle.set_mode(FlightMode.MANUAL), Accepted)  # the sticks fly it
+    assert isinstance(vehicle.set_mode(FlightMode.GUIDED), Accepted)  # back before a period
     assert isinstance(vehicle.takeoff(math.nan), Refused)
     state = fly(vehicle, 2.0)
     assert state.armed and state.mode is FlightMode.GUIDED and abs(state.pos_enu_m[2] - 10) < 0.3

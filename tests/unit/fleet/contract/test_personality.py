@@ -32,13 +32,38 @@ def test_px4_offboard_number() -> None:
     assert PX4_MODES.custom_mode(FlightMode.LAND) == 100925440
 
 
+# Modes that share a number with another: ArduCopter takes off in GUIDED and shows its own hold
+# as LOITER (which, selected, is the stick-flown POSCTL); PX4 has no POSHOLD.
+SHARED_NUMBERS = {
+    Personality.ARDUCOPTER: {
+        FlightMode.TAKEOFF: FlightMode.GUIDED,
+        FlightMode.HOLD: FlightMode.POSCTL,
+    },
+    Personality.PX4: {FlightMode.POSHOLD: FlightMode.POSCTL},
+}
+
+
 @pytest.mark.parametrize("personality", list(Personality))
 def test_every_mode_round_trips(personality: Personality) -> None:
     table = mode_table(personality)
     for mode in FlightMode:
         decoded = table.decode(table.custom_mode(mode))
-        # ArduCopter takes off in GUIDED, so TAKEOFF reads back as GUIDED.
-        assert decoded is mode or (mode is FlightMode.TAKEOFF and decoded is FlightMode.GUIDED)
+        assert decoded is SHARED_NUMBERS[personality].get(mode, mode)
+
+
+def test_stick_mode_numbers() -> None:
+    assert [ARDUCOPTER_MODES.decode(n) for n in (0, 2, 5, 16)] == [
+        FlightMode.MANUAL,
+        FlightMode.ALT_HOLD,
+        FlightMode.POSCTL,
+        FlightMode.POSHOLD,
+    ]
+    assert [PX4_MODES.decode(m << 16) for m in (1, 2, 3, 7)] == [
+        FlightMode.MANUAL,
+        FlightMode.ALT_HOLD,
+        FlightMode.POSCTL,
+        FlightMode.MANUAL,  # STABILIZED flies as MANUAL on a multicopter
+    ]
 
 
 def test_brake_decodes_as_hold() -> None:
