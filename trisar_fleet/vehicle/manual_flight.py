@@ -156,15 +156,16 @@ class ManualFlight:
         return fs_thr_action(int(v["FS_THR_ENABLE"]), self.mode)
 
     def _watch_gesture(self: Autopilot, dt_s: float) -> None:
-        """Throttle down and yaw right held (ARMING_RUDDER): arm; yaw left: disarm."""
+        """Throttle down and yaw right held (ARMING_RUDDER): arm; yaw left: disarm (stick modes)."""
         option = int(self.params.values["ARMING_RUDDER"])
         sticks = self.sticks()
         wanted: Gesture | None = None
-        if option and sticks is not None and sticks.throttle == 0.0 and self.landed:
+        ready = option and sticks is not None and sticks.throttle == 0.0 and self.landed
+        if ready and sticks is not None and self.mode in STICK_MODES:  # not GUIDED, not AUTO
             if not self.armed and sticks.yaw > GESTURE_YAW:
                 wanted = Gesture.ARM
             elif self.armed and option == 2 and sticks.yaw < -GESTURE_YAW:
-                wanted = Gesture.DISARM if self.mode in STICK_MODES else None
+                wanted = Gesture.DISARM
         if wanted is None:
             self._gesture_s = 0.0
             return
