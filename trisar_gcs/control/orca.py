@@ -400,16 +400,12 @@ def _lp2(planes: list[Plane], k: int, r: float, opt: V3, direction: bool) -> V3 
     return result
 
 
-def _lp3(
-    planes: list[Plane], r: float, opt: V3, direction: bool, start: V3 | None = None
-) -> tuple[V3, int]:
+def _lp3(planes: list[Plane], r: float, opt: V3, direction: bool) -> tuple[V3, int]:
     """Closest point to opt (or farthest along it) within the sphere and every plane.
 
     Returns (result, index of the first plane that could not be met, or len(planes)).
     """
-    if start is not None:
-        result = start
-    elif direction:
+    if direction:
         result = _scale(opt, r)
     elif _dot(opt, opt) > r * r:
         result = _scale(opt, r / math.sqrt(_dot(opt, opt)))
