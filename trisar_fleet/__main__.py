@@ -1,4 +1,5 @@
-"""`python -m trisar_fleet`: run one drone process (what the launcher and `trisar drone` start).
+"""`python -m trisar_fleet`: run one drone process (what the launcher and `trisar drone` start),
+flying --vehicles-per-process K vehicles (default 1), instances --instance .. --instance + K - 1.
 
 Exit codes: 0 stopped by SIGINT/SIGTERM, 1 the run failed (e.g. the lockstep clock stopped past
 --clock-timeout), 2 bad options.
@@ -11,7 +12,7 @@ import logging
 import signal
 import sys
 import threading
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from trisar_fleet.contract import argtypes
 from trisar_fleet.contract.drone_options import add_drone_arguments
@@ -45,13 +46,39 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def config_from_args(args: argparse.Namespace) -> DroneConfig:
-    """Return the DroneConfig the options describe (already typed by the option table)."""
+def _per_vehicle(args: argparse.Namespace, dest: str, k: int, default: Any) -> Any:
+    """Return vehicle k's value of a per-vehicle option (given once per vehicle, or never)."""
+    values = getattr(args, dest)
+    if not values:
+        return default
+    if len(values) != args.vehicles_per_process:
+        flag = "--" + dest.replace("_", "-")
+        raise ValueError(
+            f"{flag} given {len(values)} times for {args.vehicles_per_process} vehicles "
+            "(once per vehicle, or not at all)"
+        )
+    return values[k]
+
+
+def configs_from_args(args: argparse.Namespace) -> list[DroneConfig]:
+    """Return one DroneConfig per vehicle the options describe (typed by the option table)."""
+    if args.serial and args.vehicles_per_process > 1:
+        raise ValueError("--serial carries one vehicle: use --vehicles-per-process 1")
+    if args.instance + args.vehicles_per_process - 1 > argtypes.MAX_SYSID - 2:
+        raise ValueError(
+            f"instances {args.instance}..{args.instance + args.vehicles_per_process - 1} "
+            f"go past the last system id {argtypes.MAX_SYSID - 1}"
+        )
+    return [config_from_args(args, k) for k in range(args.vehicles_per_process)]
+
+
+def config_from_args(args: argparse.Namespace, k: int = 0) -> DroneConfig:
+    """Return the DroneConfig of the process's k-th vehicle."""
     from trisar_fleet.drone import DroneConfig
 
     box = args.geofence
     return DroneConfig(
-        instance=args.instance,
+        instance=args.instance + k,
         personality=args.personality,
         fleet=args.fleet,
         clock=args.clock,
@@ -60,10 +87,10 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         mavlink_port_base=args.mavlink_port_base,
         mavlink_out=args.mavlink_out,
         zenoh_connect=tuple(args.zenoh_connect),
-        spawn_enu_m=args.spawn,
-        yaw_enu_rad=args.yaw,
+        spawn_enu_m=_per_vehicle(args, "spawn", k, (0.0, 0.0, 0.0)),
+        yaw_enu_rad=_per_vehicle(args, "yaw", k, 0.0),
         origin=args.origin or DEFAULT_ORIGIN,
-        tlog=args.tlog,
+        tlog=_per_vehicle(args, "tlog", k, None),
         loop_hz=args.loop_hz,
         clock_timeout_s=args.clock_timeout,
         parent_pid=args.parent_pid,
@@ -87,22 +114,22 @@ def main(argv: list[str] | None = None) -> int:
     )
     log = logging.getLogger("trisar_fleet")
     try:
-        config = config_from_args(args)
+        configs = configs_from_args(args)
     except (ValueError, TrisarError) as exc:
         log.error("bad options: %s", exc)
         return EXIT_USAGE
-    from trisar_fleet.drone import Drone, pin_process, write_line
+    from trisar_fleet.drone import DroneProcess, pin_process, write_line
 
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
     try:
-        pin_process(config.cpu)  # before the Zenoh session starts its threads
+        pin_process(args.cpu)  # before the Zenoh session starts its threads
     except OSError as exc:
-        log.error("cannot pin drone %d to cpu %s: %s", args.instance + 1, config.cpu, exc)
+        log.error("cannot pin drone %d to cpu %s: %s", args.instance + 1, args.cpu, exc)
         return EXIT_FAILED
     try:
-        drone = Drone(config)
+        drone = DroneProcess(configs)
     except TrisarError as exc:
         log.error("drone %d would not start: %s", args.instance + 1, exc)
         return EXIT_FAILED

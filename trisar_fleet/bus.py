@@ -1,4 +1,5 @@
-"""The drone's Zenoh side: publish state and link stats, hold a liveliness token, hear sim control.
+"""A drone process's Zenoh side: per vehicle, publish state and link stats and hold a liveliness
+token; once per process, hear sim control.
 
 The only vehicle-side importer of `zenoh`. Sessions come from contract ZenohSettings (explicit tcp
 endpoints, multicast scouting off). Zenoh callbacks run on Zenoh's threads and do nothing but
@@ -13,6 +14,7 @@ import logging
 import queue
 import socket
 import threading
+from collections.abc import Sequence
 from typing import Any
 
 import zenoh
@@ -76,10 +78,12 @@ class Wakeup:
 
 
 class DroneBus(Closing):
-    """One drone's Zenoh presence; a context manager, close() undeclares and closes the session."""
+    """The Zenoh presence of a process's vehicles, on one session: each vehicle keeps its own
+    keys (declared publishers and token), so a consumer cannot tell how vehicles share
+    processes. A context manager; close() undeclares everything and closes the session."""
 
-    def __init__(self, settings: ZenohSettings, fleet: str, vehicle_id: int) -> None:
-        self.vehicle_id = vehicle_id
+    def __init__(self, settings: ZenohSettings, fleet: str, vehicle_ids: Sequence[int]) -> None:
+        self.vehicle_ids = tuple(vehicle_ids)
         self.ticks: queue.Queue[ClockTick] = queue.Queue()
         self.resets: queue.Queue[SimReset] = queue.Queue()
         self.wakeup = Wakeup()
@@ -88,13 +92,18 @@ class DroneBus(Closing):
         self.bad_payloads = 0
         self._session = open_session(settings)
         # express: a state goes out at once instead of waiting to be batched (lockstep latency)
-        self._state_pub = self._session.declare_publisher(
-            keys.vehicle_state(fleet, vehicle_id), express=True
-        )
-        self._stats_pub = self._session.declare_publisher(keys.vehicle_stats(fleet, vehicle_id))
-        self._token = self._session.liveliness().declare_token(
-            keys.vehicle_alive(fleet, vehicle_id)
-        )
+        self._state_pubs = {
+            i: self._session.declare_publisher(keys.vehicle_state(fleet, i), express=True)
+            for i in self.vehicle_ids
+        }
+        self._stats_pubs = {
+            i: self._session.declare_publisher(keys.vehicle_stats(fleet, i))
+            for i in self.vehicle_ids
+        }
+        liveliness = self._session.liveliness()
+        self._tokens = [
+            liveliness.declare_token(keys.vehicle_alive(fleet, i)) for i in self.vehicle_ids
+        ]
         self._subs = [
             self._session.declare_subscriber(keys.sim_clock(fleet), self._on_clock),
             self._session.declare_subscriber(keys.sim_reset(fleet), self._on_reset),
@@ -102,12 +111,12 @@ class DroneBus(Closing):
         ]
 
     def publish_state(self, telemetry: VehicleTelemetry) -> None:
-        """Publish one state sample."""
-        self._state_pub.put(telemetry.encode())
+        """Publish one state sample on its vehicle's key."""
+        self._state_pubs[telemetry.vehicle_id].put(telemetry.encode())
 
     def publish_stats(self, stats: LinkStats) -> None:
-        """Publish the link counters."""
-        self._stats_pub.put(stats.encode())
+        """Publish a vehicle's link counters on its key."""
+        self._stats_pubs[stats.vehicle_id].put(stats.encode())
 
     def take_wind(self) -> SimWind | None:
         """Return the wind set since the last call, if any."""
@@ -120,7 +129,8 @@ class DroneBus(Closing):
             return kind.decode(sample.payload.to_bytes())
         except ContractError as exc:
             self.bad_payloads += 1
-            logger.warning("vehicle %d: dropped a bad %s: %s", self.vehicle_id, kind.__name__, exc)
+            ids = self.vehicle_ids
+            logger.warning("vehicles %s: dropped a bad %s: %s", ids, kind.__name__, exc)
             return None
 
     def _on_clock(self, sample: Any) -> None:
@@ -146,8 +156,9 @@ class DroneBus(Closing):
         """Undeclare everything and close the session."""
         for sub in self._subs:
             sub.undeclare()
-        self._token.undeclare()
-        self._state_pub.undeclare()
-        self._stats_pub.undeclare()
+        for token in self._tokens:
+            token.undeclare()
+        for pub in (*self._state_pubs.values(), *self._stats_pubs.values()):
+            pub.undeclare()
         self._session.close()
         self.wakeup.close()

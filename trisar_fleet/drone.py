@@ -1,14 +1,18 @@
-"""One drone process: a fixed-rate loop on one thread that owns the Vehicle and its MAVLink link.
+"""One drone process: a fixed-rate loop on one thread that owns K vehicles and their MAVLink links.
 
-Per pass: drain UDP without blocking, take sim-control hand-overs from the bus, step the vehicle,
-send what is due (heartbeat included, so a hung loop falls silent), publish state. `realtime`
-advances sim time with the wall clock times --speedup; `lockstep` advances only on the Zenoh
-clock (contract/simcontrol.py): on ClockTick k it waits (bounded) until it holds the setpoint the
-tick names or a newer one (header seqs compared modulo 256, counting only setpoints received since
-the previous step or reset), advances to t_next_s and publishes its state stamped tick k; a
-repeated tick it has already advanced to is answered at once, without waiting. When ticks stop
-coming it keeps heartbeating, warns every few seconds, and gives up after --clock-timeout if set.
-SIGINT and SIGTERM end the loop through the same path; readiness is one JSON line on stdout.
+A `Drone` is one vehicle with its own endpoint (UDP socket, system id, counters, signing, radio)
+and its own Zenoh keys; a `DroneProcess` runs K of them (--vehicles-per-process, default 1) on
+one Zenoh session, one selector over every socket and one timer, so no client can tell K > 1
+from K processes. Per pass: drain the sockets that are readable, take sim-control hand-overs
+from the bus, step the vehicles, send what each has due (heartbeat included, so a hung loop falls
+silent), publish states. `realtime` advances sim time with the wall clock times --speedup;
+`lockstep` advances only on the Zenoh clock (contract/simcontrol.py): on ClockTick k each vehicle
+waits (bounded) until it holds the setpoint the tick names or a newer one (header seqs compared
+modulo 256, counting only setpoints received since the previous step or reset), advances to
+t_next_s and publishes its state stamped tick k; a repeated tick it has already advanced to is
+answered at once, without waiting. When ticks stop coming it keeps heartbeating, warns every few
+seconds, and gives up after --clock-timeout if set. SIGINT and SIGTERM end the loop through the
+same path; readiness is one JSON line per vehicle on stdout.
 """
 
 from __future__ import annotations
@@ -18,11 +22,11 @@ import logging
 import math
 import os
 import queue
-import select
+import selectors
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,7 +38,7 @@ from trisar_fleet.contract.frames import DEFAULT_ORIGIN, GeodeticOrigin
 from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.personality import Personality
-from trisar_fleet.contract.simcontrol import ClockTick, SimReset
+from trisar_fleet.contract.simcontrol import ClockTick, SimReset, VehicleStart
 from trisar_fleet.contract.telemetry import VehicleTelemetry
 from trisar_fleet.contract.zenoh_config import ZenohSettings
 from trisar_fleet.mavlink.codec import seq_at_or_after
@@ -63,7 +67,11 @@ class ClockStopped(TrisarError):
 
 @dataclass(frozen=True, slots=True)
 class DroneConfig:
-    """Everything one drone process is started with (the CLI's options)."""
+    """Everything one vehicle of a drone process is started with (the CLI's options).
+
+    The process-wide fields (clock, speedup, fleet, Zenoh, loop rate, timeouts, parent, cpu) are
+    the same for every vehicle of a process; DroneProcess reads them from its first vehicle's.
+    """
 
     instance: int
     personality: Personality = Personality.ARDUCOPTER
@@ -134,7 +142,7 @@ def telemetry_of(vehicle_id: int, state: VehicleState, tick: int = -1) -> Vehicl
 
 
 class Drone:
-    """The process's one loop; `run(stop)` returns when stop is set (or raises ClockStopped)."""
+    """One vehicle of a drone process: its Vehicle, MAVLink endpoint and lockstep bookkeeping."""
 
     def __init__(
         self,
@@ -145,46 +153,36 @@ class Drone:
         self.vehicle = vehicle_factory(config)
         self.sysid = config.instance + 1
         params = [ParamTableSource(self.vehicle.params)] if hasattr(self.vehicle, "params") else []
-        self.endpoint = MavlinkEndpoint(
-            self.vehicle,
-            EndpointConfig(
-                instance=config.instance,
-                personality=config.personality,
-                origin=config.origin,
-                host=config.mavlink_host,
-                port_base=config.mavlink_port_base,
-                shared_gcs=config.mavlink_out,
-                tlog_path=config.tlog,
-                signing_key=config.signing_key,
-                uplink=config.link_up,
-                downlink=config.link_down,
-                impairment_seed=config.link_seed,
-                serial=config.serial,
-            ),
-            params=params,
-            clock=self._radio_clock(),
-            pause_clock=time.monotonic if config.clock is ClockMode.LOCKSTEP else None,
-        )
-        self.bus: Any = None
-        if config.zenoh_connect:
-            from trisar_fleet.bus import DroneBus
-
-            try:
-                self.bus = DroneBus(
-                    ZenohSettings(connect=config.zenoh_connect), config.fleet, self.sysid
-                )
-            except BaseException:
-                self.endpoint.close()
-                self._close_vehicle()
-                raise
+        try:
+            self.endpoint = MavlinkEndpoint(
+                self.vehicle,
+                EndpointConfig(
+                    instance=config.instance,
+                    personality=config.personality,
+                    origin=config.origin,
+                    host=config.mavlink_host,
+                    port_base=config.mavlink_port_base,
+                    shared_gcs=config.mavlink_out,
+                    tlog_path=config.tlog,
+                    signing_key=config.signing_key,
+                    uplink=config.link_up,
+                    downlink=config.link_down,
+                    impairment_seed=config.link_seed,
+                    serial=config.serial,
+                ),
+                params=params,
+                clock=self._radio_clock(),
+                pause_clock=time.monotonic if config.clock is ClockMode.LOCKSTEP else None,
+            )
+        except BaseException:
+            self._close_vehicle()
+            raise
+        self.bus: Any = None  # the process's DroneBus, shared by its vehicles
         self._next_state_s = 0.0
         self._next_stats_wall_s = 0.0
-        self._last_tick: int | None = None
         self._setpoints_at_step = 0  # endpoint.setpoints_received when the last step ended
-        self._next_parent_check_s = 0.0
         self.missed_setpoints = 0
-
-    # ---- shared pieces -----------------------------------------------------------------------
+        self.anchor = (time.monotonic(), 0.0)  # realtime: (wall, sim) time advances from
 
     def _radio_clock(self) -> Callable[[], float]:
         """The impaired radio's clock: sim time in lockstep (reproducible), else the wall's."""
@@ -192,44 +190,16 @@ class Drone:
             return lambda: float(self.vehicle.sim_time_s)
         return time.monotonic
 
-    def _wait_fds(self, timeout_s: float, mavlink: bool = True) -> None:
-        """Wait for a datagram (unless not `mavlink`) or a bus hand-over, at most timeout_s."""
-        fds: list[Any] = [self.endpoint] if mavlink else []
-        if self.bus is not None:
-            fds.append(self.bus.wakeup)
-        select.select(fds, [], [], max(0.0, timeout_s))
-        if self.bus is not None:
-            self.bus.wakeup.clear()
+    def reset(self, start: VehicleStart, episode: str) -> None:
+        """Put the vehicle back at its start at sim time zero, as a fresh one."""
+        self.vehicle.reset(start.pos_enu_m, start.yaw_rad, start.battery_pct)
+        self.endpoint.restart_streams(self.vehicle.sim_time_s)
+        self._next_state_s = 0.0
+        self._setpoints_at_step = self.endpoint.setpoints_received
+        self.anchor = (time.monotonic(), self.vehicle.sim_time_s)
+        logger.info("sysid %d: reset for episode %s at %s", self.sysid, episode, start.pos_enu_m)
 
-    def _sim_control(self) -> bool:
-        """Apply waiting resets and wind; return True when a reset moved the clock back."""
-        if self.bus is None:
-            return False
-        wind = self.bus.take_wind()
-        if wind is not None:
-            self.vehicle.set_wind(wind.wind_enu_m_s)
-            logger.info("sysid %d: wind %s m/s ENU", self.sysid, wind.wind_enu_m_s)
-        reset = False
-        while True:
-            try:
-                msg: SimReset = self.bus.resets.get_nowait()
-            except queue.Empty:
-                return reset
-            for start in msg.starts:
-                if start.vehicle_id == self.sysid:
-                    self.vehicle.reset(start.pos_enu_m, start.yaw_rad, start.battery_pct)
-                    self.endpoint.restart_streams(self.vehicle.sim_time_s)
-                    self._next_state_s = 0.0
-                    self._setpoints_at_step = self.endpoint.setpoints_received
-                    reset = True
-                    logger.info(
-                        "sysid %d: reset for episode %s at %s",
-                        self.sysid,
-                        msg.episode,
-                        start.pos_enu_m,
-                    )
-
-    def _emit(self, state: VehicleState, tick: int) -> None:
+    def emit(self, state: VehicleState, tick: int) -> None:
         """Send due MAVLink, vehicle events as STATUSTEXT, then the Zenoh state / stats.
 
         MAVLink goes first: in lockstep the GCS reads the links once it has the states, so
@@ -244,25 +214,13 @@ class Drone:
         if tick >= 0 or state.sim_time_s + 1e-9 >= self._next_state_s:
             self.bus.publish_state(telemetry_of(self.sysid, state, tick))
             self._next_state_s = state.sim_time_s + STATE_PERIOD_S
-        self._publish_stats(state.sim_time_s, now)
+        self.publish_stats(state.sim_time_s, now)
 
-    def _publish_stats(self, sim_time_s: float, now: float) -> None:
+    def publish_stats(self, sim_time_s: float, now: float) -> None:
+        """Publish the link counters, about once a wall second."""
         if self.bus is not None and now >= self._next_stats_wall_s:
             self._next_stats_wall_s = now + STATS_PERIOD_S
             self.bus.publish_stats(self.stats(sim_time_s))
-
-    def _orphaned(self) -> bool:
-        """Return True (once a second at most) when the launching process has died."""
-        now = time.monotonic()
-        if self.config.parent_pid is None or now < self._next_parent_check_s:
-            return False
-        self._next_parent_check_s = now + 1.0
-        if os.getppid() == self.config.parent_pid:
-            return False
-        logger.warning(
-            "sysid %d: launcher pid %d is gone; stopping", self.sysid, self.config.parent_pid
-        )
-        return True
 
     def _drain_events(self) -> list[Any]:
         return list(getattr(self.vehicle, "events", ()))  # the Vehicle drains on read
@@ -289,34 +247,196 @@ class Drone:
             }
         )
 
+    def repeated(self, tick: ClockTick) -> bool:
+        """Return True for a tick already advanced to: a re-publication, answered at once.
+
+        The GCS repeats a tick for silent vehicles; its setpoint was waited for the first time.
+        """
+        return tick.t_next_s <= self.vehicle.sim_time_s + TIME_EPS_S
+
+    def advance(self, tick: ClockTick) -> None:
+        """Step to the tick's time (unless repeated) and publish the state stamped with it."""
+        if not self.repeated(tick):
+            self.vehicle.advance_to(tick.t_next_s)
+            self._setpoints_at_step = self.endpoint.setpoints_received  # next step's count
+        self.emit(self.vehicle.state(), tick.tick)
+
+    def holds_setpoint(self, seq: int) -> bool:
+        """Return True when the vehicle holds setpoint `seq` (header seq) or a newer one.
+
+        Only setpoints received since the previous step (or reset) count: those are the ones the
+        GCS sent for this step, a handful of messages apart, so the modulo-256 order is sound;
+        an older one could lie any number of wraps back.
+        """
+        held = self.endpoint.last_setpoint_seq
+        fresh = self.endpoint.setpoints_received > self._setpoints_at_step
+        return fresh and held is not None and seq_at_or_after(held, seq)
+
+    def missed(self, tick: int, seq: int) -> None:
+        """Count and log a setpoint the tick named that did not come in time."""
+        self.missed_setpoints += 1
+        logger.warning(
+            "sysid %d: tick %d names setpoint seq %d, not received within %.1f s "
+            "(last %s); advancing without it",
+            self.sysid,
+            tick,
+            seq,
+            SETPOINT_WAIT_S,
+            self.endpoint.last_setpoint_seq,
+        )
+
+    def close(self) -> None:
+        """Release the link and the vehicle; log the final counters."""
+        logger.info("sysid %d: link counters %s", self.sysid, self.endpoint.counters.as_dict())
+        self.endpoint.close()
+        self._close_vehicle()
+
+    def _close_vehicle(self) -> None:
+        close = getattr(self.vehicle, "close", None)
+        if close is not None:
+            close()
+
+
+def open_bus(config: DroneConfig, vehicle_ids: Sequence[int]) -> Any:
+    """Open the process's Zenoh presence for these vehicles (None without --zenoh-connect)."""
+    if not config.zenoh_connect:
+        return None
+    from trisar_fleet.bus import DroneBus
+
+    return DroneBus(ZenohSettings(connect=config.zenoh_connect), config.fleet, vehicle_ids)
+
+
+class DroneProcess:
+    """The process's one loop over its vehicles; `run(stop)` returns when stop is set.
+
+    `configs` holds one DroneConfig per vehicle (instances i .. i + K - 1); the process-wide
+    settings come from the first. A bad input to one vehicle is that vehicle's endpoint's
+    business (counted and dropped there), so it never disturbs its process-mates.
+    """
+
+    def __init__(
+        self,
+        configs: Sequence[DroneConfig],
+        vehicle_factory: Callable[[DroneConfig], Any] = default_vehicle_factory,
+        bus_factory: Callable[[DroneConfig, Sequence[int]], Any] = open_bus,
+    ) -> None:
+        if not configs:
+            raise ValueError("a drone process runs at least one vehicle")
+        self.config = configs[0]
+        self.drones: list[Drone] = []
+        self.bus: Any = None
+        self._links = selectors.DefaultSelector()  # every vehicle's socket
+        self._selector = selectors.DefaultSelector()  # those and the bus's wake-up
+        try:
+            for config in configs:
+                self.drones.append(Drone(config, vehicle_factory))
+            self.bus = bus_factory(self.config, [d.sysid for d in self.drones])
+        except BaseException:
+            self.close()
+            raise
+        self._by_sysid = {d.sysid: d for d in self.drones}
+        for d in self.drones:
+            self._links.register(d.endpoint, selectors.EVENT_READ, d)
+            self._selector.register(d.endpoint, selectors.EVENT_READ, d)
+        if self.bus is not None:
+            self._selector.register(self.bus.wakeup, selectors.EVENT_READ, None)
+            for d in self.drones:
+                d.bus = self.bus
+        self._radios = [d for d in self.drones if d.endpoint.radio is not None]
+        self._last_tick: int | None = None
+        self._next_parent_check_s = 0.0
+
+    @property
+    def sysids(self) -> str:
+        """Return the system ids this process runs, for log lines ("3" or "3-22")."""
+        first, last = self.drones[0].sysid, self.drones[-1].sysid
+        return str(first) if first == last else f"{first}-{last}"
+
+    # ---- shared pieces -----------------------------------------------------------------------
+
+    def _wait(self, timeout_s: float, mavlink: bool = True) -> None:
+        """Wait for a datagram (unless not `mavlink`) or a bus hand-over, at most timeout_s;
+        drain the vehicles whose sockets are readable (and those behind an impaired radio,
+        whose delayed deliveries are due by the clock, not by a datagram)."""
+        events = self._selector.select(max(0.0, timeout_s))
+        readable = [key.data for key, _ in events if key.data is not None]
+        if self.bus is not None:
+            self.bus.wakeup.clear()
+        if not mavlink:
+            return
+        for d in readable:
+            d.endpoint.drain()
+        for d in self._radios:
+            if d not in readable:
+                d.endpoint.drain()
+
+    def _sim_control(self) -> list[Drone]:
+        """Apply waiting resets and wind; return the vehicles a reset moved back in time."""
+        if self.bus is None:
+            return []
+        wind = self.bus.take_wind()
+        if wind is not None:
+            for d in self.drones:
+                d.vehicle.set_wind(wind.wind_enu_m_s)
+            logger.info("sysid %s: wind %s m/s ENU", self.sysids, wind.wind_enu_m_s)
+        reset: list[Drone] = []
+        while True:
+            try:
+                msg: SimReset = self.bus.resets.get_nowait()
+            except queue.Empty:
+                return reset
+            for start in msg.starts:
+                d = self._by_sysid.get(start.vehicle_id)
+                if d is not None:
+                    d.reset(start, msg.episode)
+                    reset.append(d)
+
+    def _orphaned(self) -> bool:
+        """Return True (once a second at most) when the launching process has died."""
+        now = time.monotonic()
+        if self.config.parent_pid is None or now < self._next_parent_check_s:
+            return False
+        self._next_parent_check_s = now + 1.0
+        if os.getppid() == self.config.parent_pid:
+            return False
+        logger.warning(
+            "sysid %s: launcher pid %d is gone; stopping", self.sysids, self.config.parent_pid
+        )
+        return True
+
     # ---- loops -------------------------------------------------------------------------------
 
     def run(self, stop: threading.Event, announce: Callable[[str], None] | None = None) -> None:
-        """Fly until stop is set; `announce` gets the readiness line after the first heartbeat."""
-        state = self.vehicle.state()
-        self._emit(state, -1)
+        """Fly until stop is set; `announce` gets each vehicle's readiness line after its first
+        heartbeat."""
+        for d in self.drones:
+            d.emit(d.vehicle.state(), -1)
         if announce is not None:
-            announce(self.ready_line())
+            for d in self.drones:
+                announce(d.ready_line())
         if self.config.clock is ClockMode.LOCKSTEP:
             self._run_lockstep(stop)
         else:
             self._run_realtime(stop)
 
     def _run_realtime(self, stop: threading.Event) -> None:
+        """One timer for the process: every period, each vehicle advances to its wall time."""
         period = 1.0 / self.config.loop_hz
-        t0_wall = time.monotonic()
-        sim0 = self.vehicle.sim_time_s
-        next_wall = t0_wall + period
+        speedup = self.config.speedup
+        t0 = time.monotonic()
+        for d in self.drones:
+            d.anchor = (t0, d.vehicle.sim_time_s)
+        next_wall = t0 + period
         while not stop.is_set() and not self._orphaned():
-            self._wait_fds(next_wall - time.monotonic())
-            self.endpoint.drain()
-            if self._sim_control():
-                t0_wall, sim0 = time.monotonic(), self.vehicle.sim_time_s
+            self._wait(next_wall - time.monotonic())
+            self._sim_control()
             now = time.monotonic()
             if now < next_wall:
                 continue
-            self.vehicle.advance_to(sim0 + (now - t0_wall) * self.config.speedup)
-            self._emit(self.vehicle.state(), -1)
+            for d in self.drones:
+                wall0, sim0 = d.anchor
+                d.vehicle.advance_to(sim0 + (now - wall0) * speedup)
+                d.emit(d.vehicle.state(), -1)
             next_wall += period
             if next_wall < now:
                 next_wall = now + period
@@ -329,20 +449,20 @@ class Drone:
             pending = not (self.bus.ticks.empty() and self.bus.resets.empty())
             tick_only_s = tick_only_until - time.monotonic()
             if pending:
-                self._wait_fds(0.0)
+                self._wait(0.0)
             elif tick_only_s > 0.0:
-                self._wait_fds(tick_only_s, mavlink=False)
+                self._wait(tick_only_s, mavlink=False)
             else:
-                self._wait_fds(IDLE_SELECT_S)
-            self.endpoint.drain()
-            if self._sim_control():
-                self._emit(self.vehicle.state(), -1)
+                self._wait(IDLE_SELECT_S)
+            for d in self._sim_control():
+                d.emit(d.vehicle.state(), -1)
             try:
                 tick = self.bus.ticks.get_nowait()
             except queue.Empty:
                 now = time.monotonic()
-                self.endpoint.service(self.vehicle.state(), now)  # wall-clock heartbeat floor
-                self._publish_stats(self.vehicle.sim_time_s, now)
+                for d in self.drones:
+                    d.endpoint.service(d.vehicle.state(), now)  # wall-clock heartbeat floor
+                    d.publish_stats(d.vehicle.sim_time_s, now)
                 if now >= next_warn:
                     self._clock_quiet(now - last_tick_wall)
                     next_warn = now + CLOCK_WARN_PERIOD_S
@@ -356,66 +476,47 @@ class Drone:
         where = "no tick yet" if self._last_tick is None else f"last tick {self._last_tick}"
         if self.config.clock_timeout_s > 0 and quiet_s >= self.config.clock_timeout_s:
             raise ClockStopped(
-                f"sysid {self.sysid}: lockstep clock silent for {quiet_s:.1f} s ({where}), "
+                f"sysid {self.sysids}: lockstep clock silent for {quiet_s:.1f} s ({where}), "
                 f"more than --clock-timeout {self.config.clock_timeout_s:g} s"
             )
-        logger.warning("sysid %d: lockstep clock silent %.1f s (%s)", self.sysid, quiet_s, where)
+        logger.warning("sysid %s: lockstep clock silent %.1f s (%s)", self.sysids, quiet_s, where)
 
     def _step(self, tick: ClockTick) -> None:
-        want = tick.setpoint_seqs.get(self.sysid)
-        # A tick already advanced to is a re-publication (the GCS repeats a tick for silent
-        # vehicles): answer it again at once; its setpoint was waited for the first time.
-        repeated = tick.t_next_s <= self.vehicle.sim_time_s + TIME_EPS_S
-        if not repeated:
-            if want is not None:
-                self._await_setpoint(tick.tick, want)
-            self.vehicle.advance_to(tick.t_next_s)
-            self._setpoints_at_step = self.endpoint.setpoints_received  # next step's count
+        """Wait (bounded) for the setpoints the tick names, then advance every vehicle."""
+        wants = {
+            d: seq
+            for d in self.drones
+            if (seq := tick.setpoint_seqs.get(d.sysid)) is not None and not d.repeated(tick)
+        }
+        if wants:
+            self._await_setpoints(tick.tick, wants)
+        for d in self.drones:
+            d.advance(tick)
         self._last_tick = tick.tick
-        self._emit(self.vehicle.state(), tick.tick)
 
-    def holds_setpoint(self, seq: int) -> bool:
-        """Return True when the vehicle holds setpoint `seq` (header seq) or a newer one.
-
-        Only setpoints received since the previous step (or reset) count: those are the ones the
-        GCS sent for this step, a handful of messages apart, so the modulo-256 order is sound;
-        an older one could lie any number of wraps back.
-        """
-        held = self.endpoint.last_setpoint_seq
-        fresh = self.endpoint.setpoints_received > self._setpoints_at_step
-        return fresh and held is not None and seq_at_or_after(held, seq)
-
-    def _await_setpoint(self, tick: int, seq: int) -> None:
+    def _await_setpoints(self, tick: int, wants: dict[Drone, int]) -> None:
         deadline = time.monotonic() + SETPOINT_WAIT_S
-        while not self.holds_setpoint(seq):
+        waiting = [d for d, seq in wants.items() if not d.holds_setpoint(seq)]
+        while waiting:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
-                self.missed_setpoints += 1
-                logger.warning(
-                    "sysid %d: tick %d names setpoint seq %d, not received within %.1f s "
-                    "(last %s); advancing without it",
-                    self.sysid,
-                    tick,
-                    seq,
-                    SETPOINT_WAIT_S,
-                    self.endpoint.last_setpoint_seq,
-                )
+                for d in waiting:
+                    d.missed(tick, wants[d])
                 return
-            select.select([self.endpoint], [], [], remaining)
-            self.endpoint.drain()
+            for key, _ in self._links.select(remaining):  # not the bus: a repeated tick waits
+                key.data.endpoint.drain()
+            for d in self._radios:
+                d.endpoint.drain()
+            waiting = [d for d in waiting if not d.holds_setpoint(wants[d])]
 
     def close(self) -> None:
-        """Release the link, the bus and the vehicle; log the final counters."""
-        logger.info("sysid %d: link counters %s", self.sysid, self.endpoint.counters.as_dict())
-        self.endpoint.close()
+        """Release every vehicle's link and vehicle, then the bus."""
+        self._links.close()
+        self._selector.close()
+        for d in self.drones:
+            d.close()
         if self.bus is not None:
             self.bus.close()
-        self._close_vehicle()
-
-    def _close_vehicle(self) -> None:
-        close = getattr(self.vehicle, "close", None)
-        if close is not None:
-            close()
 
 
 def write_line(line: str) -> None:

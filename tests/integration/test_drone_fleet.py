@@ -1,5 +1,8 @@
 """A fleet of real drone processes: distinct ids and ports, all states on Zenoh, lockstep, reset.
 
+Each runs one vehicle per process and several (--vehicles-per-process), which no client may tell
+apart, except that killing a process loses exactly the vehicles it ran.
+
 The lockstep tests play the ground station's part of contract/simcontrol.py by hand: publish
 ClockTick k, wait for every vehicle's state stamped tick k.
 """
@@ -59,10 +62,22 @@ def _heartbeat_sysid(port: int, timeout_s: float = 5.0) -> int:
     raise TimeoutError(f"no heartbeat on port {port}")
 
 
-def test_fleet_of_five_distinct_ids_ports_and_states(fleet, bus, fleet_name: str) -> None:
+def _alive_tokens(bus: Any, fleet_name: str) -> set[str]:
+    return {
+        str(r.ok.key_expr)
+        for r in bus.liveliness().get(keys.vehicles_alive(fleet_name), timeout=5.0)
+        if r.ok
+    }
+
+
+@pytest.mark.parametrize("per_process", [1, 3])
+def test_fleet_of_five_distinct_ids_ports_and_states(
+    fleet, bus, fleet_name: str, per_process: int
+) -> None:
     states, sub = _subscribe(bus, keys.vehicle_states(fleet_name), VehicleTelemetry)
-    launcher = fleet(count=5)
+    launcher = fleet(count=5, vehicles_per_process=per_process)
     try:
+        assert len(launcher.procs) == -(-5 // per_process)
         drones = launcher.drones
         assert [d.sysid for d in drones] == [1, 2, 3, 4, 5]
         base = drones[0].gcs_port
@@ -75,12 +90,24 @@ def test_fleet_of_five_distinct_ids_ports_and_states(fleet, bus, fleet_name: str
             with contextlib.suppress(queue.Empty):
                 seen.add(states.get(timeout=0.5).vehicle_id)
         assert seen == {1, 2, 3, 4, 5}
-        tokens = {
-            str(r.ok.key_expr)
-            for r in bus.liveliness().get(keys.vehicles_alive(fleet_name), timeout=5.0)
-            if r.ok
+        assert _alive_tokens(bus, fleet_name) == {
+            keys.vehicle_alive(fleet_name, i) for i in range(1, 6)
         }
-        assert tokens == {keys.vehicle_alive(fleet_name, i) for i in range(1, 6)}
+        # Killing the first process loses exactly its vehicles; the others fly on.
+        victim = launcher.process_of(0)
+        victim.kill()
+        victim.wait(timeout=10)
+        lost = {d.sysid for d in drones if d.pid == victim.pid}
+        assert lost == set(range(1, per_process + 1))
+        assert launcher.alive() == [d.sysid not in lost for d in drones]
+        survivors = {keys.vehicle_alive(fleet_name, i) for i in range(1, 6) if i not in lost}
+        deadline = time.monotonic() + 5.0
+        while _alive_tokens(bus, fleet_name) != survivors and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert _alive_tokens(bus, fleet_name) == survivors
+        for d in drones:
+            if d.sysid not in lost:
+                assert _heartbeat_sysid(d.gcs_port) == d.sysid
     finally:
         sub.undeclare()
 
@@ -101,12 +128,15 @@ def _states_at(states: queue.Queue, tick: int, ids: set[int], timeout_s: float) 
     return got
 
 
-def test_lockstep_ticks_setpoint_seqs_and_reset(fleet, bus, fleet_name: str) -> None:
+@pytest.mark.parametrize("per_process", [1, 2])
+def test_lockstep_ticks_setpoint_seqs_and_reset(
+    fleet, bus, fleet_name: str, per_process: int
+) -> None:
     states, sub = _subscribe(bus, keys.vehicle_states(fleet_name), VehicleTelemetry)
     stats, stats_sub = _subscribe(bus, keys.vehicle_stats(fleet_name, 1), LinkStats)
     clock = bus.declare_publisher(keys.sim_clock(fleet_name))
     reset = bus.declare_publisher(keys.sim_reset(fleet_name))
-    launcher = fleet(count=2, clock=ClockMode.LOCKSTEP)
+    launcher = fleet(count=2, clock=ClockMode.LOCKSTEP, vehicles_per_process=per_process)
     gcs = PymavlinkGcs(launcher.drones[0].gcs_host, launcher.drones[0].gcs_port)
     try:
         gcs.connect()

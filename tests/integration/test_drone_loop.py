@@ -1,4 +1,7 @@
-"""The drone loop's sim-control hand-overs and lockstep rules, in-process with a fake bus."""
+"""The drone loop's sim-control hand-overs and lockstep rules, in-process with a fake bus.
+
+`drone` is a one-vehicle DroneProcess; `pair` runs two vehicles in one process (K = 2).
+"""
 
 from __future__ import annotations
 
@@ -18,7 +21,7 @@ from trisar_fleet.bus import Wakeup
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind, VehicleStart
 from trisar_fleet.contract.telemetry import VehicleTelemetry
-from trisar_fleet.drone import Drone, DroneConfig
+from trisar_fleet.drone import DroneConfig, DroneProcess
 from trisar_fleet.vehicle.types import CommandOutcome, Vec3, VelocitySetpoint
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(30)]
@@ -76,29 +79,34 @@ class FakeBus:
         self.wakeup.close()
 
 
-@pytest.fixture
-def drone(free_udp_port: int) -> Iterator[Drone]:
-    d = Drone(
-        DroneConfig(instance=0, mavlink_port_base=free_udp_port),
+def fake_process(port_base: int, count: int = 1) -> DroneProcess:
+    """A DroneProcess of `count` LoopVehicles (instances 0 ..) on a FakeBus."""
+    return DroneProcess(
+        [DroneConfig(instance=i, mavlink_port_base=port_base) for i in range(count)],
         vehicle_factory=lambda c: LoopVehicle(),
+        bus_factory=lambda c, ids: FakeBus(),
     )
-    d.bus = FakeBus()
+
+
+@pytest.fixture
+def drone(free_udp_port: int) -> Iterator[DroneProcess]:
+    d = fake_process(free_udp_port)
     try:
         yield d
     finally:
         d.close()
 
 
-def test_tick_advances_and_publishes_with_its_number(drone: Drone) -> None:
+def test_tick_advances_and_publishes_with_its_number(drone: DroneProcess) -> None:
     drone._step(ClockTick(0, 0.1))
     drone._step(ClockTick(1, 0.2))
     assert [(s.tick, s.sim_time_s) for s in drone.bus.states] == [(0, 0.1), (1, 0.2)]
     drone._step(ClockTick(1, 0.2))  # a repeated tick does not advance, still answers
-    assert drone.vehicle.sim_time_s == 0.2 and drone.bus.states[-1].tick == 1
+    assert drone.drones[0].vehicle.sim_time_s == 0.2 and drone.bus.states[-1].tick == 1
 
 
 def test_missing_setpoint_is_waited_for_boundedly_then_counted(
-    drone: Drone, monkeypatch: pytest.MonkeyPatch
+    drone: DroneProcess, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setattr(drone_module, "SETPOINT_WAIT_S", WAIT_S)
     t0 = time.monotonic()
@@ -107,32 +115,32 @@ def test_missing_setpoint_is_waited_for_boundedly_then_counted(
     # The floor is what a bounded wait guarantees whatever the load; that it ends at all is
     # the step returning (under the test's timeout), not a wall-clock ceiling.
     assert waited >= WAIT_S - 0.05
-    assert drone.missed_setpoints == 1 and drone.bus.states[-1].tick == 0
-    assert drone.stats(0.1).counters["missed_setpoints"] == 1
+    assert drone.drones[0].missed_setpoints == 1 and drone.bus.states[-1].tick == 0
+    assert drone.drones[0].stats(0.1).counters["missed_setpoints"] == 1
 
 
-def test_reset_and_wind_are_applied_by_the_loop(drone: Drone) -> None:
-    drone.vehicle.advance_to(5.0)
+def test_reset_and_wind_are_applied_by_the_loop(drone: DroneProcess) -> None:
+    drone.drones[0].vehicle.advance_to(5.0)
     drone.bus.wind = SimWind((3.0, 0.0, 0.0))
     drone.bus.resets.put(
         SimReset("e1", (VehicleStart(2, (9.0, 9.0, 0.0)), VehicleStart(1, (1.0, 2.0, 0.0))))
     )
-    assert drone._sim_control()
-    assert drone.vehicle.wind == (3.0, 0.0, 0.0)
-    assert ("reset", (1.0, 2.0, 0.0)) in drone.vehicle.calls
-    assert ("reset", (9.0, 9.0, 0.0)) not in drone.vehicle.calls
-    assert drone.vehicle.sim_time_s == 0.0
+    assert drone._sim_control() == drone.drones
+    assert drone.drones[0].vehicle.wind == (3.0, 0.0, 0.0)
+    assert ("reset", (1.0, 2.0, 0.0)) in drone.drones[0].vehicle.calls
+    assert ("reset", (9.0, 9.0, 0.0)) not in drone.drones[0].vehicle.calls
+    assert drone.drones[0].vehicle.sim_time_s == 0.0
 
 
 def test_command_right_after_a_lockstep_step_is_answered_without_another_tick(
-    drone: Drone,
+    drone: DroneProcess,
 ) -> None:
     """After a step the drone waits for the next tick alone (TICK_ONLY_WAIT_S); a command sent
     then must still be answered promptly, with no tick to wake the drone."""
     stop = threading.Event()
     loop = threading.Thread(target=drone._run_lockstep, args=(stop,), daemon=True)
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as gcs:
-        gcs.bind(drone.endpoint.config.gcs_address)
+        gcs.bind(drone.drones[0].endpoint.config.gcs_address)
         # Generous: a drone that answers only on its next tick never answers here (no tick
         # comes); how soon it answers is a latency figure, not a pass/fail line.
         gcs.settimeout(10.0)
@@ -146,7 +154,7 @@ def test_command_right_after_a_lockstep_step_is_answered_without_another_tick(
             assert drone.bus.states and drone.bus.states[-1].tick == 0
             mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
             msg = mav.command_long_encode(1, 1, 31000, 0, 0, 0, 0, 0, 0, 0, 0)
-            gcs.sendto(bytes(msg.pack(mav)), ("127.0.0.1", drone.endpoint.local_port))
+            gcs.sendto(bytes(msg.pack(mav)), ("127.0.0.1", drone.drones[0].endpoint.local_port))
             parser = mavlink2.MAVLink(None)
             ack = None
             while ack is None:
@@ -158,4 +166,4 @@ def test_command_right_after_a_lockstep_step_is_answered_without_another_tick(
             drone.bus.wakeup.poke()
             loop.join(timeout=5.0)
     assert ack.result == mavlink2.MAV_RESULT_UNSUPPORTED
-    assert drone.vehicle.sim_time_s == pytest.approx(0.1)  # no tick came: time stood still
+    assert drone.drones[0].vehicle.sim_time_s == pytest.approx(0.1)  # no tick: time stood still

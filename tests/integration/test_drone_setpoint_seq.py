@@ -14,9 +14,9 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 import trisar_fleet.drone as drone_module
-from tests.integration.test_drone_loop import FakeBus, LoopVehicle
+from tests.integration.test_drone_loop import fake_process
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, VehicleStart
-from trisar_fleet.drone import Drone, DroneConfig
+from trisar_fleet.drone import DroneProcess
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(30)]
 
@@ -59,14 +59,10 @@ class Gcs:
 
 
 @pytest.fixture
-def rig(free_udp_port: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[Drone, Gcs]]:
+def rig(free_udp_port: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[DroneProcess, Gcs]]:
     monkeypatch.setattr(drone_module, "SETPOINT_WAIT_S", SHORT_WAIT_S)
-    d = Drone(
-        DroneConfig(instance=0, mavlink_port_base=free_udp_port),
-        vehicle_factory=lambda c: LoopVehicle(),
-    )
-    d.bus = FakeBus()
-    gcs = Gcs(d.endpoint.local_port)
+    d = fake_process(free_udp_port)
+    gcs = Gcs(d.drones[0].endpoint.local_port)
     try:
         yield d, gcs
     finally:
@@ -74,63 +70,63 @@ def rig(free_udp_port: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[D
         d.close()
 
 
-def _timed_step(d: Drone, tick: ClockTick) -> float:
+def _timed_step(d: DroneProcess, tick: ClockTick) -> float:
     t0 = time.monotonic()
     d._step(tick)
     assert d.bus.states[-1].tick == tick.tick
     return time.monotonic() - t0
 
 
-def _received(d: Drone, count: int) -> None:
+def _received(d: DroneProcess, count: int) -> None:
     deadline = time.monotonic() + 5.0
-    while d.endpoint.setpoints_received < count and time.monotonic() < deadline:
-        d.endpoint.drain()
-    assert d.endpoint.setpoints_received >= count
+    while d.drones[0].endpoint.setpoints_received < count and time.monotonic() < deadline:
+        d.drones[0].endpoint.drain()
+    assert d.drones[0].endpoint.setpoints_received >= count
 
 
 @pytest.mark.parametrize("seqs", [(141, 142), (255, 0), (10, 11, 12)])
 def test_tick_naming_an_older_setpoint_than_held_is_answered_at_once(
-    rig: tuple[Drone, Gcs], seqs: tuple[int, ...]
+    rig: tuple[DroneProcess, Gcs], seqs: tuple[int, ...]
 ) -> None:
     d, gcs = rig
     for s in seqs:
         gcs.setpoint(s)
     _timed_step(d, ClockTick(0, 0.1, {1: seqs[0]}))
-    assert d.endpoint.last_setpoint_seq == seqs[-1] and d.missed_setpoints == 0
+    assert d.drones[0].endpoint.last_setpoint_seq == seqs[-1] and d.drones[0].missed_setpoints == 0
 
 
-def test_setpoint_arriving_after_the_tick_is_waited_for(rig: tuple[Drone, Gcs]) -> None:
+def test_setpoint_arriving_after_the_tick_is_waited_for(rig: tuple[DroneProcess, Gcs]) -> None:
     d, gcs = rig
     gcs.setpoint(40)
     _timed_step(d, ClockTick(0, 0.1, {1: 40}))
     gcs.setpoint(41)  # the tick names 42, still on its way: 41 is not enough
     assert _timed_step(d, ClockTick(1, 0.2, {1: 42})) >= SHORT_WAIT_S - 0.05
-    assert d.missed_setpoints == 1
+    assert d.drones[0].missed_setpoints == 1
 
 
-def test_repeated_tick_is_answered_without_waiting(rig: tuple[Drone, Gcs]) -> None:
+def test_repeated_tick_is_answered_without_waiting(rig: tuple[DroneProcess, Gcs]) -> None:
     d, gcs = rig
     gcs.setpoint(7)
     _timed_step(d, ClockTick(0, 0.1, {1: 7}))
     gcs.setpoint(8)  # next step's setpoint overtakes the GCS's re-publication of tick 0
     _received(d, 2)
     _timed_step(d, ClockTick(0, 0.1, {1: 7}))
-    assert d.missed_setpoints == 0
+    assert d.drones[0].missed_setpoints == 0
     _timed_step(d, ClockTick(1, 0.2, {1: 8}))
-    assert d.vehicle.sim_time_s == 0.2 and d.missed_setpoints == 0
+    assert d.drones[0].vehicle.sim_time_s == 0.2 and d.drones[0].missed_setpoints == 0
 
 
-def test_setpoint_held_from_before_a_reset_does_not_count(rig: tuple[Drone, Gcs]) -> None:
+def test_setpoint_held_from_before_a_reset_does_not_count(rig: tuple[DroneProcess, Gcs]) -> None:
     d, gcs = rig
     gcs.setpoint(90)
     _timed_step(d, ClockTick(0, 0.1, {1: 90}))
     gcs.setpoint(91)  # last of the old episode, received before the reset
     _received(d, 2)
     d.bus.resets.put(SimReset("e2", (VehicleStart(1, (0.0, 0.0, 0.0)),)))
-    assert d._sim_control()
+    assert d._sim_control() == d.drones
     # the GCS seq went round while landing and resetting: 91 again is a new setpoint
     assert _timed_step(d, ClockTick(1, 0.1, {1: 91})) >= SHORT_WAIT_S - 0.05
-    assert d.missed_setpoints == 1
+    assert d.drones[0].missed_setpoints == 1
     gcs.setpoint(91)
     _timed_step(d, ClockTick(2, 0.2, {1: 91}))
-    assert d.missed_setpoints == 1
+    assert d.drones[0].missed_setpoints == 1

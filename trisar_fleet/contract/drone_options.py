@@ -6,6 +6,9 @@ every drone of a fleet shares it (`trisar fleet up` offers those). `add_drone_ar
 `add_fleet_arguments` register rows on a parser; `drone_argv(values)` writes the argv that
 parses back to the same values, one `--flag=value` per non-default (the "=" keeps "-3,0,0" a
 value). So an option is added in one place, and the parser and the launcher cannot disagree.
+Rows marked `per_vehicle` (spawn, yaw, tlog) are given once per vehicle of the process, in order,
+or not at all (every vehicle takes the default): a process may run several vehicles
+(`--vehicles-per-process`).
 Pure: argparse and the contract's types only.
 """
 
@@ -91,6 +94,7 @@ class DroneOption:
     choices: tuple[Any, ...] | None = None
     repeat: bool = False
     fleet_wide: bool = False
+    per_vehicle: bool = False  # one value per vehicle of the process (a list; see module doc)
 
     @property
     def dest(self) -> str:
@@ -105,7 +109,7 @@ class DroneOption:
             "metavar": self.metavar,
             "choices": self.choices,
         }
-        if self.repeat:
+        if self.repeat or self.per_vehicle:
             kwargs.update(action="append", default=[])
         else:
             kwargs["default"] = self.default
@@ -113,7 +117,9 @@ class DroneOption:
 
     def argv(self, value: Any) -> list[str]:
         """Return the argv items giving this value; none for the default."""
-        if self.repeat:
+        if self.per_vehicle and all(v is None or v == self.default for v in value or ()):
+            return []  # every vehicle takes the default
+        if self.repeat or self.per_vehicle:
             return [f"{self.flag}={self.render(v)}" for v in value or ()]
         if value is None or value == self.default:
             return []
@@ -126,6 +132,15 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         argtypes.instance,
         0,
         "0-based instance i; system id i + 1 (default %(default)s)",
+    ),
+    DroneOption(
+        "--vehicles-per-process",
+        argtypes.positive_int,
+        1,
+        "vehicles this process runs in one loop: instances i .. i + K - 1, each with its own "
+        "MAVLink endpoint, system id and Zenoh keys (default %(default)s)",
+        metavar="K",
+        fleet_wide=True,
     ),
     DroneOption(
         "--personality",
@@ -249,23 +264,27 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         "--spawn",
         argtype(lambda t: parse_vec3(t, "--spawn"), "spawn"),
         (0.0, 0.0, 0.0),
-        "start position, local ENU metres (default 0,0,0)",
+        "start position, local ENU metres; once per vehicle of the process (default 0,0,0)",
         render=_numbers,
         metavar="X,Y,Z",
+        per_vehicle=True,
     ),
     DroneOption(
         "--yaw",
         argtypes.finite_float,
         0.0,
-        "start heading, ENU radians from east (default %(default)s)",
+        "start heading, ENU radians from east; once per vehicle of the process "
+        "(default %(default)s)",
         render=repr,
+        per_vehicle=True,
     ),
     DroneOption(
         "--tlog",
         Path,
         None,
-        "record every MAVLink frame to this .tlog (default off)",
+        "record every MAVLink frame to this .tlog; once per vehicle of the process (default off)",
         metavar="PATH",
+        per_vehicle=True,
     ),
     DroneOption(
         "--loop-hz",

@@ -1,11 +1,13 @@
 """Start and stop drone processes: `python -m trisar_fleet ...`, each in its own process group.
 
-Public (the ground station, `trisar fleet up` and the tests use it). A drone announces readiness
-with one JSON line on stdout once its loop runs and its first heartbeat is out; `FleetLauncher`
-waits for every line (bounded), and on stop sends SIGTERM to each group, waits, then SIGKILLs
-what is left, so no process survives. A `FleetSpec` holds typed values; each drone's argv is
-written by the drone's own option table (drone_options.py), the one that parses it. The CPU
-policy (`spread_cpus`) sits here too: which CPU each launched drone is pinned to.
+Public (the ground station, `trisar fleet up` and the tests use it). A process may run several
+vehicles (`FleetSpec.vehicles_per_process` K; the default 1 is one process per drone): process p
+runs vehicles pK .. pK + K - 1 of the fleet, the last one the rest. Each vehicle announces
+readiness with one JSON line on its process's stdout once the loop runs and its first heartbeat
+is out; `FleetLauncher` waits for every line (bounded), and on stop sends SIGTERM to each group,
+waits, then SIGKILLs what is left, so no process survives. A `FleetSpec` holds typed values;
+each process's argv is written by the drone's own option table (drone_options.py), the one that
+parses it. The CPU policy (`spread_cpus`) sits here too: which CPU each process is pinned to.
 """
 
 from __future__ import annotations
@@ -79,7 +81,8 @@ class FleetSpec:
     link_down: LinkImpairment | None = None
     link_seed: int = 0
     first_instance: int = 0
-    cpus: tuple[int, ...] = ()  # drone k is pinned to cpus[k % len(cpus)]; empty: not pinned
+    cpus: tuple[int, ...] = ()  # process p is pinned to cpus[p % len(cpus)]; empty: not pinned
+    vehicles_per_process: int = 1
     extra_args: tuple[str, ...] = ()
     python: str = field(default_factory=lambda: sys.executable)
 
@@ -88,16 +91,29 @@ class FleetSpec:
             raise ValueError(f"count = {self.count} must be >= 1")
         if self.spawns and len(self.spawns) != self.count:
             raise ValueError(f"{len(self.spawns)} spawns given for {self.count} drones")
+        if self.vehicles_per_process < 1:
+            raise ValueError(f"vehicles_per_process = {self.vehicles_per_process} must be >= 1")
 
     def instance(self, k: int) -> int:
         """Return the instance number of the k-th drone."""
         return self.first_instance + k
 
-    def command(self, k: int) -> list[str]:
-        """Return the argv that starts the k-th drone."""
-        i = self.instance(k)
+    @property
+    def processes(self) -> int:
+        """Return how many processes run the fleet."""
+        return -(-self.count // self.vehicles_per_process)
+
+    def vehicles_of(self, p: int) -> range:
+        """Return the drones (0-based k) process p runs."""
+        k0 = p * self.vehicles_per_process
+        return range(k0, min(k0 + self.vehicles_per_process, self.count))
+
+    def command(self, p: int) -> list[str]:
+        """Return the argv that starts process p (drone p when one vehicle per process)."""
+        ks = self.vehicles_of(p)
         values = {
-            "instance": i,
+            "instance": self.instance(ks[0]),
+            "vehicles_per_process": len(ks),
             "personality": self.personality,
             "fleet": self.fleet,
             "clock": self.clock,
@@ -107,15 +123,17 @@ class FleetSpec:
             "mavlink_out": self.mavlink_out,
             "origin": self.origin,
             "zenoh_connect": self.zenoh_connect,
-            "spawn": self.spawns[k] if self.spawns else None,
-            "yaw": self.yaws_rad[k] if self.yaws_rad else None,
-            "tlog": self.tlog_dir / f"vehicle{system_id(i)}.tlog" if self.tlog_dir else None,
+            "spawn": [self.spawns[k] for k in ks] if self.spawns else None,
+            "yaw": [self.yaws_rad[k] for k in ks] if self.yaws_rad else None,
+            "tlog": [self.tlog_dir / f"vehicle{system_id(self.instance(k))}.tlog" for k in ks]
+            if self.tlog_dir
+            else None,
             "geofence": self.geofence,
             "signing_key": self.signing_key,
             "link_up": self.link_up,
             "link_down": self.link_down,
             "link_seed": self.link_seed,
-            "cpu": self.cpus[k % len(self.cpus)] if self.cpus else None,
+            "cpu": self.cpus[p % len(self.cpus)] if self.cpus else None,
             "parent_pid": os.getpid(),
         }
         return [self.python, "-m", "trisar_fleet", *drone_argv(values), *self.extra_args]
@@ -134,7 +152,10 @@ class DroneInfo:
 
 
 class FleetLauncher:
-    """Runs the drones of a FleetSpec; a context manager (start on enter, stop on exit)."""
+    """Runs the drones of a FleetSpec; a context manager (start on enter, stop on exit).
+
+    `procs` holds one Popen per process, `drones` one DroneInfo per vehicle (its process's pid).
+    """
 
     def __init__(
         self,
@@ -155,20 +176,22 @@ class FleetLauncher:
         """Start every drone and wait until all announced readiness; raise LaunchError if not."""
         self.drones = []
         try:
-            for k in range(self.spec.count):
+            for p in range(self.spec.processes):
                 self.procs.append(
                     subprocess.Popen(
-                        self.spec.command(k),
+                        self.spec.command(p),
                         stdout=subprocess.PIPE,
                         stderr=self._stderr,
                         stdin=subprocess.DEVNULL,
                         start_new_session=True,
+                        bufsize=0,  # unbuffered: select() then sees every ready line K sends
                     )
                 )
-            for k, proc in enumerate(self.procs):
-                self.drones.append(self._await_ready(k, proc))
-                if self._on_ready is not None:
-                    self._on_ready(self.drones[-1])
+            for p, proc in enumerate(self.procs):
+                for k in self.spec.vehicles_of(p):
+                    self.drones.append(self._await_ready(k, proc))
+                    if self._on_ready is not None:
+                        self._on_ready(self.drones[-1])
         except BaseException:
             self.stop()
             raise
@@ -214,9 +237,13 @@ class FleetLauncher:
                     int(info["mavlink_from_port"]),
                 )
 
+    def process_of(self, k: int) -> subprocess.Popen[bytes]:
+        """Return the process that runs drone k (killing it loses all its vehicles)."""
+        return self.procs[k // self.spec.vehicles_per_process]
+
     def alive(self) -> list[bool]:
         """Return, per drone, whether its process still runs."""
-        return [p.poll() is None for p in self.procs]
+        return [self.process_of(k).poll() is None for k in range(len(self.drones))]
 
     def stop(self, timeout_s: float = DEFAULT_STOP_TIMEOUT_S) -> list[int | None]:
         """Terminate every group, wait up to timeout_s, kill what is left; return exit codes."""

@@ -114,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
                 link_up=args.link_up,
                 link_down=args.link_down,
                 link_seed=args.link_seed,
+                vehicles_per_process=args.vehicles_per_process,
             )
             bar = terminal_bar("drones up", args.count, "drone", sys.stderr)
             launcher = FleetLauncher(

@@ -44,11 +44,43 @@ def test_command_of_each_drone() -> None:
     assert args.instance == 1 and args.personality is Personality.PX4 and args.fleet == "f1"
     assert args.clock is ClockMode.LOCKSTEP and args.mavlink_port_base == 20000
     assert args.zenoh_connect == ["tcp/127.0.0.1:7000"]
-    assert args.spawn == (1.0, 2.0, 0.0)
-    assert args.tlog == Path("/tmp/x/vehicle2.tlog") and args.parent_pid == os.getpid()
+    assert args.spawn == [(1.0, 2.0, 0.0)] and args.vehicles_per_process == 1
+    assert args.tlog == [Path("/tmp/x/vehicle2.tlog")] and args.parent_pid == os.getpid()
     assert args.geofence == (-50.0, -50.0, 0.0, 50.0, 50.0, 40.0)
     assert args.origin == GeodeticOrigin(-35.0, 149.0, 584.0)
     assert list(expected_gcs_ports(spec)) == [20000, 20001, 20002]
+
+
+def test_vehicles_per_process_splits_the_fleet_and_its_per_vehicle_options() -> None:
+    spawns = tuple((float(k), 0.0, 0.0) for k in range(5))
+    spec = FleetSpec(
+        count=5, spawns=spawns, tlog_dir=Path("/t"), vehicles_per_process=2, cpus=(0, 1)
+    )
+    assert spec.processes == 3 and [list(spec.vehicles_of(p)) for p in range(3)] == [
+        [0, 1],
+        [2, 3],
+        [4],
+    ]
+    args = _parse(spec.command(1)[3:])
+    assert args.instance == 2 and args.vehicles_per_process == 2 and args.cpu == 1
+    assert args.spawn == [(2.0, 0.0, 0.0), (3.0, 0.0, 0.0)]
+    assert args.tlog == [Path("/t/vehicle3.tlog"), Path("/t/vehicle4.tlog")]
+    last = _parse(spec.command(2)[3:])
+    assert last.instance == 4 and last.vehicles_per_process == 1 and last.spawn == [spawns[4]]
+    assert _parse(FleetSpec(count=2, vehicles_per_process=2).command(0)[3:]).spawn == []
+
+
+def test_per_vehicle_options_are_given_once_per_vehicle_or_not_at_all() -> None:
+    from trisar_fleet.__main__ import configs_from_args
+
+    two = ["--vehicles-per-process", "2", "--instance", "3"]
+    configs = configs_from_args(_parse([*two, "--spawn=1,0,0", "--spawn=2,0,0"]))
+    assert [(c.instance, c.spawn_enu_m) for c in configs] == [(3, (1, 0, 0)), (4, (2, 0, 0))]
+    assert [c.spawn_enu_m for c in configs_from_args(_parse(two))] == [(0, 0, 0)] * 2
+    with pytest.raises(ValueError, match="--spawn given 1 times for 2 vehicles"):
+        configs_from_args(_parse([*two, "--spawn=1,0,0"]))
+    with pytest.raises(ValueError, match="past the last system id"):
+        configs_from_args(_parse(["--vehicles-per-process", "3", "--instance", "252"]))
 
 
 def test_drone_argv_round_trips_non_defaults() -> None:
@@ -66,7 +98,7 @@ def test_drone_argv_round_trips_non_defaults() -> None:
     ]
     again = _parse(drone_argv(_parse(argv)))
     assert again.instance == 4 and again.speedup == 2.5
-    assert again.spawn == (-3.0, -4.0, 0.0) and again.origin == GeodeticOrigin(-35.3, 149.1, 584)
+    assert again.spawn == [(-3.0, -4.0, 0.0)] and again.origin == GeodeticOrigin(-35.3, 149.1, 584)
     assert again.zenoh_connect == ["tcp/h:1", "tcp/h:2"]
     assert drone_argv(_parse([])) == []
 
