@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import logging
 import struct
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
+from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from trisar_fleet.mavlink.layouts import LAYOUTS
 from trisar_fleet.mavlink.signing import INVALID_SIGNATURE, LinkSigning, SigningMAVLink
 
 logger = logging.getLogger(__name__)
@@ -153,7 +155,11 @@ class FrameParser:
 
 
 class FrameWriter:
-    """Pack messages from this vehicle (sysid, compid 1) and hand the bytes to `sink`."""
+    """Pack messages from this vehicle (sysid, compid 1) and hand the bytes to `sink`.
+
+    `send_fields` packs telemetry from its fields with the pre-built layouts (layouts.py), the
+    same bytes pymavlink would write; a signed link sends through pymavlink, which signs.
+    """
 
     def __init__(
         self,
@@ -175,4 +181,14 @@ class FrameWriter:
     def send(self, msg: Message) -> None:
         """Pack and emit one message with the next sequence number."""
         self.mav.send(msg)
+        self._counters.sent += 1
+
+    def send_fields(self, msg_id: int, fields: Sequence[Any]) -> None:
+        """Pack and emit message `msg_id` from its fields (pymavlink's constructor order)."""
+        mav = self.mav
+        if mav.signing.sign_outgoing:
+            self.send(mavlink2.mavlink_map[msg_id](*fields))
+            return
+        self._sink(LAYOUTS[msg_id].frame(fields, mav.seq, mav.srcSystem, mav.srcComponent))
+        mav.seq = (mav.seq + 1) % 256
         self._counters.sent += 1

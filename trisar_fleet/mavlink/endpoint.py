@@ -214,7 +214,7 @@ class MavlinkEndpoint(Closing):
         self._mav = self._writer.mav
         modes = mode_table(config.personality)
         self._builder = MessageBuilder(
-            self._mav, Identity(self._sysid, config.personality, modes, config.origin)
+            Identity(self._sysid, config.personality, modes, config.origin)
         )
         self._px4 = config.personality is Personality.PX4
         self.schedule = TelemetrySchedule(None if self._px4 else ARDUCOPTER_RATES_HZ)
@@ -392,10 +392,10 @@ class MavlinkEndpoint(Closing):
         if ids.HEARTBEAT in due or wall_due or changed:
             self._beat_status = (state.mode, state.armed)
             self._last_heartbeat_wall_s = wall_s
-            self._writer.send(self._builder.heartbeat(state))
+            self._writer.send_fields(ids.HEARTBEAT, self._builder.heartbeat(state))
         for msg_id in due:
             if msg_id != ids.HEARTBEAT:
-                self._writer.send(self._builder.build(msg_id, state))
+                self._writer.send_fields(msg_id, self._builder.fields(msg_id, state))
 
     def _mission_progress(self, vehicle: NavigatingVehicle, state: VehicleState) -> None:
         """Hand the nav status to the builder; report reached items and a new current item."""
@@ -405,7 +405,7 @@ class MavlinkEndpoint(Closing):
             self._writer.send(self._mav.mission_item_reached_encode(seq))
         if nav.mission_seq != self._mission_seq:
             self._mission_seq = nav.mission_seq
-            self._writer.send(self._builder.mission_current(state))
+            self._writer.send_fields(ids.MISSION_CURRENT, self._builder.mission_current(state))
 
     def statustext(self, severity: int | str, text: str) -> None:
         """Send a STATUSTEXT, chunked into 50-character pieces as MAVLink 2 allows."""
@@ -483,8 +483,9 @@ class MavlinkEndpoint(Closing):
             self.statustext("warning", reply.reason)
             logger.warning("sysid %d: command %d refused: %s", self._sysid, command, reply.reason)
         if reply.result == ACCEPTED:
+            state = self._vehicle.state()
             for msg_id in reply.send_once:
-                self._writer.send(self._builder.build(msg_id, self._vehicle.state()))
+                self._writer.send_fields(msg_id, self._builder.fields(msg_id, state))
 
     def _on_command_long(self, msg: Message) -> None:
         params = (

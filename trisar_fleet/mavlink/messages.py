@@ -8,12 +8,17 @@ while it is ready to arm. EKF_STATUS_REPORT (ArduCopter) follows the same latch:
 constant-position mode before, every velocity and position flag (DroneKit's EKF_PRED_POS_HORIZ_ABS
 for is_armable) after. Navigation messages (NAV_CONTROLLER_OUTPUT, POSITION_TARGET_*,
 MISSION_CURRENT) read the NavStatus the endpoint hands over each pass.
+
+Each builder returns the message's fields in pymavlink's constructor order (`Fields`): the
+endpoint packs streamed telemetry from them with pre-built layouts (layouts.py), and `build`
+makes the pymavlink message where one is wanted.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
@@ -24,6 +29,8 @@ from trisar_fleet.vehicle.position import cross_track_m
 from trisar_fleet.vehicle.types import NavStatus, VehicleState
 
 Message = mavlink2.MAVLink_message
+Fields = tuple[Any, ...]
+"""A message's fields in pymavlink's constructor (and `*_encode`) order."""
 
 _SENSORS_ALWAYS = (
     mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO
@@ -75,6 +82,7 @@ BATTERY_EMPTY_V = 14.0
 GPS_HDOP_E2 = 80
 GPS_VDOP_E2 = 120
 GPS_SATELLITES = 12
+HEARTBEAT_MAVLINK_VERSION = 3  # HEARTBEAT.mavlink_version, as pymavlink's encoder fills it
 _UINT16_MAX = 65535
 _INT16_MAX = 32767
 
@@ -134,10 +142,9 @@ NO_TARGET_NED: tuple[Vec3, float] = ((0.0, 0.0, 0.0), float("nan"))
 
 
 class MessageBuilder:
-    """Builds each streamed message of one vehicle; `build(msg_id, state)` dispatches."""
+    """Builds each streamed message of one vehicle; `fields(msg_id, state)` dispatches."""
 
-    def __init__(self, mav: mavlink2.MAVLink, identity: Identity) -> None:
-        self._mav = mav
+    def __init__(self, identity: Identity) -> None:
         self._id = identity
         self.target_ned: tuple[Vec3, float] = NO_TARGET_NED
         self.nav = NO_NAV
@@ -172,16 +179,20 @@ class MessageBuilder:
         self.target_ned = NO_TARGET_NED
         self.nav = NO_NAV
 
-    def build(self, msg_id: int, state: VehicleState) -> Message:
-        """Return message `msg_id` describing `state`; raise KeyError for one it cannot build."""
+    def fields(self, msg_id: int, state: VehicleState) -> Fields:
+        """Return the fields of message `msg_id` describing `state` (KeyError: not built here)."""
         return self._builders[msg_id](state)
+
+    def build(self, msg_id: int, state: VehicleState) -> Message:
+        """Return message `msg_id` describing `state` as a pymavlink message."""
+        return mavlink2.mavlink_map[msg_id](*self.fields(msg_id, state))
 
     def _settled(self, state: VehicleState) -> bool:
         """Sensors count as converged from the first time the vehicle was ready or armed."""
         self.settled = self.settled or state.ready_to_arm or state.armed
         return self.settled
 
-    def heartbeat(self, state: VehicleState) -> Message:
+    def heartbeat(self, state: VehicleState) -> Fields:
         """HEARTBEAT: quad, personality's autopilot, custom mode from the mode table."""
         base = mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink2.MAV_MODE_FLAG_STABILIZE_ENABLED
         if state.mode is FlightMode.GUIDED:
@@ -189,15 +200,16 @@ class MessageBuilder:
         if state.armed:
             base |= mavlink2.MAV_MODE_FLAG_SAFETY_ARMED
         status = mavlink2.MAV_STATE_ACTIVE if state.armed else mavlink2.MAV_STATE_STANDBY
-        return self._mav.heartbeat_encode(
+        return (
             mavlink2.MAV_TYPE_QUADROTOR,
             self._id.personality.mav_autopilot,
             base,
             self._id.modes.custom_mode(state.mode),
             status,
+            HEARTBEAT_MAVLINK_VERSION,
         )
 
-    def sys_status(self, state: VehicleState) -> Message:
+    def sys_status(self, state: VehicleState) -> Fields:
         """SYS_STATUS with honest sensor bits and the pre-arm bit once ready to arm."""
         enabled = _SENSORS_ALWAYS | _SENSORS_SETTLED | (_CONTROL_ARMED if state.armed else 0)
         health = _SENSORS_ALWAYS | _CONTROL_ARMED
@@ -206,47 +218,43 @@ class MessageBuilder:
         if state.ready_to_arm:
             health |= mavlink2.MAV_SYS_STATUS_PREARM_CHECK
         mv = round(battery_voltage_v(state.battery_pct) * 1000)
-        return self._mav.sys_status_encode(
-            _PRESENT, enabled, health, 0, mv, -1, _pct(state.battery_pct), 0, 0, 0, 0, 0, 0
-        )
+        return (_PRESENT, enabled, health, 0, mv, -1, _pct(state.battery_pct), 0, 0, 0, 0, 0, 0)
 
     def _geodetic(self, pos_enu_m: Vec3) -> tuple[int, int, int]:
         lat, lon, alt = enu_to_geodetic(pos_enu_m, self._id.origin)
         return round(lat * 1e7), round(lon * 1e7), round(alt * 1000)
 
-    def global_position_int(self, state: VehicleState) -> Message:
+    def global_position_int(self, state: VehicleState) -> Fields:
         """GLOBAL_POSITION_INT: WGS-84 position, altitude above home, NED velocity in cm/s."""
         lat, lon, alt_mm = self._geodetic(state.pos_enu_m)
         vn, ve, vd = enu_to_ned(state.vel_enu_m_s)
         rel_mm = round((state.pos_enu_m[2] - state.home_enu_m[2]) * 1000)
-        return self._mav.global_position_int_encode(
-            _ms(state), lat, lon, alt_mm, rel_mm, _cm(vn), _cm(ve), _cm(vd), _cdeg(state)
-        )
+        return (_ms(state), lat, lon, alt_mm, rel_mm, _cm(vn), _cm(ve), _cm(vd), _cdeg(state))
 
-    def local_position_ned(self, state: VehicleState) -> Message:
+    def local_position_ned(self, state: VehicleState) -> Fields:
         """LOCAL_POSITION_NED about the mission origin."""
         x, y, z = enu_to_ned(state.pos_enu_m)
         vx, vy, vz = enu_to_ned(state.vel_enu_m_s)
-        return self._mav.local_position_ned_encode(_ms(state), x, y, z, vx, vy, vz)
+        return (_ms(state), x, y, z, vx, vy, vz)
 
-    def attitude(self, state: VehicleState) -> Message:
+    def attitude(self, state: VehicleState) -> Fields:
         """ATTITUDE: roll, pitch, yaw (NED) and body rates."""
         r, p, y = state.attitude_rpy_rad
-        return self._mav.attitude_encode(_ms(state), r, p, y, *state.body_rates_rad_s)
+        return (_ms(state), r, p, y, *state.body_rates_rad_s)
 
-    def attitude_quaternion(self, state: VehicleState) -> Message:
+    def attitude_quaternion(self, state: VehicleState) -> Fields:
         """ATTITUDE_QUATERNION: the same attitude as (w, x, y, z)."""
         q = quaternion_from_rpy(*state.attitude_rpy_rad)
-        return self._mav.attitude_quaternion_encode(_ms(state), *q, *state.body_rates_rad_s)
+        return (_ms(state), *q, *state.body_rates_rad_s)
 
-    def gps_raw_int(self, state: VehicleState) -> Message:
+    def gps_raw_int(self, state: VehicleState) -> Fields:
         """GPS_RAW_INT: a 3D fix once settled, none before."""
         settled = self._settled(state)
         fix = mavlink2.GPS_FIX_TYPE_3D_FIX if settled else mavlink2.GPS_FIX_TYPE_NO_FIX
         lat, lon, alt_mm = self._geodetic(state.pos_enu_m)
         speed = math.hypot(state.vel_enu_m_s[0], state.vel_enu_m_s[1])
         cog = math.degrees(math.atan2(state.vel_enu_m_s[0], state.vel_enu_m_s[1])) % 360.0
-        return self._mav.gps_raw_int_encode(
+        return (
             round(state.sim_time_s * 1e6),
             fix,
             lat,
@@ -259,10 +267,10 @@ class MessageBuilder:
             GPS_SATELLITES if settled else 0,
         )
 
-    def battery_status(self, state: VehicleState) -> Message:
+    def battery_status(self, state: VehicleState) -> Fields:
         """BATTERY_STATUS: pack voltage in cell 0, remaining percent."""
         cells = [round(battery_voltage_v(state.battery_pct) * 1000)] + [_UINT16_MAX] * 9
-        return self._mav.battery_status_encode(
+        return (
             0,
             mavlink2.MAV_BATTERY_FUNCTION_ALL,
             mavlink2.MAV_BATTERY_TYPE_LIPO,
@@ -274,17 +282,15 @@ class MessageBuilder:
             _pct(state.battery_pct),
         )
 
-    def extended_sys_state(self, state: VehicleState) -> Message:
+    def extended_sys_state(self, state: VehicleState) -> Fields:
         """EXTENDED_SYS_STATE: the landed state."""
-        return self._mav.extended_sys_state_encode(
-            mavlink2.MAV_VTOL_STATE_UNDEFINED, landed_state(state)
-        )
+        return (mavlink2.MAV_VTOL_STATE_UNDEFINED, landed_state(state))
 
-    def home_position(self, state: VehicleState) -> Message:
+    def home_position(self, state: VehicleState) -> Fields:
         """HOME_POSITION: where RTL returns, geodetic and local NED."""
         lat, lon, alt_mm = self._geodetic(state.home_enu_m)
         x, y, z = enu_to_ned(state.home_enu_m)
-        return self._mav.home_position_encode(
+        return (
             lat,
             lon,
             alt_mm,
@@ -298,25 +304,25 @@ class MessageBuilder:
             round(state.sim_time_s * 1e6),
         )
 
-    def vfr_hud(self, state: VehicleState) -> Message:
+    def vfr_hud(self, state: VehicleState) -> Fields:
         """VFR_HUD: ground speed, heading, AMSL altitude, climb rate (no throttle estimate)."""
         ve, vn, vu = state.vel_enu_m_s
         speed = math.hypot(ve, vn)
         alt = enu_to_geodetic(state.pos_enu_m, self._id.origin)[2]
-        return self._mav.vfr_hud_encode(speed, speed, round(_heading_deg(state)) % 360, 0, alt, vu)
+        return (speed, speed, round(_heading_deg(state)) % 360, 0, alt, vu)
 
-    def position_target_local_ned(self, state: VehicleState) -> Message:
+    def position_target_local_ned(self, state: VehicleState) -> Fields:
         """POSITION_TARGET_LOCAL_NED: the position flown to, else the last velocity target."""
         target = self.nav.target_enu_m
         if target is not None:
             x, y, z = enu_to_ned(target)
-            return self._mav.position_target_local_ned_encode(
+            return (
                 _ms(state), mavlink2.MAV_FRAME_LOCAL_NED, POSITION_ONLY_MASK,
                 x, y, z, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
             )  # fmt: skip
         (vx, vy, vz), yaw = self.target_ned
         mask = VELOCITY_ONLY_MASK if math.isnan(yaw) else VELOCITY_ONLY_MASK & ~1024
-        return self._mav.position_target_local_ned_encode(
+        return (
             _ms(state),
             mavlink2.MAV_FRAME_LOCAL_NED,
             mask,
@@ -333,38 +339,38 @@ class MessageBuilder:
             0.0,
         )
 
-    def position_target_global_int(self, state: VehicleState) -> Message:
+    def position_target_global_int(self, state: VehicleState) -> Fields:
         """POSITION_TARGET_GLOBAL_INT: the position flown to (AMSL), else the velocity target."""
         target = self.nav.target_enu_m
         if target is None:
             (vx, vy, vz), _ = self.target_ned
-            return self._mav.position_target_global_int_encode(
+            return (
                 _ms(state), mavlink2.MAV_FRAME_GLOBAL_INT, VELOCITY_ONLY_MASK,
                 0, 0, 0.0, vx, vy, vz, 0.0, 0.0, 0.0, 0.0, 0.0,
             )  # fmt: skip
         lat, lon, alt_mm = self._geodetic(target)
-        return self._mav.position_target_global_int_encode(
+        return (
             _ms(state), mavlink2.MAV_FRAME_GLOBAL_INT, POSITION_ONLY_MASK,
             lat, lon, alt_mm / 1000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
         )  # fmt: skip
 
-    def mission_current(self, state: VehicleState) -> Message:
+    def mission_current(self, state: VehicleState) -> Fields:
         """MISSION_CURRENT: the current item, the total (home excluded for ArduCopter), state."""
         nav = self.nav
         home_slot = 1 if self._id.personality is Personality.ARDUCOPTER else 0
         total = nav.mission_total - home_slot if nav.mission_total > home_slot else _UINT16_MAX
         seq = min(nav.mission_seq, max(nav.mission_total - 1, 0))
         mode = MISSION_MODE_IN_MISSION if state.mode is FlightMode.AUTO else MISSION_MODE_SUSPENDED
-        return self._mav.mission_current_encode(seq, total, nav.mission_state, mode)
+        return (seq, total, nav.mission_state, mode)
 
-    def ekf_status_report(self, state: VehicleState) -> Message:
+    def ekf_status_report(self, state: VehicleState) -> Fields:
         """EKF_STATUS_REPORT: honest flags (module doc) and small variances once settled."""
         settled = self._settled(state)
         flags = EKF_SETTLED_FLAGS if settled else EKF_SETTLING_FLAGS
         var = EKF_SETTLED_VARIANCE if settled else 1.0
-        return self._mav.ekf_status_report_encode(flags, var, var, var, var, 0.0)
+        return (flags, var, var, var, var, 0.0)
 
-    def nav_controller_output(self, state: VehicleState) -> Message:
+    def nav_controller_output(self, state: VehicleState) -> Fields:
         """NAV_CONTROLLER_OUTPUT: attitude, bearing and distance to the target, track error."""
         roll, pitch, _ = state.attitude_rpy_rad
         target, leg = self.nav.target_enu_m, self.nav.leg_from_enu_m
@@ -377,12 +383,12 @@ class MessageBuilder:
             alt_err = target[2] - state.pos_enu_m[2]
             if leg is not None:
                 xtrack = cross_track_m(state.pos_enu_m, leg, target)
-        return self._mav.nav_controller_output_encode(
+        return (
             math.degrees(roll), math.degrees(pitch), bearing, bearing,
             min(round(dist), _UINT16_MAX), alt_err, 0.0, xtrack,
         )  # fmt: skip
 
-    def autopilot_version(self, state: VehicleState) -> Message:
+    def autopilot_version(self, state: VehicleState) -> Fields:
         """AUTOPILOT_VERSION: capability bits and a version in the personality's numbering."""
         caps = CAPABILITIES_COMMON | (
             mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
@@ -390,9 +396,7 @@ class MessageBuilder:
             else mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
         )
         version = sw_version(self._id.personality)
-        return self._mav.autopilot_version_encode(
-            caps, version, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, self._id.system_id
-        )
+        return (caps, version, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, self._id.system_id)
 
 
 def _ms(state: VehicleState) -> int:

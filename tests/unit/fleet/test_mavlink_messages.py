@@ -37,8 +37,7 @@ def _state(**kw: object) -> VehicleState:
 
 
 def _builder(personality: Personality) -> MessageBuilder:
-    mav = mavlink2.MAVLink(None, srcSystem=3, srcComponent=1)
-    return MessageBuilder(mav, Identity(3, personality, mode_table(personality), ORIGIN))
+    return MessageBuilder(Identity(3, personality, mode_table(personality), ORIGIN))
 
 
 @pytest.mark.parametrize(
@@ -54,7 +53,7 @@ def _builder(personality: Personality) -> MessageBuilder:
     ],
 )
 def test_heartbeat_mode_names_as_pymavlink_prints(personality, mode, name) -> None:
-    hb = _builder(personality).heartbeat(_state(mode=mode))
+    hb = _builder(personality).build(ids.HEARTBEAT, _state(mode=mode))
     assert mavutil.mode_string_v10(hb) == name
     assert hb.type == mavlink2.MAV_TYPE_QUADROTOR and hb.autopilot == personality.mav_autopilot
     assert hb.base_mode & mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
@@ -63,8 +62,8 @@ def test_heartbeat_mode_names_as_pymavlink_prints(personality, mode, name) -> No
 
 
 def test_disarmed_heartbeat_is_standby_and_unarmed() -> None:
-    hb = _builder(Personality.ARDUCOPTER).heartbeat(
-        _state(armed=False, landed=True, mode=FlightMode.MANUAL)
+    hb = _builder(Personality.ARDUCOPTER).build(
+        ids.HEARTBEAT, _state(armed=False, landed=True, mode=FlightMode.MANUAL)
     )
     assert not hb.base_mode & mavlink2.MAV_MODE_FLAG_SAFETY_ARMED
     assert hb.system_status == mavlink2.MAV_STATE_STANDBY and hb.custom_mode == 0
@@ -72,10 +71,10 @@ def test_disarmed_heartbeat_is_standby_and_unarmed() -> None:
 
 def test_prearm_bit_only_when_ready() -> None:
     b = _builder(Personality.PX4)
-    s = b.sys_status(_state(armed=False, ready_to_arm=False))
+    s = b.build(ids.SYS_STATUS, _state(armed=False, ready_to_arm=False))
     assert not s.onboard_control_sensors_health & mavlink2.MAV_SYS_STATUS_PREARM_CHECK
     assert not s.onboard_control_sensors_health & mavlink2.MAV_SYS_STATUS_SENSOR_GPS
-    s = b.sys_status(_state(armed=False, ready_to_arm=True))
+    s = b.build(ids.SYS_STATUS, _state(armed=False, ready_to_arm=True))
     assert s.onboard_control_sensors_health & mavlink2.MAV_SYS_STATUS_PREARM_CHECK
     for bit in ("3D_GYRO", "3D_ACCEL", "3D_MAG", "GPS"):
         flag = getattr(mavlink2, f"MAV_SYS_STATUS_SENSOR_{bit}")
@@ -84,11 +83,11 @@ def test_prearm_bit_only_when_ready() -> None:
 
 def test_positions_go_through_frames() -> None:
     b = _builder(Personality.ARDUCOPTER)
-    lp = b.local_position_ned(_state())
+    lp = b.build(ids.LOCAL_POSITION_NED, _state())
     assert (lp.x, lp.y, lp.z) == pytest.approx((20.0, 10.0, -5.0))
     assert (lp.vx, lp.vy, lp.vz) == pytest.approx((2.0, 1.0, -0.5))
     assert lp.time_boot_ms == 12345
-    gp = b.global_position_int(_state())
+    gp = b.build(ids.GLOBAL_POSITION_INT, _state())
     assert gp.relative_alt == 5000 and gp.alt == 405000
     assert gp.lat > 47.0 * 1e7 and gp.lon > 8.0 * 1e7
     assert gp.vx == 200 and gp.vy == 100 and gp.vz == -50
@@ -109,11 +108,9 @@ def test_every_streamed_id_builds() -> None:
 def test_sensor_health_latches_once_settled() -> None:
     b = _builder(Personality.ARDUCOPTER)
     gps = 32
-    assert (
-        not b.sys_status(_state(armed=False, ready_to_arm=False)).onboard_control_sensors_health
-        & gps
-    )
-    b.sys_status(_state(armed=False, ready_to_arm=True))
-    later = b.sys_status(_state(armed=False, ready_to_arm=False, battery_pct=5.0))
+    booting = b.build(ids.SYS_STATUS, _state(armed=False, ready_to_arm=False))
+    assert not booting.onboard_control_sensors_health & gps
+    b.build(ids.SYS_STATUS, _state(armed=False, ready_to_arm=True))
+    later = b.build(ids.SYS_STATUS, _state(armed=False, ready_to_arm=False, battery_pct=5.0))
     assert later.onboard_control_sensors_health & gps  # a low battery is no GPS problem
-    assert b.gps_raw_int(_state(armed=False, ready_to_arm=False)).fix_type == 3
+    assert b.build(ids.GPS_RAW_INT, _state(armed=False, ready_to_arm=False)).fix_type == 3

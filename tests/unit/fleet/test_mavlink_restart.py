@@ -12,7 +12,7 @@ from trisar_fleet.mavlink.messages import NO_TARGET_NED
 
 def test_restart_forgets_settling_and_the_flown_target() -> None:
     fresh, b = _builder(Personality.ARDUCOPTER), _builder(Personality.ARDUCOPTER)
-    b.sys_status(_state(armed=False, ready_to_arm=True))
+    b.build(ids.SYS_STATUS, _state(armed=False, ready_to_arm=True))
     b.target_ned = ((1.0, 2.0, -0.5), 0.3)
     b.restart()
     booting = _state(armed=False, ready_to_arm=False)

@@ -1,0 +1,87 @@
+"""Pre-built MAVLink 2 frame layouts: a telemetry frame packed from its fields, no message object.
+
+pymavlink builds a message object per frame and packs it through several layers (header object,
+per-call version checks, buffer copies): about three quarters of what one streamed message costs
+the drone. A `FrameLayout` is built once per message id from the dialect's own definition (field
+order on the wire, array lengths, extension defaults, CRC_EXTRA), so a frame is one struct.pack
+of the values in wire order, MAVLink 2's trailing-zero truncation, the header and the
+CRC-16/MCRF4XX over header, payload and CRC_EXTRA (fastcrc, as pymavlink itself uses). The bytes
+are exactly what pymavlink packs for the same fields and sequence number
+(tests/unit/fleet/test_mavlink_layouts.py). Unsigned frames only: FrameWriter packs signed ones
+through pymavlink, which signs them.
+"""
+
+from __future__ import annotations
+
+import inspect
+import struct
+from collections.abc import Sequence
+from typing import Any
+
+from fastcrc import crc16
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+_HEADER = struct.Struct("<BBBBBBBHB")
+_CRC = struct.Struct("<H")
+_CRC_INIT = 0xFFFF
+
+
+class FrameLayout:
+    """How one message id goes on the wire; `frame(args, ...)` packs a whole MAVLink 2 frame.
+
+    `args` are the message's fields in pymavlink's constructor order (what `*_encode` takes);
+    trailing extension fields may be left out and take the dialect's defaults.
+    """
+
+    def __init__(self, msg_id: int) -> None:
+        cls = mavlink2.mavlink_map[msg_id]
+        self.msg_id = msg_id
+        self._crc_extra = bytes([cls.crc_extra])
+        self._struct = struct.Struct(cls.unpacker.format)
+        params = list(inspect.signature(cls.__init__).parameters.values())[1:]
+        self._defaults = tuple(p.default for p in params)
+        self._required = sum(p.default is inspect.Parameter.empty for p in params)
+        order = [cls.fieldnames.index(name) for name in cls.ordered_fieldnames]
+        self._wire_order = order
+        self._arrays = any(
+            cls.array_lengths[i] and cls.fieldtypes[order[i]] != "char" for i in range(len(order))
+        )
+
+    def payload(self, args: Sequence[Any]) -> bytes:
+        """Return the untruncated payload of these fields."""
+        if len(args) < len(self._defaults):
+            if len(args) < self._required:
+                raise TypeError(f"message {self.msg_id}: {len(args)} fields given")
+            args = (*args, *self._defaults[len(args) :])
+        values = [args[i] for i in self._wire_order]
+        if self._arrays:
+            values = [x for v in values for x in (v if isinstance(v, list | tuple) else (v,))]
+        return self._struct.pack(*values)
+
+    def frame(self, args: Sequence[Any], seq: int, sysid: int, compid: int) -> bytes:
+        """Return the MAVLink 2 frame (unsigned) carrying these fields."""
+        payload = self.payload(args).rstrip(b"\x00") or b"\x00"  # MAVLink 2 truncation
+        msg_id = self.msg_id
+        header = _HEADER.pack(
+            253, len(payload), 0, 0, seq, sysid, compid, msg_id & 0xFFFF, msg_id >> 16
+        )
+        body = header + payload
+        crc = crc16.mcrf4xx(body[1:] + self._crc_extra, _CRC_INIT)
+        return body + _CRC.pack(crc)
+
+
+class FrameLayouts:
+    """The layouts of a link, built the first time each message id is sent."""
+
+    def __init__(self) -> None:
+        self._layouts: dict[int, FrameLayout] = {}
+
+    def __getitem__(self, msg_id: int) -> FrameLayout:
+        layout = self._layouts.get(msg_id)
+        if layout is None:
+            layout = self._layouts[msg_id] = FrameLayout(msg_id)
+        return layout
+
+
+LAYOUTS = FrameLayouts()
+"""One table for the process: a layout depends on the dialect only, not on the vehicle."""
