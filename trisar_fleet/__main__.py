@@ -11,6 +11,7 @@ import logging
 import signal
 import sys
 import threading
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from trisar_fleet.contract import argtypes
@@ -74,6 +75,10 @@ def config_from_args(args: argparse.Namespace) -> DroneConfig:
         link_down=args.link_down or PERFECT_LINK,
         link_seed=args.link_seed,
         serial=args.serial,
+        param_file=Path(args.param_file.format(sysid=args.instance + 1))
+        if args.param_file
+        else None,
+        wipe_params=args.wipe,
     )
 
 

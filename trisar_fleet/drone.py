@@ -39,6 +39,7 @@ from trisar_fleet.contract.telemetry import VehicleTelemetry
 from trisar_fleet.contract.zenoh_config import ZenohSettings
 from trisar_fleet.mavlink.codec import seq_at_or_after
 from trisar_fleet.mavlink.endpoint import EndpointConfig, MavlinkEndpoint
+from trisar_fleet.mavlink.param_file import ParamFile
 from trisar_fleet.mavlink.params import ParamTableSource
 from trisar_fleet.vehicle.types import Geofence, VehicleState
 
@@ -88,6 +89,8 @@ class DroneConfig:
     link_down: LinkImpairment = PERFECT_LINK  # and vehicle to ground
     link_seed: int = 0
     serial: tuple[str, int] | None = None  # (device, baud): MAVLink over a serial line
+    param_file: Path | None = None  # parameters kept here across reboots and restarts
+    wipe_params: bool = False  # start from the defaults, discarding param_file's values
 
     def __post_init__(self) -> None:
         if self.cpu is not None and self.cpu not in os.sched_getaffinity(0):
@@ -99,6 +102,8 @@ class DroneConfig:
             raise ValueError(f"loop_hz = {self.loop_hz} must be in [1, 1000]")
         if self.clock is ClockMode.LOCKSTEP and not self.zenoh_connect:
             raise ValueError("lockstep needs --zenoh-connect: the clock comes over Zenoh")
+        if self.wipe_params and self.param_file is None:
+            raise ValueError("--wipe needs --param-file: there is nothing else to wipe")
 
 
 def pin_process(cpu: int | None) -> None:
@@ -165,6 +170,17 @@ class Drone:
             clock=self._radio_clock(),
             pause_clock=time.monotonic if config.clock is ClockMode.LOCKSTEP else None,
         )
+        self.param_file: ParamFile | None = None
+        if config.param_file is not None:
+            try:
+                self.param_file = ParamFile(
+                    config.param_file, self.endpoint.params, self.sysid, config.wipe_params
+                )
+            except BaseException:
+                self.endpoint.close()
+                self._close_vehicle()
+                raise
+            self.endpoint.on_param_set = self.param_file.save
         self.bus: Any = None
         if config.zenoh_connect:
             from trisar_fleet.bus import DroneBus

@@ -70,6 +70,20 @@ def parse_address(text: str) -> tuple[str, int]:
     return host, int(port)
 
 
+def parse_param_file(text: str) -> str:
+    """Check a --param-file path; `{sysid}` in it stands for the vehicle's system id."""
+    try:
+        resolved = text.format(sysid=1)
+    except (KeyError, IndexError, ValueError):
+        raise ValueError(
+            f"--param-file = {text!r}: only {{sysid}} may stand in braces "
+            "(e.g. params/vehicle{sysid}.parm)"
+        ) from None
+    if not resolved.strip() or resolved.endswith("/"):
+        raise ValueError(f"--param-file = {text!r} names no file")
+    return text
+
+
 def _numbers(values: Sequence[float]) -> str:
     return ",".join(repr(float(v)) for v in values)
 
@@ -91,6 +105,7 @@ class DroneOption:
     choices: tuple[Any, ...] | None = None
     repeat: bool = False
     fleet_wide: bool = False
+    switch: bool = False  # a flag without a value (store_true); parse is unused
 
     @property
     def dest(self) -> str:
@@ -99,6 +114,9 @@ class DroneOption:
 
     def add_to(self, parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
         """Register this option."""
+        if self.switch:
+            parser.add_argument(self.flag, action="store_true", help=self.help)
+            return
         kwargs: dict[str, Any] = {
             "type": self.parse,
             "help": self.help,
@@ -113,6 +131,8 @@ class DroneOption:
 
     def argv(self, value: Any) -> list[str]:
         """Return the argv items giving this value; none for the default."""
+        if self.switch:
+            return [self.flag] if value else []
         if self.repeat:
             return [f"{self.flag}={self.render(v)}" for v in value or ()]
         if value is None or value == self.default:
@@ -236,6 +256,24 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         0,
         "seed of the radio's losses and jitter (default %(default)s)",
         fleet_wide=True,
+    ),
+    DroneOption(
+        "--param-file",
+        argtype(parse_param_file, "param file"),
+        None,
+        "keep the vehicle's parameters in this file (ArduPilot .parm lines NAME VALUE), "
+        "read at start and rewritten on every PARAM_SET, as SITL's eeprom.bin; {sysid} in "
+        "the path stands for the system id (a fleet needs it; default: not kept)",
+        metavar="PATH",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--wipe",
+        str,
+        False,
+        "start from the default parameters, discarding the --param-file's (as SITL's -w)",
+        fleet_wide=True,
+        switch=True,
     ),
     DroneOption(
         "--zenoh-connect",

@@ -78,6 +78,8 @@ class FleetSpec:
     link_up: LinkImpairment | None = None  # every drone's radio (contract/link_impairment.py)
     link_down: LinkImpairment | None = None
     link_seed: int = 0
+    param_file: str | None = None  # per-vehicle parameter file; {sysid} stands for the id
+    wipe_params: bool = False
     first_instance: int = 0
     cpus: tuple[int, ...] = ()  # drone k is pinned to cpus[k % len(cpus)]; empty: not pinned
     extra_args: tuple[str, ...] = ()
@@ -88,6 +90,11 @@ class FleetSpec:
             raise ValueError(f"count = {self.count} must be >= 1")
         if self.spawns and len(self.spawns) != self.count:
             raise ValueError(f"{len(self.spawns)} spawns given for {self.count} drones")
+        if self.param_file and self.count > 1 and "{sysid}" not in self.param_file:
+            raise ValueError(
+                f"--param-file {self.param_file!r} would be shared by {self.count} drones: "
+                "put {sysid} in it (e.g. params/vehicle{sysid}.parm)"
+            )
 
     def instance(self, k: int) -> int:
         """Return the instance number of the k-th drone."""
@@ -115,6 +122,8 @@ class FleetSpec:
             "link_up": self.link_up,
             "link_down": self.link_down,
             "link_seed": self.link_seed,
+            "param_file": self.param_file,
+            "wipe": self.wipe_params,
             "cpu": self.cpus[k % len(self.cpus)] if self.cpus else None,
             "parent_pid": os.getpid(),
         }

@@ -41,6 +41,9 @@ CMD_COMPONENT_ARM_DISARM = 400
 CMD_SET_MESSAGE_INTERVAL = 511
 CMD_REQUEST_MESSAGE = 512
 CMD_REQUEST_AUTOPILOT_CAPABILITIES = 520
+CMD_PREFLIGHT_CALIBRATION = 241
+CMD_PREFLIGHT_REBOOT_SHUTDOWN = 246
+CMD_DO_SEND_BANNER = 42428
 
 
 class CommandedVehicle(Protocol):
@@ -84,6 +87,10 @@ class CommandContext:
     can_build: Callable[[int], bool]
     default_takeoff_alt_m: Callable[[], float]
     on_guided: Callable[[], None]
+    # Commands handled outside this module (reboot, calibration): command id -> handler.
+    extra_handlers: dict[int, Callable[[tuple[float, ...], float], Reply]] = field(
+        default_factory=dict
+    )
 
 
 class Commander:
@@ -104,6 +111,7 @@ class Commander:
             CMD_REQUEST_AUTOPILOT_CAPABILITIES: lambda p, now: Reply(
                 ACCEPTED, send_once=(ids.AUTOPILOT_VERSION,)
             ),
+            **ctx.extra_handlers,
         }
 
     def command(

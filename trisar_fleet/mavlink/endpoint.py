@@ -32,6 +32,7 @@ from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_i
 from trisar_fleet.contract.serial_port import SerialPort
 from trisar_fleet.contract.signing import SETUP_SIGNING_ID
 from trisar_fleet.mavlink import schedule as ids
+from trisar_fleet.mavlink.capabilities import banner
 from trisar_fleet.mavlink.codec import (
     MAV_COMP_ID_AUTOPILOT1,
     MAX_DATAGRAM_BYTES,
@@ -42,7 +43,10 @@ from trisar_fleet.mavlink.codec import (
 )
 from trisar_fleet.mavlink.commands import (
     ACCEPTED,
+    CMD_DO_SEND_BANNER,
     CMD_NAV_TAKEOFF,
+    CMD_PREFLIGHT_REBOOT_SHUTDOWN,
+    UNSUPPORTED,
     CommandContext,
     CommandedVehicle,
     Commander,
@@ -61,6 +65,7 @@ from trisar_fleet.mavlink.params import (
     ScaledAlias,
 )
 from trisar_fleet.mavlink.radio import SETPOINT_IDS, Radio, first_frame
+from trisar_fleet.mavlink.reboot import Phase, RebootCycle, reboot_reply
 from trisar_fleet.mavlink.schedule import ARDUCOPTER_RATES_HZ, TelemetrySchedule
 from trisar_fleet.mavlink.setpoints import (
     DecodedSetpoint,
@@ -226,6 +231,8 @@ class MavlinkEndpoint(Closing):
             PX4_ALIASES if self._px4 else ARDUCOPTER_ALIASES,
         )
         self._takeoff_param = takeoff_alt_param
+        self.reboot = RebootCycle()
+        self.on_param_set: Callable[[], None] | None = None  # e.g. save the parameter file
         self._commander = Commander(
             vehicle,
             CommandContext(
@@ -237,6 +244,10 @@ class MavlinkEndpoint(Closing):
                 can_build=self._builder.can_build,
                 default_takeoff_alt_m=self._default_takeoff_alt_m,
                 on_guided=self._on_guided,
+                extra_handlers={
+                    CMD_PREFLIGHT_REBOOT_SHUTDOWN: self._reboot_command,
+                    CMD_DO_SEND_BANNER: self._banner_command,
+                },
             ),
         )
         self._state = vehicle.state()
@@ -275,6 +286,8 @@ class MavlinkEndpoint(Closing):
         return (self._serial or self._sock).fileno()
 
     def _emit(self, frame: bytes) -> None:
+        if self.reboot.silent:
+            return  # a booting autopilot sends nothing
         if self._tlog is not None:
             self._tlog.write(frame)
         batch = self._batch
@@ -339,6 +352,8 @@ class MavlinkEndpoint(Closing):
         return self._sock.recv(MAX_DATAGRAM_BYTES)
 
     def _take(self, data: bytes) -> None:
+        if self.reboot.silent:
+            return  # nor hears anything
         for msg in self._parser.parse(data):
             self._handle(msg)
 
@@ -379,6 +394,13 @@ class MavlinkEndpoint(Closing):
         self._pump_radio()
 
     def _service(self, state: VehicleState, wall_s: float) -> None:
+        phase = self.reboot.step(state.sim_time_s, wall_s)
+        if phase is Phase.POWER_OFF:
+            self._power_off(state)
+        if self.reboot.silent:
+            return
+        if phase is Phase.BOOTED:
+            state = self._booted(state)
         self._state = state
         self.signing.catch_up()
         if self._px4:
@@ -389,13 +411,14 @@ class MavlinkEndpoint(Closing):
         due = self.schedule.due(state.sim_time_s)
         wall_due = wall_s - self._last_heartbeat_wall_s >= HEARTBEAT_WALL_PERIOD_S
         changed = (state.mode, state.armed) != self._beat_status  # mode changes show at once
+        shown = self.reboot.since_boot(state)  # time_boot_ms counts from the last power cycle
         if ids.HEARTBEAT in due or wall_due or changed:
             self._beat_status = (state.mode, state.armed)
             self._last_heartbeat_wall_s = wall_s
-            self._writer.send(self._builder.heartbeat(state))
+            self._writer.send(self._builder.heartbeat(shown))
         for msg_id in due:
             if msg_id != ids.HEARTBEAT:
-                self._writer.send(self._builder.build(msg_id, state))
+                self._writer.send(self._builder.build(msg_id, shown))
 
     def _mission_progress(self, vehicle: NavigatingVehicle, state: VehicleState) -> None:
         """Hand the nav status to the builder; report reached items and a new current item."""
@@ -405,7 +428,7 @@ class MavlinkEndpoint(Closing):
             self._writer.send(self._mav.mission_item_reached_encode(seq))
         if nav.mission_seq != self._mission_seq:
             self._mission_seq = nav.mission_seq
-            self._writer.send(self._builder.mission_current(state))
+            self._writer.send(self._builder.mission_current(self.reboot.since_boot(state)))
 
     def statustext(self, severity: int | str, text: str) -> None:
         """Send a STATUSTEXT, chunked into 50-character pieces as MAVLink 2 allows."""
@@ -420,6 +443,7 @@ class MavlinkEndpoint(Closing):
         """Forget time-based state after a sim reset moved the clock back."""
         self.schedule.restart(sim_time_s)
         self._builder.restart()
+        self.reboot.reset()
         self.offboard.reset()
         self._latest = None
         if self.radio is not None:
@@ -449,6 +473,45 @@ class MavlinkEndpoint(Closing):
                 return Refused("Setpoint: this vehicle flies velocity only")
             return self._nav.set_target(sp)
         return self._vehicle.set_velocity(sp)
+
+    # ---- reboot and identity ------------------------------------------------------------------
+
+    def _reboot_command(self, p: tuple[float, ...], now_s: float) -> Reply:
+        reply = reboot_reply(self.config.personality, p, self._vehicle.state().armed)
+        if reply.result == ACCEPTED and int(p[0]) != 0:
+            self.reboot.request()
+        return reply
+
+    def _banner_command(self, p: tuple[float, ...], now_s: float) -> Reply:
+        if self._px4:
+            return Reply(UNSUPPORTED)
+        self._send_banner()
+        return Reply(ACCEPTED)
+
+    def _send_banner(self) -> None:
+        for line in banner(self.config.personality, self._sysid):
+            self.statustext("info", line)
+
+    def _power_off(self, state: VehicleState) -> None:
+        """The reboot starts: motors stop (a forced reboot in the air cuts them), link silent."""
+        if state.armed:
+            self._vehicle.disarm(force=True)
+        logger.info("sysid %d: rebooting (%.1f s silent)", self._sysid, self.reboot.silent_s)
+
+    def _booted(self, state: VehicleState) -> VehicleState:
+        """The autopilot is up again: fresh autopilot state, streams and banner."""
+        reboot = getattr(self._vehicle, "reboot", None)
+        if reboot is not None:
+            reboot()
+            state = self._vehicle.state()
+        self.schedule.restart(state.sim_time_s)
+        self._builder.restart()
+        self.offboard.reset()
+        self._latest = None
+        self._last_heartbeat_wall_s = -math.inf
+        self._send_banner()
+        logger.info("sysid %d: rebooted", self._sysid)
+        return state
 
     # ---- incoming ----------------------------------------------------------------------------
 
@@ -483,8 +546,9 @@ class MavlinkEndpoint(Closing):
             self.statustext("warning", reply.reason)
             logger.warning("sysid %d: command %d refused: %s", self._sysid, command, reply.reason)
         if reply.result == ACCEPTED:
+            shown = self.reboot.since_boot(self._vehicle.state())
             for msg_id in reply.send_once:
-                self._writer.send(self._builder.build(msg_id, self._vehicle.state()))
+                self._writer.send(self._builder.build(msg_id, shown))
 
     def _on_command_long(self, msg: Message) -> None:
         params = (
@@ -602,6 +666,7 @@ class MavlinkEndpoint(Closing):
         )
 
     def _on_param_request_list(self, msg: Message) -> None:
+        self._send_banner()  # as ArduPilot: a parameter fetch is how a GCS hears who we are
         for name in self.params.names():
             self._send_param(self.params.entry(name))
 
@@ -633,6 +698,8 @@ class MavlinkEndpoint(Closing):
             entry = self.params.entry(name)
         else:
             logger.info("sysid %d: param %s = %g", self._sysid, name, msg.param_value)
+            if self.on_param_set is not None:
+                self.on_param_set()
         self._send_param(entry)
 
     def _on_setup_signing(self, msg: Message) -> None:

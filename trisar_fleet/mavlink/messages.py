@@ -20,6 +20,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3, enu_to_geodetic, enu_to_ned
 from trisar_fleet.contract.personality import FlightMode, ModeTable, Personality
 from trisar_fleet.mavlink import schedule as ids
+from trisar_fleet.mavlink.capabilities import autopilot_version
 from trisar_fleet.vehicle.position import cross_track_m
 from trisar_fleet.vehicle.types import NavStatus, VehicleState
 
@@ -42,16 +43,6 @@ _CONTROL_ARMED = (
 )
 _PRESENT = _SENSORS_ALWAYS | _SENSORS_SETTLED | _CONTROL_ARMED
 
-CAPABILITIES_COMMON = (
-    mavlink2.MAV_PROTOCOL_CAPABILITY_MAVLINK2
-    | mavlink2.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
-    | mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
-    | mavlink2.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
-    | mavlink2.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
-    | mavlink2.MAV_PROTOCOL_CAPABILITY_MISSION_INT
-    | mavlink2.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
-    | mavlink2.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
-)
 VELOCITY_ONLY_MASK = 0x0DC7  # ignore position, acceleration, yaw, yaw rate (ArduPilot doc: 3527)
 POSITION_ONLY_MASK = 0x0DF8  # ignore velocity, acceleration, yaw, yaw rate (ArduPilot doc: 3576)
 EKF_SETTLED_FLAGS = (
@@ -77,14 +68,6 @@ GPS_VDOP_E2 = 120
 GPS_SATELLITES = 12
 _UINT16_MAX = 65535
 _INT16_MAX = 32767
-
-
-def sw_version(personality: Personality) -> int:
-    """Return flight_sw_version as major<<24 | minor<<16 | patch<<8 | FIRMWARE_VERSION_TYPE."""
-    official = mavlink2.FIRMWARE_VERSION_TYPE_OFFICIAL
-    if personality is Personality.ARDUCOPTER:
-        return (4 << 24) | (5 << 16) | (7 << 8) | official
-    return (1 << 24) | (15 << 16) | (0 << 8) | official
 
 
 def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
@@ -383,15 +366,11 @@ class MessageBuilder:
         )  # fmt: skip
 
     def autopilot_version(self, state: VehicleState) -> Message:
-        """AUTOPILOT_VERSION: capability bits and a version in the personality's numbering."""
-        caps = CAPABILITIES_COMMON | (
-            mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
-            if self._id.personality is Personality.PX4
-            else mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
-        )
-        version = sw_version(self._id.personality)
+        """AUTOPILOT_VERSION: capability bits, version and uid (capabilities.py)."""
+        v = autopilot_version(self._id.personality, self._id.system_id)
+        custom = list(v.flight_custom_version)
         return self._mav.autopilot_version_encode(
-            caps, version, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, self._id.system_id
+            v.capabilities, v.flight_sw_version, 0, 0, 0, custom, [0] * 8, [0] * 8, 0, 0, v.uid
         )
 
 

@@ -153,6 +153,24 @@ class ParamBridge:
             raise ParamRefused(f"{name}: {exc}") from exc
         return self.entry(name)
 
+    def stored_values(self) -> dict[str, float]:
+        """Return each parameter's value under its own name, aliases left out (for saving)."""
+        return {
+            name: source.get(target)
+            for name, (source, target) in self._where.items()
+            if name == target
+        }
+
+    def restore(self, name: str, value: float) -> None:
+        """Set a saved value by its own name; raise KeyError (unknown) or ParamRefused."""
+        source, target = self._where[name]
+        if name != target:
+            raise KeyError(name)
+        try:
+            source.set(target, value)
+        except ValueError as exc:
+            raise ParamRefused(f"{name}: {exc}") from exc
+
 
 class LocalParams:
     """A small ParamSource of the endpoint's own settings: name -> (value, lo, hi, is_integer)."""

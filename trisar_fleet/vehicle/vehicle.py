@@ -280,6 +280,11 @@ class Vehicle(Closing):
         self._last_sp_event_s = -math.inf
         self._fcs_version = -1  # the FDM re-init put the XML gains back: apply the params again
 
+    def reboot(self) -> None:
+        """Boot the autopilot again where the airframe is (a power cycle; physics runs on)."""
+        self.autopilot.boot(self._sample)
+        self._last_sp_event_s = -math.inf
+
     def set_wind(self, wind_enu_m_s: Vec3) -> None:
         """Set the steady wind (air velocity, local ENU m/s) the vehicle flies in."""
         if not all(math.isfinite(c) for c in wind_enu_m_s):

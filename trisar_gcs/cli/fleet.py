@@ -83,12 +83,35 @@ def _router_endpoint() -> str:
 def run(args: argparse.Namespace) -> int:
     """Start the fleet, print it, and serve until SIGINT / SIGTERM."""
     import contextlib
+    import dataclasses
 
     from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
     from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
     from trisar_gcs.links.bus import Bus
     from trisar_gcs.progress import terminal_bar
 
+    try:
+        spec = FleetSpec(
+            count=args.count,
+            personality=args.personality,
+            fleet=args.fleet,
+            clock=args.clock,
+            speedup=args.speedup,
+            mavlink_host=args.mavlink_host,
+            mavlink_port_base=args.mavlink_port_base,
+            mavlink_out=args.mavlink_out,
+            zenoh_connect=tuple(args.zenoh_connect),
+            origin=args.origin,
+            signing_key=args.signing_key.path if args.signing_key else None,
+            link_up=args.link_up,
+            link_down=args.link_down,
+            link_seed=args.link_seed,
+            param_file=args.param_file,
+            wipe_params=args.wipe,
+        )
+    except ValueError as exc:  # before any process or router starts
+        print(f"trisar fleet up: error: {exc}", file=sys.stderr, flush=True)
+        return 2
     stop = threading.Event()
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
@@ -99,22 +122,7 @@ def run(args: argparse.Namespace) -> int:
                 stack.enter_context(Bus(ZenohSettings(mode=ZenohMode.ROUTER, listen=(endpoint,))))
                 connect = (endpoint,)
                 print(f"zenoh router listening on {endpoint}", flush=True)
-            spec = FleetSpec(
-                count=args.count,
-                personality=args.personality,
-                fleet=args.fleet,
-                clock=args.clock,
-                speedup=args.speedup,
-                mavlink_host=args.mavlink_host,
-                mavlink_port_base=args.mavlink_port_base,
-                mavlink_out=args.mavlink_out,
-                zenoh_connect=connect,
-                origin=args.origin,
-                signing_key=args.signing_key.path if args.signing_key else None,
-                link_up=args.link_up,
-                link_down=args.link_down,
-                link_seed=args.link_seed,
-            )
+            spec = dataclasses.replace(spec, zenoh_connect=connect)
             bar = terminal_bar("drones up", args.count, "drone", sys.stderr)
             launcher = FleetLauncher(
                 spec,

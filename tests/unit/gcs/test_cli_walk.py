@@ -43,6 +43,7 @@ BAD_VALUES: dict[str, list[str]] = {
     "serial link": ["/dev/ttyUSB0", "ttyUSB0,57600", "/dev/ttyUSB0,12345"],
     "scheduler_address": ["nonsense", "tcp://127.0.0.1", "127.0.0.1:8786"],
     "share": [*NOT_A_NUMBER, "-0.1", "1.5"],
+    "param file": ["vehicle{id}.parm", "vehicle{.parm", "", "params/"],
 }
 UNCHECKED_TYPES = {"str", "Path"}  # free text and paths: checked when used (see RUN_CASES)
 FILL = {  # valid values for required arguments, so only the option under test is wrong

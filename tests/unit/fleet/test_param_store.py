@@ -1,0 +1,89 @@
+"""The parameter file: .parm lines read and written back, atomic saves, wipes, broken lines."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from trisar_fleet.contract.personality import Personality
+from trisar_fleet.mavlink.param_file import ParamFile
+from trisar_fleet.mavlink.params import ParamBridge, ParamTableSource
+from trisar_fleet.vehicle.param_store import ParamFileError, ParamStore
+from trisar_fleet.vehicle.params import ParamTable
+
+
+def _bridge(personality: Personality = Personality.ARDUCOPTER) -> tuple[ParamTable, ParamBridge]:
+    table = ParamTable()
+    return table, ParamBridge(
+        [ParamTableSource(table)], personality, {"MIS_TAKEOFF_ALT": "TKOFF_ALT"}
+    )
+
+
+def test_save_then_load_round_trips_and_leaves_no_temporary_file(tmp_path: Path) -> None:
+    store = ParamStore(tmp_path / "sub" / "v1.parm")
+    store.save({"RTL_ALT": 42.0, "WP_SPEED": 7.25, "FENCE_ENABLE": 0.0}, header="vehicle 1")
+    text = store.path.read_text()
+    assert text.splitlines() == ["# vehicle 1", "RTL_ALT 42", "WP_SPEED 7.25", "FENCE_ENABLE 0"]
+    assert store.load() == {"RTL_ALT": 42.0, "WP_SPEED": 7.25, "FENCE_ENABLE": 0.0}
+    assert [p.name for p in store.path.parent.iterdir()] == ["v1.parm"]
+
+
+def test_mavproxy_style_lines_and_comments_load(tmp_path: Path) -> None:
+    path = tmp_path / "p.parm"
+    path.write_text("# saved by param save\nRTL_ALT,30  # metres\n\n  WP_SPEED   5\n")
+    assert ParamStore(path).load() == {"RTL_ALT": 30.0, "WP_SPEED": 5.0}
+
+
+@pytest.mark.parametrize("line", ["RTL_ALT", "RTL_ALT x", "RTL_ALT 1 2", "RTL_ALT nan"])
+def test_a_broken_line_is_an_error_naming_file_and_line(tmp_path: Path, line: str) -> None:
+    path = tmp_path / "p.parm"
+    path.write_text(f"WP_SPEED 5\n{line}\n")
+    with pytest.raises(ParamFileError, match=r"p\.parm:2: .*is not NAME VALUE"):
+        ParamStore(path).load()
+
+
+def test_missing_file_is_empty_and_wipe_removes_it(tmp_path: Path) -> None:
+    store = ParamStore(tmp_path / "p.parm")
+    assert store.load() == {}
+    store.save({"RTL_ALT": 1.0})
+    store.wipe()
+    assert not store.path.exists()
+    store.wipe()  # nothing to wipe is fine
+
+
+def test_param_file_applies_saved_values_skips_unknown_and_refused(tmp_path: Path) -> None:
+    path = tmp_path / "v1.parm"
+    path.write_text("RTL_ALT 42\nNO_SUCH_PARAM 1\nWP_SPEED 999\nMIS_TAKEOFF_ALT 3\n")
+    table, bridge = _bridge()
+    pf = ParamFile(path, bridge, system_id=1)
+    assert table.get("RTL_ALT") == 42.0
+    assert table.get("WP_SPEED") == 10.0  # out of range: the default stays
+    assert table.get("TKOFF_ALT") == 10.0  # an alias is not a stored name
+    assert len(pf.skipped) == 3
+    saved = ParamStore(path).load()
+    assert saved["RTL_ALT"] == 42.0 and "NO_SUCH_PARAM" not in saved
+    assert "MIS_TAKEOFF_ALT" not in saved and len(saved) == len(table)
+    table.set("LAND_SPEED", 0.7)
+    pf.save()
+    assert ParamStore(path).load()["LAND_SPEED"] == 0.7
+
+
+def test_wipe_starts_from_the_defaults_and_writes_them(tmp_path: Path) -> None:
+    path = tmp_path / "v1.parm"
+    path.write_text("RTL_ALT 42\n")
+    table, bridge = _bridge()
+    ParamFile(path, bridge, system_id=1, wipe=True)
+    assert table.get("RTL_ALT") == 15.0
+    assert ParamStore(path).load()["RTL_ALT"] == 15.0
+
+
+def test_a_failed_save_is_logged_not_raised(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    _, bridge = _bridge()
+    pf = ParamFile(tmp_path / "v1.parm", bridge, system_id=1)
+    (tmp_path / "a_file").write_text("")
+    pf.store = ParamStore(tmp_path / "a_file" / "v1.parm")  # its folder is a file: unwritable
+    pf.save()
+    assert "cannot write" in caplog.text
