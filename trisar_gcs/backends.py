@@ -75,6 +75,7 @@ class Backend:
     attaches: bool = False  # flies vehicles already running (trisar gcs), launches none
     ready_timeout_s: float = 60.0  # a study worker's start-up, at most
     episode_timeout_s: float = 120.0  # one study episode, at most
+    fleet_faults: bool = False  # its study fleets take chaos faults (experiments/chaos.py)
 
 
 def _kinematic_fleet(
@@ -138,6 +139,7 @@ BACKENDS: dict[str, Backend] = {
             _jsbsim_arguments,
             ready_timeout_s=180.0,
             episode_timeout_s=900.0,
+            fleet_faults=True,
         ),
         Backend(
             "mavlink",

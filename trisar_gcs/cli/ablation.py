@@ -86,9 +86,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="SHARE",
         type=argtypes.float_in(0.0, 1.0, name="share"),
         default=0.0,
-        help="fault this share of the episodes on purpose (their worker is killed or hangs "
-        "mid-episode, drawn from --seed, listed in study.json); each is left in failures/ with "
-        "its reason and a re-run without --chaos runs exactly those (docs/trust.md)",
+        help="fault this share of the episodes on purpose (mid-episode their worker is killed or "
+        "hangs, or on jsbsim one drone is killed or hangs or its link is cut; drawn from --seed, "
+        "listed in study.json); each is left in failures/ with its reason and a re-run without "
+        "--chaos runs exactly those (docs/trust.md)",
     )
     parser.add_argument(
         "--episode-timeout",

@@ -32,7 +32,7 @@ from trisar_fleet.contract.personality import Personality
 from trisar_gcs.atomic_files import atomic_write_text
 from trisar_gcs.backends import BACKENDS, StudySlot
 from trisar_gcs.episode.record import RECORD_NAME, read_record
-from trisar_gcs.experiments.chaos import Fault, chaos_plan
+from trisar_gcs.experiments.chaos import FLEET_FAULTS, WORKER_FAULTS, Fault, chaos_plan
 from trisar_gcs.experiments.design import DEFAULT_DESIGN, DESIGNS
 from trisar_gcs.experiments.errors import StudyError, StudyMismatch
 from trisar_gcs.experiments.failures import clear_failure, record_failure
@@ -170,7 +170,7 @@ def job_message(job: EpisodeJob, fault: Fault | None = None) -> dict[str, Any]:
         "name": job.name,
     }
     if fault is not None:
-        message["fault"] = {"kind": fault.kind, "at_step": fault.at_step}
+        message["fault"] = {"kind": fault.kind, "at_step": fault.at_step, "vehicle": fault.vehicle}
     return message
 
 
@@ -370,9 +370,11 @@ def run_study(
     """Run (or resume) the study's episodes and keep summary.csv current; no report here."""
     t0 = time.monotonic()
     jobs = study_jobs(config.master_seed, config.episodes, DESIGNS[config.design])
+    kinds = WORKER_FAULTS + (FLEET_FAULTS if BACKENDS[config.backend].fleet_faults else ())
+    plan = chaos_plan(config.master_seed, config.chaos, jobs, kinds, config.n_agents)
     faults = {
         name: fault
-        for name, fault in chaos_plan(config.master_seed, config.chaos, jobs).items()
+        for name, fault in plan.items()
         if not (config.out_dir / EPISODES_DIR / name / RECORD_NAME).is_file()
     }
     prepare_out_dir(config, scenario_sha256, faults)

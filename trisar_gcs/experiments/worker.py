@@ -29,10 +29,10 @@ from pathlib import Path
 from typing import Any
 
 from trisar_gcs.backends import BACKENDS, EpisodeFleets, StudySlot, study_backends
-from trisar_gcs.episode.loop import Progress, run_episode
+from trisar_gcs.episode.loop import run_episode
 from trisar_gcs.episode.outputs import write_episode
 from trisar_gcs.episode.variants import Variant
-from trisar_gcs.experiments.chaos import Fault, fault_trigger
+from trisar_gcs.experiments.chaos import Fault, FaultTrigger
 from trisar_gcs.mission.scenario import Scenario, load_scenario
 
 logger = logging.getLogger(__name__)
@@ -47,6 +47,10 @@ class EpisodeUnusable(Exception):
     """An episode ran but lost a vehicle to the infrastructure; the study does not keep it."""
 
 
+class FaultStruck(Exception):
+    """A chaos fault struck the episode; the study does not keep it (docs/trust.md#chaos)."""
+
+
 def die_with_parent(parent_pid: int) -> None:
     """Ask Linux to SIGKILL this process when its parent dies; exit if it already has."""
     with contextlib.suppress(OSError, AttributeError):
@@ -57,13 +61,17 @@ def die_with_parent(parent_pid: int) -> None:
 
 
 def _attempt(
-    job: dict[str, Any], scenario: Scenario, fleets: EpisodeFleets, backend: str, tmp: Path
+    job: dict[str, Any],
+    scenario: Scenario,
+    fleets: EpisodeFleets,
+    backend: str,
+    tmp: Path,
+    *,
+    trigger: FaultTrigger | None,
 ) -> None:
-    """Run the episode into tmp; raise EpisodeUnusable if a vehicle was lost on the way."""
+    """Run the episode into tmp; raise EpisodeUnusable if a vehicle was lost on the way, or
+    FaultStruck if a chaos fault struck it."""
     shutil.rmtree(tmp, ignore_errors=True)
-    progress: Progress | None = None
-    if job.get("fault"):  # chaos: this episode's worker dies or hangs mid-episode on purpose
-        progress = fault_trigger(Fault(**job["fault"]))
     with fleets.episode_fleet() as fleet:
         result = run_episode(
             scenario,
@@ -71,12 +79,38 @@ def _attempt(
             int(job["seed"]),
             fleet,
             backend=backend,
-            progress=progress,
+            progress=trigger,
         )
-    lost = [v for v, rec in result.record.vehicles.items() if rec.lost_at_step is not None]
+    record = result.record
+    if trigger is not None and trigger.struck_at is not None:
+        raise FaultStruck(_what_the_gcs_saw(trigger, record.vehicles, record.backend_info))
+    lost = [v for v, rec in record.vehicles.items() if rec.lost_at_step is not None]
     if lost:  # the study's vehicles never fail on purpose: a loss is a stalled or dead process
         raise EpisodeUnusable(f"vehicles {lost} lost mid-episode")
     write_episode(result, tmp, plot=False)
+
+
+def _what_the_gcs_saw(
+    trigger: FaultTrigger, vehicles: dict[str, Any], backend_info: dict[str, Any]
+) -> str:
+    """The failure reason of a struck episode: the fault, and whether and how the ground
+    station noticed the vehicle it struck."""
+    fault = trigger.fault
+    head = trigger.describe()
+    if fault.vehicle is None:
+        return head
+    agent = list(vehicles)[fault.vehicle]
+    sysid = fault.vehicle + 1
+    losses = [x for x in backend_info.get("losses", []) if x.get("system_id") == sysid]
+    if not losses:
+        return f"{head}; the ground station did not notice {agent}"
+    loss = losses[0]
+    step = vehicles[agent].lost_at_step
+    when = f"at step {step}" if step is not None else "after the measured episode"
+    return (
+        f"{head}; the ground station lost {agent} {when} "
+        f"({loss['reason']}, sim {loss['sim_time_s']:.1f} s) and flew the episode to its end"
+    )
 
 
 def run_job(
@@ -84,34 +118,37 @@ def run_job(
 ) -> dict[str, Any]:
     """Run one episode into a temp dir, then rename it into place; answer the runner.
 
-    A failed or unusable attempt discards the fleet and tries again on a fresh one, once.
+    A failed or unusable attempt discards the fleet and tries again on a fresh one, once; an
+    attempt a chaos fault struck is not tried again (the fault would strike again).
     """
     name = str(job["name"])
     tmp = out_dir / EPISODES_DIR / f"{TMP_PREFIX}{name}-{os.getpid()}"
     t0 = time.monotonic()
     error = ""
-    for attempt in range(1, ATTEMPTS + 1):
+    attempt = 0
+    while attempt < ATTEMPTS:
+        attempt += 1
+        trigger = FaultTrigger(Fault(**job["fault"]), fleets) if job.get("fault") else None
         try:
-            _attempt(job, scenario, fleets, backend, tmp)
+            _attempt(job, scenario, fleets, backend, tmp, trigger=trigger)
             os.rename(tmp, out_dir / EPISODES_DIR / name)
-            return {
-                "name": name,
-                "ok": True,
-                "wall_s": time.monotonic() - t0,
-                "error": "",
-                "attempts": attempt,
-            }
+            error = ""
+            break
         except Exception as exc:  # report any episode failure to the runner, keep serving
             logger.exception("episode %s, attempt %d failed", name, attempt)
             shutil.rmtree(tmp, ignore_errors=True)
-            error = repr(exc)
+            error = str(exc) if isinstance(exc, FaultStruck) else repr(exc)
             fleets.discard()
+            if trigger is not None and trigger.struck_at is not None:
+                if not isinstance(exc, FaultStruck):
+                    error = f"{trigger.describe()}; the episode then failed: {error}"
+                break
     return {
         "name": name,
-        "ok": False,
+        "ok": not error,
         "wall_s": time.monotonic() - t0,
         "error": error,
-        "attempts": ATTEMPTS,
+        "attempts": attempt,
     }
 
 

@@ -316,6 +316,7 @@ class MavlinkLink(Closing):
         # Called while a blocking call waits here, so the owner can keep its other links alive:
         # a command retried over a lossy radio must not starve the others of GCS heartbeats.
         self.while_waiting: Callable[[], None] | None = None
+        self._severed = False  # chaos: the link carries nothing either way (sever)
 
     def _sign_with(self, secret: bytes) -> None:
         """Sign every frame from now on and accept only frames signed with the same key.
@@ -343,7 +344,8 @@ class MavlinkLink(Closing):
             return 0
         count = 0
         while (data := self._transport.receive()) is not None:
-            count += self._take(data)
+            if not self._severed:
+                count += self._take(data)
         return count
 
     def _take(self, data: bytes) -> int:
@@ -509,7 +511,14 @@ class MavlinkLink(Closing):
 
     # -- sending ---------------------------------------------------------------------------
 
+    def sever(self) -> None:
+        """Cut the link both ways for good, as a radio gone out of range: nothing is sent and
+        what arrives is dropped unread (study chaos, docs/trust.md#chaos)."""
+        self._severed = True
+
     def _transmit(self, buf: bytes) -> None:
+        if self._severed:
+            return
         self._transport.send(buf)
         if self._tlog is not None and not _is_setup_signing(buf):
             self._log(buf)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from trisar_gcs.experiments.chaos import FAULTS, MAX_FAULT_STEP, chaos_plan
+from trisar_gcs.experiments.chaos import FLEET_FAULTS, MAX_FAULT_STEP, WORKER_FAULTS, chaos_plan
 from trisar_gcs.experiments.seeds import study_jobs
 
 
@@ -22,5 +22,20 @@ def test_share_bounds_and_fault_fields() -> None:
     assert set(chaos_plan(11, 1.0, jobs)) == {j.name for j in jobs}
     plan = chaos_plan(11, 0.2, jobs)
     assert 40 <= len(plan) <= 120  # 400 episodes at 20 %: 80 expected
-    assert {f.kind for f in plan.values()} == set(FAULTS)
+    assert {f.kind for f in plan.values()} == set(WORKER_FAULTS)
     assert all(1 <= f.at_step < MAX_FAULT_STEP for f in plan.values())
+    assert all(f.vehicle is None for f in plan.values())  # the worker, not a vehicle
+
+
+def test_fleet_faults_strike_every_vehicle_and_leave_the_worker_faults_where_they_were() -> None:
+    jobs = study_jobs(11, 100)
+    kinds = WORKER_FAULTS + FLEET_FAULTS
+    plan = chaos_plan(11, 0.2, jobs, kinds, n_vehicles=5)
+    assert plan == chaos_plan(11, 0.2, jobs, kinds, n_vehicles=5)
+    assert set(plan) == set(chaos_plan(11, 0.2, jobs))  # the same episodes are hit
+    assert {f.kind for f in plan.values()} == set(kinds)
+    fleet = [f for f in plan.values() if f.kind in FLEET_FAULTS]
+    assert {f.vehicle for f in fleet} == set(range(5))
+    assert all(f.vehicle is None for f in plan.values() if f.kind in WORKER_FAULTS)
+    some = fleet[0]
+    assert some.describe() == f"{some.kind} of vehicle {some.vehicle + 1} at step {some.at_step}"
