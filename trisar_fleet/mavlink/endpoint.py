@@ -574,7 +574,7 @@ class MavlinkEndpoint(Closing):
         if msg.current in (GUIDED_GOTO, GUIDED_ALTITUDE) and msg.mission_type == 0:
             self._guided_goto(msg, scaled)
             return
-        self.missions.on_item(msg, scaled)
+        self.missions.on_item(msg)
 
     def _guided_goto(self, msg: Message, scaled: bool) -> None:
         """ArduPilot's guided goto (goto.GotoCommands.guided_goto); one MISSION_ACK."""

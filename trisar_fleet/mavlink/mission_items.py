@@ -11,9 +11,9 @@ the vehicle is" (ArduPilot's convention), so no position is decoded for them.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
+from trisar_fleet.contract.mission_wire import WireItem
 from trisar_fleet.mavlink.geo import (
     AMSL_FRAMES,
     FRAME_GLOBAL,
@@ -53,23 +53,6 @@ _AXIS_RESULT = {
     "y": MissionResult.INVALID_PARAM6_Y,
     "z": MissionResult.INVALID_PARAM7,
 }
-
-
-@dataclass(frozen=True, slots=True)
-class WireItem:
-    """The fields of MISSION_ITEM(_INT); `scaled`: x, y are degrees * 1e7 (the _INT message)."""
-
-    seq: int
-    frame: int
-    command: int
-    current: int
-    autocontinue: int
-    params: tuple[float, float, float, float]
-    x: float
-    y: float
-    z: float
-    mission_type: int
-    scaled: bool
 
 
 def mission_type_of(number: int) -> MissionType | None:

@@ -21,6 +21,7 @@ out in lockstep too, where sim time stands still while the ground station upload
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Callable
@@ -30,9 +31,9 @@ from typing import Protocol
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from trisar_fleet.contract.frames import GeodeticOrigin
+from trisar_fleet.contract.mission_wire import item_int_fields, wire_item_of
 from trisar_fleet.mavlink.codec import LinkCounters, Message
 from trisar_fleet.mavlink.mission_items import (
-    WireItem,
     decode_item,
     home_wire,
     mission_type_of,
@@ -198,7 +199,7 @@ class MissionServer:
         self.upload = Upload(kind, msg.count, partner, use_int=partner not in self._legacy)
         self._request(self.upload)
 
-    def on_item(self, msg: Message, scaled: bool) -> None:
+    def on_item(self, msg: Message) -> None:
         """MISSION_ITEM(_INT) of an upload (current = 2 / 3 goto is the endpoint's)."""
         partner = (msg.get_srcSystem(), msg.get_srcComponent())
         up = self.upload
@@ -217,7 +218,7 @@ class MissionServer:
                 f"item {msg.seq} while expecting {expected}",
             )
             return
-        item = self._decode(msg, scaled)
+        item = self._decode(msg)
         if isinstance(item, MissionRefusal):
             self.upload = None
             self._ack(partner, int(up.mission_type), item.result, item.reason)
@@ -232,25 +233,15 @@ class MissionServer:
         verdict = self._vehicle.store_mission(up.mission_type, up.items)
         self._finish(partner, up.mission_type, verdict)
 
-    def _decode(self, msg: Message, scaled: bool) -> MissionItem | MissionRefusal:
-        wire = WireItem(
-            seq=msg.seq,
-            frame=msg.frame,
-            command=msg.command,
-            current=msg.current,
-            autocontinue=msg.autocontinue,
-            params=(msg.param1, msg.param2, msg.param3, msg.param4),
-            x=msg.x,
-            y=msg.y,
-            z=msg.z,
-            mission_type=msg.mission_type,
-            scaled=scaled,
-        )
+    def _decode(self, msg: Message) -> MissionItem | MissionRefusal:
+        wire = wire_item_of(msg)
         item = decode_item(wire, self._origin)
         kind = mission_type_of(msg.mission_type)
         if isinstance(item, MissionRefusal) and kind and msg.seq < self.first_seq(kind):
             # ArduPilot's home slot: whatever comes is kept as sent and never flown
-            zero = WireItem(msg.seq, 0, msg.command, 0, 1, wire.params, 0, 0, 0.0, int(kind), True)
+            zero = dataclasses.replace(
+                wire, frame=0, current=0, autocontinue=1, x=0, y=0, z=0.0, scaled=True
+            )
             item = decode_item(zero, self._origin)
         return item
 
@@ -305,21 +296,7 @@ class MissionServer:
             wire = home_wire(state.home_enu_m, self._origin, current=False)
         else:
             wire = wire_of(self._vehicle.mission_items(kind)[msg.seq], current=False)
-        self._send(
-            self._mav.mission_item_int_encode(
-                *partner,
-                wire.seq,
-                wire.frame,
-                wire.command,
-                wire.current,
-                wire.autocontinue,
-                *wire.params,
-                int(wire.x),
-                int(wire.y),
-                wire.z,
-                wire.mission_type,
-            )
-        )
+        self._send(self._mav.mission_item_int_encode(*partner, *item_int_fields(wire)))
 
     def on_clear_all(self, msg: Message) -> None:
         """MISSION_CLEAR_ALL: clear one list (or all, type 255)."""

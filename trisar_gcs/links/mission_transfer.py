@@ -21,10 +21,10 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink2
 
+from trisar_fleet.contract.mission_wire import WireItem, item_int_fields, wire_item_of
 from trisar_gcs.errors import MissionRejected, MissionTimeout
 from trisar_gcs.links.mavlink_link import AUTOPILOT_COMPONENT_ID, GCS_SYSTEM_ID, MavlinkLink
-from trisar_gcs.plans.items import GLOBAL_FRAMES, MissionType
-from trisar_gcs.plans.wire import DEG_E7, WireItem
+from trisar_gcs.plans.items import MissionType
 
 logger = logging.getLogger(__name__)
 
@@ -140,21 +140,7 @@ class MissionTransfer:
 
     def _send_item(self, item: WireItem) -> None:
         self.link.mav.mission_item_int_send(
-            self._sysid(),
-            AUTOPILOT_COMPONENT_ID,
-            item.seq,
-            item.frame,
-            item.command,
-            item.current,
-            item.autocontinue,
-            item.param1,
-            item.param2,
-            item.param3,
-            item.param4,
-            item.x,
-            item.y,
-            item.z,
-            item.mission_type,
+            self._sysid(), AUTOPILOT_COMPONENT_ID, *item_int_fields(item)
         )
 
     # -- download --------------------------------------------------------------------------
@@ -181,7 +167,7 @@ class MissionTransfer:
                     lambda m, s=seq: m.seq == s,
                     kind,
                 )
-                items.append(_wire_item(msg, kind))
+                items.append(wire_item_of(msg))
             mav.mission_ack_send(*target, mavlink2.MAV_MISSION_ACCEPTED, kind.value)
         return items
 
@@ -223,26 +209,3 @@ class MissionTransfer:
                         raise MissionRejected(op, result_name(msg.type))
                     return
         raise MissionTimeout(f"{op}: no MISSION_ACK after {self.retries + 1} tries")
-
-
-def _wire_item(msg: Any, kind: MissionType) -> WireItem:
-    """Take a MISSION_ITEM_INT, or a legacy MISSION_ITEM with float degrees, as a WireItem."""
-    x, y = msg.x, msg.y
-    if msg.get_type() == "MISSION_ITEM":
-        scale = DEG_E7 if msg.frame in GLOBAL_FRAMES else 1.0
-        x, y = round(x * scale), round(y * scale)
-    return WireItem(
-        seq=msg.seq,
-        frame=msg.frame,
-        command=msg.command,
-        current=msg.current,
-        autocontinue=msg.autocontinue,
-        param1=msg.param1,
-        param2=msg.param2,
-        param3=msg.param3,
-        param4=msg.param4,
-        x=int(x),
-        y=int(y),
-        z=msg.z,
-        mission_type=kind.value,
-    )

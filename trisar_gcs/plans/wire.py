@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 
+from trisar_fleet.contract.mission_wire import WireItem
 from trisar_gcs.plans.items import (
     CMD_DO_JUMP,
     CMD_NAV_WAYPOINT,
@@ -24,25 +24,6 @@ from trisar_gcs.plans.items import (
 )
 
 DEG_E7 = 1e7
-
-
-@dataclass(frozen=True, slots=True)
-class WireItem:
-    """The payload of one MISSION_ITEM_INT, less its addressing."""
-
-    seq: int
-    frame: int
-    command: int
-    current: int
-    autocontinue: int
-    param1: float
-    param2: float
-    param3: float
-    param4: float
-    x: int
-    y: int
-    z: float
-    mission_type: int
 
 
 def _scaled(value: float, frame: int) -> int:
@@ -78,10 +59,7 @@ def to_wire(
                 command=item.command,
                 current=int(seq == 0),
                 autocontinue=int(item.autocontinue),
-                param1=param1,
-                param2=item.param2,
-                param3=item.param3,
-                param4=item.param4,
+                params=(param1, item.param2, item.param3, item.param4),
                 x=_scaled(item.x, item.frame),
                 y=_scaled(item.y, item.frame),
                 z=item.z,
@@ -97,14 +75,11 @@ def from_wire(
     """Return a downloaded list as plan items, and home where the vehicle keeps it at seq 0."""
     items = []
     for w in wire:
-        scale = DEG_E7 if w.frame in GLOBAL_FRAMES else 1.0
+        scale = DEG_E7 if w.scaled and w.frame in GLOBAL_FRAMES else 1.0
         item = PlanItem(
-            command=w.command,
-            frame=w.frame,
-            param1=w.param1,
-            param2=w.param2,
-            param3=w.param3,
-            param4=w.param4,
+            w.command,
+            w.frame,
+            *w.params,
             x=w.x / scale,
             y=w.y / scale,
             z=w.z,

@@ -88,12 +88,12 @@ def test_requests_alternate_until_answered_then_keep_the_answered_kind() -> None
     rig.now += REQUEST_RETRY_S
     rig.server.service()
     assert rig.kinds() == ["MISSION_REQUEST"]  # DroneKit answers only this one
-    rig.server.on_item(rig.item(0, legacy=True), scaled=False)
+    rig.server.on_item(rig.item(0, legacy=True))
     assert rig.kinds() == ["MISSION_REQUEST"]
     rig.now += REQUEST_RETRY_S
     rig.server.service()
     assert rig.kinds() == ["MISSION_REQUEST"]  # answered once: no more alternation
-    rig.server.on_item(rig.item(1, legacy=True), scaled=False)
+    rig.server.on_item(rig.item(1, legacy=True))
     ack = rig.sent[-1]
     assert ack.get_type() == "MISSION_ACK" and ack.type == mavlink2.MAV_MISSION_ACCEPTED
     stored = rig.vehicle.store.items(MissionType.MISSION)
@@ -110,7 +110,7 @@ def test_unsupported_nack_asks_for_int_and_silence_cancels() -> None:
     assert rig.kinds() == ["MISSION_REQUEST"]  # ...is asked the legacy way first
     rig.server.on_ack(rig.recv(rig._client.mission_ack_encode(1, 1, 3, 0)))  # MAVSDK's nack
     assert rig.kinds() == ["MISSION_REQUEST_INT"]
-    rig.server.on_item(rig.item(0, legacy=False), scaled=True)
+    rig.server.on_item(rig.item(0, legacy=False))
     rig.kinds()
     for _ in range(REQUEST_RETRIES):
         rig.now += REQUEST_RETRY_S
@@ -129,7 +129,7 @@ def test_a_legacy_request_answered_with_an_int_item_stays_legacy() -> None:
     rig.kinds()
     rig.server.on_count(rig.recv(rig._client.mission_count_encode(1, 1, 2, 0)))
     assert rig.kinds() == ["MISSION_REQUEST"]
-    rig.server.on_item(rig.item(0, legacy=False), scaled=True)
+    rig.server.on_item(rig.item(0, legacy=False))
     assert rig.kinds() == ["MISSION_REQUEST"]
-    rig.server.on_item(rig.item(1, legacy=False), scaled=True)
+    rig.server.on_item(rig.item(1, legacy=False))
     assert rig.sent[-1].type == mavlink2.MAV_MISSION_ACCEPTED

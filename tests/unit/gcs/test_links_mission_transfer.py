@@ -3,6 +3,7 @@ scripted fake vehicle; flying real plans against real drones is in tests/integra
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -13,7 +14,7 @@ from tests.unit.gcs.test_links_mavlink import _link_with, port  # noqa: F401  (f
 from trisar_gcs.errors import MissionRejected, MissionTimeout
 from trisar_gcs.links.mission_transfer import MissionTransfer
 from trisar_gcs.plans import HomePosition, MissionType, PlanItem
-from trisar_gcs.plans.items import CMD_DO_JUMP, CMD_NAV_WAYPOINT, FRAME_MISSION
+from trisar_gcs.plans.items import CMD_DO_JUMP, CMD_NAV_WAYPOINT, FRAME_MISSION, GLOBAL_FRAMES
 from trisar_gcs.plans.wire import from_wire, to_wire
 
 ITEMS = (
@@ -122,7 +123,22 @@ def test_a_silent_vehicle_is_a_timeout_after_the_retries(port: int, op: str) -> 
 def test_px4_wire_has_no_home_and_shifts_jumps() -> None:
     wire = to_wire(ITEMS, MissionType.MISSION, home_at_seq0=False)
     assert [w.seq for w in wire] == [0, 1, 2] and wire[0].current == 1
-    assert wire[2].param1 == 0.0  # plan seq 1 (home = 0) is PX4's seq 0
+    assert wire[2].params[0] == 0.0  # plan seq 1 (home = 0) is PX4's seq 0
     items, home = from_wire(wire, MissionType.MISSION, home_at_seq0=False)
     assert home is None and items[2].param1 == 1.0
     assert wire[1].x == 473981018 and wire[2].x == 0
+
+
+def test_a_legacy_download_keeps_its_float_degrees() -> None:
+    """A vehicle answering MISSION_ITEM (float degrees) reads the same as one answering _INT."""
+    as_int = to_wire(ITEMS, MissionType.MISSION, home_at_seq0=False)
+    legacy = [
+        dataclasses.replace(w, x=w.x / 1e7, y=w.y / 1e7, scaled=False)
+        if w.frame in GLOBAL_FRAMES
+        else dataclasses.replace(w, scaled=False)
+        for w in as_int
+    ]
+    items, _ = from_wire(legacy, MissionType.MISSION, home_at_seq0=False)
+    expected, _ = from_wire(as_int, MissionType.MISSION, home_at_seq0=False)
+    assert [(i.x, i.y) for i in items] == pytest.approx([(i.x, i.y) for i in expected])
+    assert items[1].x == pytest.approx(47.3981018)
