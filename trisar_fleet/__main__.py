@@ -12,6 +12,7 @@ import logging
 import signal
 import sys
 import threading
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from trisar_fleet.contract import argtypes
@@ -101,6 +102,10 @@ def config_from_args(args: argparse.Namespace, k: int = 0) -> DroneConfig:
         link_down=args.link_down or PERFECT_LINK,
         link_seed=args.link_seed,
         serial=args.serial,
+        param_file=Path(args.param_file.format(sysid=args.instance + k + 1))
+        if args.param_file
+        else None,
+        wipe_params=args.wipe,
     )
 
 

@@ -73,6 +73,20 @@ def parse_address(text: str) -> tuple[str, int]:
     return host, int(port)
 
 
+def parse_param_file(text: str) -> str:
+    """Check a --param-file path; `{sysid}` in it stands for the vehicle's system id."""
+    try:
+        resolved = text.format(sysid=1)
+    except (KeyError, IndexError, ValueError):
+        raise ValueError(
+            f"--param-file = {text!r}: only {{sysid}} may stand in braces "
+            "(e.g. params/vehicle{sysid}.parm)"
+        ) from None
+    if not resolved.strip() or resolved.endswith("/"):
+        raise ValueError(f"--param-file = {text!r} names no file")
+    return text
+
+
 def _numbers(values: Sequence[float]) -> str:
     return ",".join(repr(float(v)) for v in values)
 
@@ -95,6 +109,7 @@ class DroneOption:
     repeat: bool = False
     fleet_wide: bool = False
     per_vehicle: bool = False  # one value per vehicle of the process (a list; see module doc)
+    switch: bool = False  # a flag without a value (store_true); parse is unused
 
     @property
     def dest(self) -> str:
@@ -103,6 +118,9 @@ class DroneOption:
 
     def add_to(self, parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
         """Register this option."""
+        if self.switch:
+            parser.add_argument(self.flag, action="store_true", help=self.help)
+            return
         kwargs: dict[str, Any] = {
             "type": self.parse,
             "help": self.help,
@@ -117,6 +135,8 @@ class DroneOption:
 
     def argv(self, value: Any) -> list[str]:
         """Return the argv items giving this value; none for the default."""
+        if self.switch:
+            return [self.flag] if value else []
         if self.per_vehicle and all(v is None or v == self.default for v in value or ()):
             return []  # every vehicle takes the default
         if self.repeat or self.per_vehicle:
@@ -251,6 +271,24 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         0,
         "seed of the radio's losses and jitter (default %(default)s)",
         fleet_wide=True,
+    ),
+    DroneOption(
+        "--param-file",
+        argtype(parse_param_file, "param file"),
+        None,
+        "keep the vehicle's parameters in this file (ArduPilot .parm lines NAME VALUE), "
+        "read at start and rewritten on every PARAM_SET, as SITL's eeprom.bin; {sysid} in "
+        "the path stands for the system id (a fleet needs it; default: not kept)",
+        metavar="PATH",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--wipe",
+        str,
+        False,
+        "start from the default parameters, discarding the --param-file's (as SITL's -w)",
+        fleet_wide=True,
+        switch=True,
     ),
     DroneOption(
         "--zenoh-connect",
