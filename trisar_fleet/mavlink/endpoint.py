@@ -32,6 +32,7 @@ from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_i
 from trisar_fleet.contract.serial_port import SerialPort
 from trisar_fleet.contract.signing import SETUP_SIGNING_ID
 from trisar_fleet.mavlink import schedule as ids
+from trisar_fleet.mavlink.calibration import Calibrations
 from trisar_fleet.mavlink.capabilities import banner
 from trisar_fleet.mavlink.codec import (
     MAV_COMP_ID_AUTOPILOT1,
@@ -233,6 +234,14 @@ class MavlinkEndpoint(Closing):
         self._takeoff_param = takeoff_alt_param
         self.reboot = RebootCycle()
         self.on_param_set: Callable[[], None] | None = None  # e.g. save the parameter file
+        self.calibrations = Calibrations(
+            config.personality,
+            self._mav,
+            send=self._writer.send,
+            statustext=self.statustext,
+            state=vehicle.state,
+            reboot=self.reboot.request,
+        )
         self._commander = Commander(
             vehicle,
             CommandContext(
@@ -247,6 +256,7 @@ class MavlinkEndpoint(Closing):
                 extra_handlers={
                     CMD_PREFLIGHT_REBOOT_SHUTDOWN: self._reboot_command,
                     CMD_DO_SEND_BANNER: self._banner_command,
+                    **self.calibrations.handlers,
                 },
             ),
         )
@@ -402,6 +412,7 @@ class MavlinkEndpoint(Closing):
         if phase is Phase.BOOTED:
             state = self._booted(state)
         self._state = state
+        self.calibrations.service(state.sim_time_s)
         self.signing.catch_up()
         if self._px4:
             self._offboard_loss(state)
@@ -444,6 +455,7 @@ class MavlinkEndpoint(Closing):
         self.schedule.restart(sim_time_s)
         self._builder.restart()
         self.reboot.reset()
+        self.calibrations.reset()
         self.offboard.reset()
         self._latest = None
         if self.radio is not None:
@@ -506,6 +518,7 @@ class MavlinkEndpoint(Closing):
             state = self._vehicle.state()
         self.schedule.restart(state.sim_time_s)
         self._builder.restart()
+        self.calibrations.reset()
         self.offboard.reset()
         self._latest = None
         self._last_heartbeat_wall_s = -math.inf
@@ -735,6 +748,7 @@ class MavlinkEndpoint(Closing):
         "PARAM_REQUEST_READ": _on_param_request_read,
         "PARAM_SET": _on_param_set,
         "SETUP_SIGNING": _on_setup_signing,
+        "COMMAND_ACK": lambda self, m: self.calibrations.on_command_ack(self._state.sim_time_s),
     }
 
     # ---- lifetime ----------------------------------------------------------------------------
