@@ -3,7 +3,10 @@
 A `Bus` owns one session (router mode to serve a machine's fleet, client mode to join a router)
 built from the contract's ZenohSettings. `FleetView` subscribes `trisar/<fleet>/vehicle/*/state`
 and the drones' liveliness tokens and keeps the latest state of every vehicle, handing waiters
-what they wait for through one condition variable (Zenoh callbacks only decode and store).
+what they wait for through one condition variable (Zenoh callbacks only decode and store). A
+lockstep tick's waiter is woken once, when the last vehicle it waits for has answered (the
+callbacks strike vehicles off its pending set), not once per sample: with a hundred vehicles a
+wake and a full check per sample would cost more than the step itself.
 `SimControl` publishes the lockstep clock, resets and wind under `trisar/<fleet>/sim/`.
 """
 
@@ -76,6 +79,9 @@ class _FleetSlots:
     lost_at_s: dict[int, float] = field(default_factory=dict)
     samples: dict[int, int] = field(default_factory=dict)
     bad_samples: int = 0
+    watchers: int = 0  # wait_until callers, woken on every sample
+    awaited_tick: int = 0
+    pending: set[int] = field(default_factory=set)  # who has not answered awaited_tick yet
 
 
 class FleetView:
@@ -101,11 +107,18 @@ class FleetView:
                 "fleet %s: bad state sample on %s dropped: %s", self.fleet, sample.key_expr, exc
             )
             return
+        vid = state.vehicle_id
         with self._cond:
-            self._slots.latest[state.vehicle_id] = state
-            counts = self._slots.samples
-            counts[state.vehicle_id] = counts.get(state.vehicle_id, 0) + 1
-            self._cond.notify_all()
+            slots = self._slots
+            slots.latest[vid] = state
+            slots.samples[vid] = slots.samples.get(vid, 0) + 1
+            if slots.pending and state.tick >= slots.awaited_tick and vid in slots.pending:
+                slots.pending.discard(vid)
+                if not slots.pending:
+                    self._cond.notify_all()
+                    return
+            if slots.watchers:
+                self._cond.notify_all()
 
     def _on_alive(self, sample: zenoh.Sample) -> None:
         try:
@@ -120,6 +133,7 @@ class FleetView:
             else:
                 self._slots.alive.discard(vehicle_id)
                 self._slots.lost_at_s[vehicle_id] = time.monotonic()
+                self._slots.pending.discard(vehicle_id)
                 logger.warning("fleet %s: vehicle %d lost its liveliness", self.fleet, vehicle_id)
             self._cond.notify_all()
 
@@ -157,12 +171,16 @@ class FleetView:
         """
         deadline = time.monotonic() + timeout_s
         with self._cond:
-            while not ready(self._slots.latest, frozenset(self._slots.lost_at_s)):
-                remaining = deadline - time.monotonic()
-                if remaining <= 0.0:
-                    return False
-                self._cond.wait(remaining)
-            return True
+            self._slots.watchers += 1
+            try:
+                while not ready(self._slots.latest, frozenset(self._slots.lost_at_s)):
+                    remaining = deadline - time.monotonic()
+                    if remaining <= 0.0:
+                        return False
+                    self._cond.wait(remaining)
+                return True
+            finally:
+                self._slots.watchers -= 1
 
     def wait_tick(
         self, tick: int, ids: Iterable[int], timeout_s: float
@@ -173,19 +191,21 @@ class FleetView:
         decides (the lockstep clock raises ClockStalled).
         """
         wanted = tuple(ids)
-
-        def complete(latest: dict[int, VehicleTelemetry], lost: frozenset[int]) -> bool:
-            for vid in wanted:
-                state = latest.get(vid)
-                if (state is None or state.tick < tick) and vid not in lost:
-                    return False
-            return True
-
-        self.wait_until(complete, timeout_s)
+        deadline = time.monotonic() + timeout_s
         with self._cond:
-            latest = self._slots.latest
-            states = {v: latest[v] for v in wanted if v in latest and latest[v].tick >= tick}
-            return states, frozenset(self._slots.lost_at_s).intersection(wanted)
+            slots = self._slots
+            latest, lost = slots.latest, slots.lost_at_s
+            slots.awaited_tick = tick
+            slots.pending = {
+                v
+                for v in wanted
+                if v not in lost and ((s := latest.get(v)) is None or s.tick < tick)
+            }
+            while slots.pending and (remaining := deadline - time.monotonic()) > 0.0:
+                self._cond.wait(remaining)
+            slots.pending = set()
+            states = {v: s for v in wanted if (s := latest.get(v)) is not None and s.tick >= tick}
+            return states, frozenset(lost).intersection(wanted)
 
     def close(self) -> None:
         """Undeclare the subscribers."""
