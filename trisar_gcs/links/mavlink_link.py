@@ -19,10 +19,11 @@ from __future__ import annotations
 import logging
 import math
 import os
+import select
 import struct
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -72,6 +73,7 @@ _DECODED_IDS = frozenset(
     }
 )
 POSITION_TARGET_LOCAL_NED_ID = mavlink2.MAVLINK_MSG_ID_POSITION_TARGET_LOCAL_NED
+_HEARTBEAT_ONLY = frozenset({mavlink2.MAVLINK_MSG_ID_HEARTBEAT})
 
 #: Telemetry a bridge folds into fleet-bus samples (besides what the link decodes anyway).
 LOCAL_POSITION_NED_ID = mavlink2.MAVLINK_MSG_ID_LOCAL_POSITION_NED
@@ -337,16 +339,23 @@ class MavlinkLink(Closing):
         """Return the socket's descriptor, for waiting on several links with select."""
         return self._transport.fileno()
 
-    def poll(self, timeout_s: float = 0.0) -> int:
-        """Read all waiting datagrams, waiting up to timeout_s for the first; return frames read."""
+    def poll(self, timeout_s: float = 0.0, *, liveness_only: bool = False) -> int:
+        """Read all waiting datagrams, waiting up to timeout_s for the first; return frames read.
+
+        `liveness_only` decodes HEARTBEATs alone (every frame still goes to the tlog): for a
+        loop that only needs to know the vehicle lives, as a mission's setpoint stream does,
+        while nothing waits for an ack, a text or a parameter.
+        """
         if timeout_s > 0.0 and not self._transport.wait_readable(timeout_s):
             return 0
+        decoded = _HEARTBEAT_ONLY if liveness_only else self._decoded
         count = 0
         while (data := self._transport.receive()) is not None:
-            count += self._take(data)
+            count += self._take(data, decoded)
         return count
 
-    def _take(self, data: bytes) -> int:
+    def _take(self, data: bytes, decoded: frozenset[int] | None = None) -> int:
+        decoded = self._decoded if decoded is None else decoded
         if self._transport.stream:
             data = self._residual + data
         end = 0
@@ -360,7 +369,7 @@ class MavlinkLink(Closing):
                 self._log(raw)
             if self.system_id is not None and frame.system_id != self.system_id:
                 continue
-            if frame.msg_id in self._decoded:
+            if frame.msg_id in decoded:
                 self._dispatch(raw, now_s)
         if self._transport.stream:
             self._residual = data[end:][-280:]
@@ -653,6 +662,22 @@ class MavlinkLink(Closing):
         if self._tlog is not None:
             self._tlog.close()
             self._tlog = None
+
+
+def poll_links(links: Sequence[MavlinkLink], *, liveness_only: bool = False) -> None:
+    """Read every link that has bytes waiting, found by one poll over all their sockets.
+
+    A fleet of a hundred links mostly has a few idle ones; asking the kernel once which are
+    readable costs less than a failed read on each (and, unlike select, takes any descriptor).
+    """
+    poller = select.poll()
+    by_fd = {}
+    for link in links:
+        fd = link.fileno()
+        by_fd[fd] = link
+        poller.register(fd, select.POLLIN)
+    for fd, _ in poller.poll(0):
+        by_fd[fd].poll(liveness_only=liveness_only)
 
 
 def _is_setup_signing(frame: bytes) -> bool:

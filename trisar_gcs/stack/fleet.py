@@ -25,7 +25,7 @@ from trisar_gcs.episode.fleet import FleetSnapshot
 from trisar_gcs.errors import ClockStalled, CommandRejected, GcsError, LinkError
 from trisar_gcs.links.bus import FleetView
 from trisar_gcs.links.clock import Clock, StepStates
-from trisar_gcs.links.mavlink_link import MavlinkLink, land_command
+from trisar_gcs.links.mavlink_link import MavlinkLink, land_command, poll_links
 from trisar_gcs.stack.bringup import Phase, VehicleBringup
 
 logger = logging.getLogger(__name__)
@@ -194,13 +194,15 @@ class MavlinkFleet:
             self._landed[i] = state.landed
 
     def _check_links(self) -> None:
-        """Drain the links and check heartbeats; in the mission only every few steps (cheap)."""
+        """Drain the links and check heartbeats; in the mission only every few steps, reading
+        them for liveness alone (HEARTBEATs decoded, the rest only logged)."""
         self._steps += 1
-        if self._episode_t0 is not None and self._steps % MISSION_LINK_POLL_STEPS:
+        mission = self._episode_t0 is not None
+        if mission and self._steps % MISSION_LINK_POLL_STEPS:
             return
+        poll_links(self._links, liveness_only=mission)
         now = time.monotonic()
         for i, link in enumerate(self._links):
-            link.poll()
             if self._alive[i] and now - link.last_heartbeat_s > HEARTBEAT_LOST_S:
                 self._lose(i + 1, f"no HEARTBEAT for {HEARTBEAT_LOST_S:.0f} s")
 
