@@ -152,8 +152,8 @@ class MessageBuilder:
             ids.MISSION_CURRENT: self.mission_current,
             ids.EKF_STATUS_REPORT: self.ekf_status_report,
             ids.NAV_CONTROLLER_OUTPUT: self.nav_controller_output,
-            ids.RC_CHANNELS: lambda s: rc.rc_channels(self._mav, _ms(s), self.rc),
-            ids.SERVO_OUTPUT_RAW: lambda s: rc.servo_output_raw(self._mav, _us(s), self.rc),
+            ids.RC_CHANNELS: lambda s: rc.rc_channels(_ms(s), self.rc),
+            ids.SERVO_OUTPUT_RAW: lambda s: rc.servo_output_raw(_us(s), self.rc),
         }
 
     def can_build(self, msg_id: int) -> bool:

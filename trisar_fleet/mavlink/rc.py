@@ -9,13 +9,10 @@ overrides; SERVO_OUTPUT_RAW reports the four motors' PWM and 0 for outputs that 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
-
-from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+from typing import Any, Protocol
 
 from trisar_fleet.vehicle.rc import NUM_CHANNELS
 
-Message = mavlink2.MAVLink_message
 REPORTED_CHANNELS = 16
 RSSI_UNKNOWN = 255
 RSSI_FULL = 254
@@ -48,22 +45,22 @@ def snapshot(vehicle: RcVehicle) -> RcSnapshot:
     return RcSnapshot(tuple(vehicle.rc_channels()), tuple(vehicle.servo_outputs()))
 
 
-def override_values(msg: Message) -> list[int]:
+def override_values(msg: Any) -> list[int]:
     """Return RC_CHANNELS_OVERRIDE's chan1..chan18 (a MAVLink 1 frame has only eight)."""
     return [int(getattr(msg, f"chan{i}_raw", 0)) for i in range(1, NUM_CHANNELS + 1)]
 
 
-def rc_channels(mav: mavlink2.MAVLink, time_boot_ms: int, rc: RcSnapshot) -> Message:
-    """RC_CHANNELS: 16 channels (UINT16_MAX beyond), chancount 0 and RSSI unknown without input."""
+def rc_channels(time_boot_ms: int, rc: RcSnapshot) -> tuple[int, ...]:
+    """RC_CHANNELS' fields: 16 channels (UINT16_MAX beyond); chancount 0, RSSI 255 without input."""
     raw = list(rc.channels[:REPORTED_CHANNELS])
     live = any(raw)
     values = [v if live else _UINT16_MAX for v in raw]
     values += [_UINT16_MAX] * (NUM_CHANNELS - len(values))
     count = REPORTED_CHANNELS if live else 0
-    return mav.rc_channels_encode(time_boot_ms, count, *values, RSSI_FULL if live else RSSI_UNKNOWN)
+    return (time_boot_ms, count, *values, RSSI_FULL if live else RSSI_UNKNOWN)
 
 
-def servo_output_raw(mav: mavlink2.MAVLink, time_usec: int, rc: RcSnapshot) -> Message:
-    """SERVO_OUTPUT_RAW of port 0: the motors in ArduCopter's order, 0 for absent outputs."""
+def servo_output_raw(time_usec: int, rc: RcSnapshot) -> tuple[int, ...]:
+    """SERVO_OUTPUT_RAW's fields, port 0: the motors in ArduCopter's order, 0 for absent ones."""
     servos = list(rc.servos[:_SERVO_FIELDS]) + [0] * (_SERVO_FIELDS - len(rc.servos))
-    return mav.servo_output_raw_encode(time_usec & 0xFFFFFFFF, 0, *servos)
+    return (time_usec & 0xFFFFFFFF, 0, *servos)

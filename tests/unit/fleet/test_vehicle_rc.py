@@ -166,9 +166,8 @@ def test_fs_thr_enable_numbers_are_arducopters(
 
 
 def test_rc_channels_on_the_wire() -> None:
-    mav = mavlink2.MAVLink(None, srcSystem=1, srcComponent=1)
     live = rc_wire.RcSnapshot(tuple([1500, 1500, 1000, 1500] + [1500] * 14), (1000, 1100))
-    msg = rc_wire.rc_channels(mav, 1234, live)
+    msg = mavlink2.MAVLink_rc_channels_message(*rc_wire.rc_channels(1234, live))
     assert (msg.chancount, msg.chan3_raw, msg.chan16_raw, msg.chan17_raw, msg.rssi) == (
         16,
         1000,
@@ -176,7 +175,7 @@ def test_rc_channels_on_the_wire() -> None:
         U16,
         254,
     )
-    dead = rc_wire.rc_channels(mav, 0, rc_wire.NO_RC)
+    dead = mavlink2.MAVLink_rc_channels_message(*rc_wire.rc_channels(0, rc_wire.NO_RC))
     assert (dead.chancount, dead.chan1_raw, dead.rssi) == (0, U16, 255)
-    servo = rc_wire.servo_output_raw(mav, 5, live)
+    servo = mavlink2.MAVLink_servo_output_raw_message(*rc_wire.servo_output_raw(5, live))
     assert (servo.servo1_raw, servo.servo2_raw, servo.servo3_raw) == (1000, 1100, 0)
