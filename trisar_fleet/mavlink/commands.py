@@ -108,9 +108,7 @@ class Commander:
             CMD_NAV_RETURN_TO_LAUNCH: lambda p, now: reply_of(self._vehicle.rtl()),
             CMD_SET_MESSAGE_INTERVAL: self._set_message_interval,
             CMD_REQUEST_MESSAGE: self._request_message,
-            CMD_REQUEST_AUTOPILOT_CAPABILITIES: lambda p, now: Reply(
-                ACCEPTED, send_once=(ids.AUTOPILOT_VERSION,)
-            ),
+            CMD_REQUEST_AUTOPILOT_CAPABILITIES: self._request_capabilities,
             **ctx.extra_handlers,
         }
 
@@ -200,6 +198,12 @@ class Commander:
             return Reply(DENIED, "Interval: message id is not a number")
         change = self._ctx.schedule.set_interval_us(int(p[0]), p[1], now_s)
         return Reply(ACCEPTED) if change.accepted else Reply(DENIED, change.reason)
+
+    def _request_capabilities(self, p: tuple[float, ...], now_s: float) -> Reply:
+        """AUTOPILOT_VERSION once; ArduPilot wants param 1 = 1 (FAILED otherwise), PX4 does not."""
+        if self._ctx.personality is Personality.ARDUCOPTER and p[0] != 1.0:
+            return Reply(FAILED, "Capabilities: param1 must be 1")
+        return Reply(ACCEPTED, send_once=(ids.AUTOPILOT_VERSION,))
 
     def _request_message(self, p: tuple[float, ...], now_s: float) -> Reply:
         msg_id = int(p[0]) if math.isfinite(p[0]) else -1

@@ -157,3 +157,11 @@ def test_interval_and_request_message() -> None:
     assert r.result == c.ACCEPTED and r.send_once == (148,)
     assert cmd.command(512, _p(77777), 0.0).result == c.DENIED
     assert cmd.command(520, _p(1), 0.0).send_once == (148,)
+
+
+def test_capabilities_request_wants_param1_on_arducopter_only() -> None:
+    ardu, _ = _commander(Personality.ARDUCOPTER)
+    px4, _ = _commander(Personality.PX4)
+    refused = ardu.command(520, _p(0), 0.0)
+    assert refused.result == c.FAILED and refused.send_once == () and refused.reason
+    assert px4.command(520, _p(0), 0.0).send_once == (148,)
