@@ -69,3 +69,36 @@ def mavproxy_daemon(master: str, out_port: int, workdir: Path, *extra: str) -> I
         assert proxy.poll() is None, "MAVProxy died"
     finally:
         stop_process_group(proxy)
+
+
+class MavproxyConsole:
+    """mavproxy.py reading commands from a pipe, in its own process group; stopped on exit."""
+
+    def __init__(self, master: str, out_port: int, workdir: Path) -> None:
+        self.log = workdir / "mavproxy.out"
+        self._log_file = self.log.open("w")
+        self.proc = start_mavproxy(
+            master,
+            out_port,
+            workdir,
+            "--nowait",
+            stdin=subprocess.PIPE,
+            stdout=self._log_file,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+
+    def send(self, command: str) -> None:
+        assert self.proc.poll() is None, f"MAVProxy exited: {self.log.read_text()[-2000:]}"
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(command + "\n")
+        self.proc.stdin.flush()
+
+    def __enter__(self) -> MavproxyConsole:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        stop_process_group(self.proc)
+        if self.proc.stdin is not None:
+            self.proc.stdin.close()
+        self._log_file.close()

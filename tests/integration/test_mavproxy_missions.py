@@ -8,7 +8,6 @@ MISSION_ACKs, reads the stored lists back once MAVProxy is idle, and follows the
 from __future__ import annotations
 
 import socket
-import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +15,7 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink2
 
 from tests.conftest import find_free_port
-from tests.integration.mavproxy import start_mavproxy, stop_process_group
+from tests.integration.mavproxy import MavproxyConsole
 from tests.integration.plan_helpers import METROPOLIS_ORIGIN, MISSION_FILES, latlon, until
 from trisar_gcs.links.mavlink_link import MavlinkLink
 from trisar_gcs.links.navigator import Navigator
@@ -26,39 +25,6 @@ pytest.importorskip("MAVProxy")
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
 SPEEDUP = 4.0
 ALT_M = 10.0
-
-
-class MavproxyConsole:
-    """mavproxy.py reading commands from a pipe, in its own process group; stopped on exit."""
-
-    def __init__(self, master: str, out_port: int, workdir: Path) -> None:
-        self.log = workdir / "mavproxy.out"
-        self._log_file = self.log.open("w")
-        self.proc = start_mavproxy(
-            master,
-            out_port,
-            workdir,
-            "--nowait",
-            stdin=subprocess.PIPE,
-            stdout=self._log_file,
-            stderr=subprocess.STDOUT,
-            text=True,
-        )
-
-    def send(self, command: str) -> None:
-        assert self.proc.poll() is None, f"MAVProxy exited: {self.log.read_text()[-2000:]}"
-        assert self.proc.stdin is not None
-        self.proc.stdin.write(command + "\n")
-        self.proc.stdin.flush()
-
-    def __enter__(self) -> MavproxyConsole:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        stop_process_group(self.proc)
-        if self.proc.stdin is not None:
-            self.proc.stdin.close()
-        self._log_file.close()
 
 
 def test_mavproxy_loads_plans_and_flies_guided_and_auto(fleet, tmp_path: Path) -> None:
