@@ -129,17 +129,18 @@ def _orca_u(
     on_sphere = (dot < 0.0) & (dot * dot > r2 * w_len2)
     unit_w, w_len = _unit(w)
     u_sphere = (big_r / tau - w_len)[:, None] * unit_w
-    # Cone side: project rel_vel on the cone's surface.
-    a = np.where(colliding, 1.0, d2)
-    b = np.vecdot(rel_pos, rel_vel)
-    cross = np.cross(rel_pos, rel_vel)
-    c = np.vecdot(rel_vel, rel_vel) - np.vecdot(cross, cross) / np.where(colliding, 1.0, d2 - r2)
-    t = (b + np.sqrt(np.maximum(b * b - a * c, 0.0))) / a
-    ww = rel_vel - t[:, None] * rel_pos
-    unit_ww, ww_len = _unit(ww)
-    degenerate = ww_len < EPS  # exactly head-on: any side of the cone will do; pick one oddly
-    unit_ww[degenerate] = _perpendicular(rel_pos[degenerate])
-    u_cone = (big_r * t - ww_len)[:, None] * unit_ww
+    # Cone side: in the plane of the axis and rel_vel, the cone's edge leaves the axis at
+    # sin(theta) = big_r / |rel_pos|; its outward normal is n = cos(theta) e - sin(theta) axis
+    # (e: rel_vel's unit part across the axis) and rel_vel . n the signed distance to it. Angles,
+    # not RVO2's quadratic in t, whose b^2 - ac cancels near head-on and tilts the normal.
+    axis, dist = _unit(rel_pos)
+    across = rel_vel - np.vecdot(rel_vel, axis)[:, None] * axis
+    unit_e, e_len = _unit(across)
+    head_on = e_len < EPS * np.maximum(norms(rel_vel), 1.0)  # any side will do; pick one oddly
+    unit_e[head_on] = _perpendicular(rel_pos[head_on])
+    sin_t = big_r / np.maximum(dist, big_r)
+    unit_ww = np.sqrt(1.0 - sin_t * sin_t)[:, None] * unit_e - sin_t[:, None] * axis
+    u_cone = -np.vecdot(rel_vel, unit_ww)[:, None] * unit_ww
     # Already closer than big_r: leave the sphere within one step.
     wc = rel_vel - rel_pos / dt
     unit_wc, wc_len = _unit(wc)
