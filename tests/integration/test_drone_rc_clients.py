@@ -36,11 +36,11 @@ def test_dronekit_channels_and_overrides(fleet) -> None:
     vehicle = dronekit.connect(
         f"udpin:{drone.gcs_host}:{drone.gcs_port}", wait_ready=True, timeout=60
     )
-    stamps: list[tuple[int, int]] = []  # (time_boot_ms, channel 2) of every RC_CHANNELS
+    stamps: list[tuple[int, int, int]] = []  # (time_boot_ms, channel 1, channel 2)
 
     @vehicle.on_message("RC_CHANNELS")
     def _rc(_self, _name, msg) -> None:
-        stamps.append((msg.time_boot_ms, msg.chan2_raw))
+        stamps.append((msg.time_boot_ms, msg.chan1_raw, msg.chan2_raw))
 
     try:
         until("RC_CHANNELS", lambda: vehicle.channels["3"] is not None, 10.0)
@@ -52,16 +52,20 @@ def test_dronekit_channels_and_overrides(fleet) -> None:
             lambda: (vehicle.channels["1"], vehicle.channels["3"]) == (1600, 1500),
             10.0,
         )
-        vehicle.channels.overrides = {}  # DroneKit sends 0: release
+        t_clear = stamps[-1][0]
+        vehicle.channels.overrides = {}  # DroneKit sends 0: release, at once (no lapse)
         until(
             "released", lambda: (vehicle.channels["1"], vehicle.channels["3"]) == (1500, 1000), 10.0
         )
 
+        released = min(t for t, ch1, _ in stamps if t > t_clear and ch1 == 1500)
+        assert released - t_clear <= 1500  # within a stream period or two, not the 3 s lapse
+
         vehicle.channels.overrides = {"2": 1400}  # sent once: it lapses after RC_OVERRIDE_TIME
         until("pitch override", lambda: vehicle.channels["2"] == 1400, 10.0)
-        first = next(t for t, ch2 in stamps if ch2 == 1400)
+        first = next(t for t, _, ch2 in stamps if ch2 == 1400)
         until("override lapsed", lambda: vehicle.channels["2"] == 1500, 20.0)
-        lapsed = next(t for t, ch2 in stamps if t > first and ch2 == 1500)
+        lapsed = next(t for t, _, ch2 in stamps if t > first and ch2 == 1500)
         assert 2.0 <= (lapsed - first) / 1000.0 <= 4.5  # RC_OVERRIDE_TIME 3 s, 2 Hz stream
     finally:
         vehicle.close()
