@@ -58,11 +58,13 @@ def _failures(out: Path) -> dict[str, dict]:
     return {p.stem: json.loads(p.read_text()) for p in (out / "failures").glob("*.json")}
 
 
+def _worker_logs(out: Path) -> str:
+    return "".join(p.read_text(errors="replace") for p in (out / "logs").glob("worker-*.log"))
+
+
 def _study_processes(out: Path) -> list[str]:
     """Processes still running for this study: its workers (by --out) and drones (by fleet)."""
-    fleets = set()
-    for log in (out / "logs").glob("worker-*.log"):
-        fleets |= set(re.findall(r"\[(abl\w+j\d+)\]", log.read_text(errors="replace")))
+    fleets = set(re.findall(r"\[(abl\w+j\d+)\]", _worker_logs(out)))
     assert fleets, "the worker logs name their fleets"
     left = []
     for proc in Path("/proc").iterdir():
@@ -108,6 +110,7 @@ def test_jsbsim_chaos_loses_no_record_leaves_no_process_and_resume_reruns_the_st
     clean = json.loads(records[jobs[0].name])
     assert clean["backend_info"]["losses"] == [] and clean["steps"] == 30
     assert _study_processes(out) == []
+    assert "ignored SIGTERM" not in _worker_logs(out)  # the hung drone was continued first
 
     resumed = run_study(replace(config, chaos=0.0), scenario.sha256, io.StringIO())
     assert (resumed.skipped, resumed.ran, resumed.failed) == (1, len(plan), [])
