@@ -216,9 +216,10 @@ def test_mavproxy_signing_module_flies_a_keyed_vehicle(fleet, tmp_path: Path) ->
 
 
 def test_ground_link_signs_its_commands_and_names_a_wrong_key(
-    fleet, tmp_path: Path, caplog: pytest.LogCaptureFixture
+    fleet, tmp_path: Path, caplog: pytest.LogCaptureFixture, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from trisar_gcs.errors import ConnectTimeout
+    from trisar_gcs.cli.main import main as trisar
+    from trisar_gcs.errors import CommandTimeout, ConnectTimeout
     from trisar_gcs.links.mavlink_link import MavlinkLink, message_interval_command
 
     drone = fleet(count=1, speedup=2.0, signing_key=_key_file(tmp_path, KEY)).drones[0]
@@ -228,9 +229,15 @@ def test_ground_link_signs_its_commands_and_names_a_wrong_key(
         pytest.raises(ConnectTimeout, match="refused for their signature"),
     ):
         wrong.wait_heartbeat(3.0)
+    hint = "the vehicle signs its frames and refuses unsigned ones: pass its key with --signing-key"
     with MavlinkLink(url) as plain:  # no key: hears the vehicle, says why it will be refused
         plain.wait_heartbeat(10.0)
+        ask = message_interval_command(mavlink2.MAVLINK_MSG_ID_ATTITUDE, 4.0)
+        with pytest.raises(CommandTimeout, match=hint):  # what `trisar gcs` then shows
+            plain.command(ask, timeout_s=1.0)
     assert "the vehicle signs its frames" in caplog.text
+    code = trisar(["mission", "clear", "--mavlink", url, "--timeout", "0.3", "--retries", "1"])
+    assert code == 1 and hint in capsys.readouterr().err  # not a bare timeout
     with MavlinkLink(url, signing_key=KEY, tlog_path=tmp_path / "gcs.tlog") as link:
         assert link.wait_heartbeat(10.0).system_id == drone.sysid
         link.command(message_interval_command(mavlink2.MAVLINK_MSG_ID_ATTITUDE, 4.0))

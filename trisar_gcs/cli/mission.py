@@ -21,7 +21,8 @@ from trisar_fleet.contract.signing import add_signing_argument
 from trisar_gcs.cli.common import mavlink_url
 
 if TYPE_CHECKING:
-    from trisar_gcs.plans import MissionType
+    from trisar_gcs.links.mavlink_link import MavlinkLink
+    from trisar_gcs.plans import MissionType, Plan
 
 DEFAULT_URL = f"udpin:127.0.0.1:{ARDUCOPTER_PORT_BASE}"
 KIND_CHOICES = ("mission", "fence", "rally", "all")
@@ -102,11 +103,9 @@ def _kinds(args: argparse.Namespace) -> tuple[MissionType, ...] | None:
 
 def run(args: argparse.Namespace) -> int:
     """Connect, transfer, print what was done."""
-    from trisar_gcs.errors import ScenarioError
+    from trisar_gcs.errors import MissionTimeout, ScenarioError
     from trisar_gcs.links.mavlink_link import MavlinkLink
-    from trisar_gcs.links.mission_transfer import MissionTransfer
-    from trisar_gcs.links.navigator import Navigator
-    from trisar_gcs.plans import MissionType, is_plan_path, load_plan, save_plan
+    from trisar_gcs.plans import MissionType, is_plan_path, load_plan
 
     kinds = _kinds(args)
     plan = None
@@ -120,27 +119,45 @@ def run(args: argparse.Namespace) -> int:
     key = args.signing_key.secret if args.signing_key else None
     with MavlinkLink(args.mavlink, system_id=args.sysid, signing_key=key) as link:
         link.wait_heartbeat(args.connect_timeout)
-        transfer = MissionTransfer(link, timeout_s=args.timeout, retries=args.retries)
-        with Navigator(link, transfer) as nav:
-            started = time.perf_counter()
-            if args.mission_action == "upload":
-                assert plan is not None
-                todo = kinds or plan.kinds()
-                sent = nav.upload(plan, todo)
-                what = ", ".join(f"{len(plan.items(k))} {k.label}" for k in todo)
-                done = f"uploaded {what} ({sent} items on the wire)"
-            elif args.mission_action == "download":
-                todo = kinds or tuple(MissionType)
-                got = nav.download(todo)
-                kind = todo[0]
-                save_plan(args.file, got, kind, link.heartbeat.personality.mav_autopilot)
-                what = ", ".join(f"{len(got.items(k))} {k.label}" for k in todo)
-                done = f"downloaded {what} to {args.file}"
-            else:
-                todo = kinds or (MissionType.MISSION,)
-                for k in todo:  # one by one: ArduPilot has no clear of MAV_MISSION_TYPE_ALL
-                    nav.clear(k)
-                done = "cleared " + ", ".join(k.label for k in todo)
-            elapsed = time.perf_counter() - started
+        try:
+            done, elapsed = _transfer(args, link, plan, kinds)
+        except MissionTimeout as exc:  # a keyed vehicle ignores an unkeyed link: say so
+            if not link.signing_hint():
+                raise
+            raise MissionTimeout(f"{exc}{link.signing_hint()}") from None
     print(f"vehicle {link.system_id}: {done} in {elapsed:.2f} s", file=sys.stdout)
     return 0
+
+
+def _transfer(
+    args: argparse.Namespace,
+    link: MavlinkLink,
+    plan: Plan | None,
+    kinds: tuple[MissionType, ...] | None,
+) -> tuple[str, float]:
+    """Do the upload, download or clear; return what was done and how long it took."""
+    from trisar_gcs.links.mission_transfer import MissionTransfer
+    from trisar_gcs.links.navigator import Navigator
+    from trisar_gcs.plans import MissionType, save_plan
+
+    transfer = MissionTransfer(link, timeout_s=args.timeout, retries=args.retries)
+    with Navigator(link, transfer) as nav:
+        started = time.perf_counter()
+        if args.mission_action == "upload":
+            assert plan is not None
+            todo = kinds or plan.kinds()
+            sent = nav.upload(plan, todo)
+            what = ", ".join(f"{len(plan.items(k))} {k.label}" for k in todo)
+            done = f"uploaded {what} ({sent} items on the wire)"
+        elif args.mission_action == "download":
+            todo = kinds or tuple(MissionType)
+            got = nav.download(todo)
+            save_plan(args.file, got, todo[0], link.personality.mav_autopilot)
+            what = ", ".join(f"{len(got.items(k))} {k.label}" for k in todo)
+            done = f"downloaded {what} to {args.file}"
+        else:
+            todo = kinds or (MissionType.MISSION,)
+            for k in todo:  # one by one: ArduPilot has no clear of MAV_MISSION_TYPE_ALL
+                nav.clear(k)
+            done = "cleared " + ", ".join(k.label for k in todo)
+        return done, time.perf_counter() - started

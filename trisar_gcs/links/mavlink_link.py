@@ -250,7 +250,10 @@ class CommandTransaction:
             return
         sysid = self._link.system_id
         if self.result == -1:
-            raise CommandTimeout(f"vehicle {sysid}: {self.spec.name}: no COMMAND_ACK in time")
+            raise CommandTimeout(
+                f"vehicle {sysid}: {self.spec.name}: no COMMAND_ACK in time"
+                f"{self._link.signing_hint()}"
+            )
         if self.result is None:
             raise LinkError(f"vehicle {sysid}: {self.spec.name} still pending")
         result = _RESULT_NAMES.get(self.result, str(self.result))
@@ -310,7 +313,7 @@ class MavlinkLink(Closing):
         self.frames_in = 0
         self.frames_bad = 0
         self.frames_unsigned = 0  # decoded frames refused for a missing or wrong signature
-        self._warned_signed = False
+        self.heard_signed = False  # a signed frame came in while this link holds no key
         self._listeners: dict[int, list[Callable[[Any], None]]] = {}
         self._next_heartbeat_s = -math.inf
         # Called while a blocking call waits here, so the owner can keep its other links alive:
@@ -411,9 +414,18 @@ class MavlinkLink(Closing):
         for listener in self._listeners.get(msg_id, ()):
             listener(msg)
 
+    def signing_hint(self) -> str:
+        """What to add to "no answer": the vehicle signs, so it refuses this unkeyed link."""
+        if not self.heard_signed:
+            return ""
+        return (
+            "; the vehicle signs its frames and refuses unsigned ones: pass its key with "
+            "--signing-key FILE (docs/trust.md)"
+        )
+
     def _warn_signed(self) -> None:
-        if not self._warned_signed:
-            self._warned_signed = True
+        if not self.heard_signed:
+            self.heard_signed = True
             logger.warning(
                 "link %s: the vehicle signs its frames; without --signing-key it will refuse "
                 "every command (docs/trust.md)",
