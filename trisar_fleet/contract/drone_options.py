@@ -6,6 +6,9 @@ every drone of a fleet shares it (`trisar fleet up` offers those). `add_drone_ar
 `add_fleet_arguments` register rows on a parser; `drone_argv(values)` writes the argv that
 parses back to the same values, one `--flag=value` per non-default (the "=" keeps "-3,0,0" a
 value). So an option is added in one place, and the parser and the launcher cannot disagree.
+Rows marked `per_vehicle` (spawn, yaw, tlog) are given once per vehicle of the process, in order,
+or not at all (every vehicle takes the default): a process may run several vehicles
+(`--vehicles-per-process`).
 Pure: argparse and the contract's types only.
 """
 
@@ -70,6 +73,20 @@ def parse_address(text: str) -> tuple[str, int]:
     return host, int(port)
 
 
+def parse_param_file(text: str) -> str:
+    """Check a --param-file path; `{sysid}` in it stands for the vehicle's system id."""
+    try:
+        resolved = text.format(sysid=1)
+    except (KeyError, IndexError, ValueError):
+        raise ValueError(
+            f"--param-file = {text!r}: only {{sysid}} may stand in braces "
+            "(e.g. params/vehicle{sysid}.parm)"
+        ) from None
+    if not resolved.strip() or resolved.endswith("/"):
+        raise ValueError(f"--param-file = {text!r} names no file")
+    return text
+
+
 def _numbers(values: Sequence[float]) -> str:
     return ",".join(repr(float(v)) for v in values)
 
@@ -91,6 +108,8 @@ class DroneOption:
     choices: tuple[Any, ...] | None = None
     repeat: bool = False
     fleet_wide: bool = False
+    per_vehicle: bool = False  # one value per vehicle of the process (a list; see module doc)
+    switch: bool = False  # a flag without a value (store_true); parse is unused
 
     @property
     def dest(self) -> str:
@@ -99,13 +118,16 @@ class DroneOption:
 
     def add_to(self, parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
         """Register this option."""
+        if self.switch:
+            parser.add_argument(self.flag, action="store_true", help=self.help)
+            return
         kwargs: dict[str, Any] = {
             "type": self.parse,
             "help": self.help,
             "metavar": self.metavar,
             "choices": self.choices,
         }
-        if self.repeat:
+        if self.repeat or self.per_vehicle:
             kwargs.update(action="append", default=[])
         else:
             kwargs["default"] = self.default
@@ -113,7 +135,11 @@ class DroneOption:
 
     def argv(self, value: Any) -> list[str]:
         """Return the argv items giving this value; none for the default."""
-        if self.repeat:
+        if self.switch:
+            return [self.flag] if value else []
+        if self.per_vehicle and all(v is None or v == self.default for v in value or ()):
+            return []  # every vehicle takes the default
+        if self.repeat or self.per_vehicle:
             return [f"{self.flag}={self.render(v)}" for v in value or ()]
         if value is None or value == self.default:
             return []
@@ -126,6 +152,15 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         argtypes.instance,
         0,
         "0-based instance i; system id i + 1 (default %(default)s)",
+    ),
+    DroneOption(
+        "--vehicles-per-process",
+        argtypes.positive_int,
+        1,
+        "vehicles this process runs in one loop: instances i .. i + K - 1, each with its own "
+        "MAVLink endpoint, system id and Zenoh keys (default %(default)s)",
+        metavar="K",
+        fleet_wide=True,
     ),
     DroneOption(
         "--personality",
@@ -238,6 +273,24 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         fleet_wide=True,
     ),
     DroneOption(
+        "--param-file",
+        argtype(parse_param_file, "param file"),
+        None,
+        "keep the vehicle's parameters in this file (ArduPilot .parm lines NAME VALUE), "
+        "read at start and rewritten on every PARAM_SET, as SITL's eeprom.bin; {sysid} in "
+        "the path stands for the system id (a fleet needs it; default: not kept)",
+        metavar="PATH",
+        fleet_wide=True,
+    ),
+    DroneOption(
+        "--wipe",
+        str,
+        False,
+        "start from the default parameters, discarding the --param-file's (as SITL's -w)",
+        fleet_wide=True,
+        switch=True,
+    ),
+    DroneOption(
         "--zenoh-connect",
         argtypes.zenoh_endpoint,
         (),
@@ -249,23 +302,27 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         "--spawn",
         argtype(lambda t: parse_vec3(t, "--spawn"), "spawn"),
         (0.0, 0.0, 0.0),
-        "start position, local ENU metres (default 0,0,0)",
+        "start position, local ENU metres; once per vehicle of the process (default 0,0,0)",
         render=_numbers,
         metavar="X,Y,Z",
+        per_vehicle=True,
     ),
     DroneOption(
         "--yaw",
         argtypes.finite_float,
         0.0,
-        "start heading, ENU radians from east (default %(default)s)",
+        "start heading, ENU radians from east; once per vehicle of the process "
+        "(default %(default)s)",
         render=repr,
+        per_vehicle=True,
     ),
     DroneOption(
         "--tlog",
         Path,
         None,
-        "record every MAVLink frame to this .tlog (default off)",
+        "record every MAVLink frame to this .tlog; once per vehicle of the process (default off)",
         metavar="PATH",
+        per_vehicle=True,
     ),
     DroneOption(
         "--loop-hz",
