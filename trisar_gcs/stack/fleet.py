@@ -36,6 +36,7 @@ DEFAULT_MAX_START_S = 120.0
 DEFAULT_MAX_LAND_S = 60.0
 FIRST_STATE_TIMEOUT_S = 10.0
 MISSION_LINK_POLL_STEPS = 5  # telemetry is for liveness there; 0.5 s of fleet time is plenty
+MISSION_LINK_POLL_MAX_S = 0.5  # ... and at least every 0.5 s of wall time, when steps are slow
 
 
 @dataclass(frozen=True, slots=True)
@@ -95,6 +96,7 @@ class MavlinkFleet:
         self._landed = np.ones(n, dtype=bool)
         self._seqs: dict[int, int] = {}
         self._steps = 0
+        self._links_checked_s = time.monotonic()
         self._heard = False
         self._last_gcs_heartbeat_s = -GCS_HEARTBEAT_PERIOD_S
         self.losses: list[VehicleLoss] = []
@@ -198,10 +200,12 @@ class MavlinkFleet:
         them for liveness alone (HEARTBEATs decoded, the rest only logged)."""
         self._steps += 1
         mission = self._episode_t0 is not None
-        if mission and self._steps % MISSION_LINK_POLL_STEPS:
-            return
-        poll_links(self._links, liveness_only=mission)
         now = time.monotonic()
+        slow = now - self._links_checked_s >= MISSION_LINK_POLL_MAX_S  # e.g. ticks a lost
+        if mission and self._steps % MISSION_LINK_POLL_STEPS and not slow:  # link slows
+            return
+        self._links_checked_s = now
+        poll_links(self._links, liveness_only=mission)
         for i, link in enumerate(self._links):
             if self._alive[i] and now - link.last_heartbeat_s > HEARTBEAT_LOST_S:
                 self._lose(i + 1, f"no HEARTBEAT for {HEARTBEAT_LOST_S:.0f} s")
