@@ -12,6 +12,7 @@ import time
 from collections.abc import Iterator
 from dataclasses import replace
 
+import numpy as np
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
@@ -167,3 +168,59 @@ def test_command_right_after_a_lockstep_step_is_answered_without_another_tick(
             loop.join(timeout=5.0)
     assert ack.result == mavlink2.MAV_RESULT_UNSUPPORTED
     assert drone.drones[0].vehicle.sim_time_s == pytest.approx(0.1)  # no tick: time stood still
+
+
+def test_bad_input_to_one_vehicle_never_disturbs_its_process_mate(free_udp_port: int) -> None:
+    """Two vehicles in one realtime loop; vehicle 1's socket gets a seeded flood of garbage,
+    mutated frames, NaN setpoints and arm/land commands addressed to vehicle 2. Vehicle 2 sees
+    none of it (counters, vehicle calls) and still answers a command of its own."""
+    proc = fake_process(free_udp_port, count=2)
+    one, two = proc.drones
+    rng = np.random.default_rng(20261216)
+    mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
+    for_two = [
+        bytes(m.pack(mav))
+        for m in (
+            mav.command_long_encode(2, 1, 400, 0, 1, 21196, 0, 0, 0, 0, 0),
+            mav.command_long_encode(2, 1, 21, 0, 0, 0, 0, 0, 0, 0, 0),
+            mav.set_position_target_local_ned_encode(
+                0, 0, 0, 1, 3527, 0, 0, 0, float("nan"), 0, 0, 0, 0, 0, 0, 0
+            ),
+        )
+    ]
+    flood = [rng.bytes(int(rng.integers(1, 300))) for _ in range(2000)]
+    flood += [f[: int(rng.integers(1, len(f)))] for f in for_two * 50]  # truncated
+    flood += for_two * 20
+    stop = threading.Event()
+    loop = threading.Thread(target=proc._run_realtime, args=(stop,), daemon=True)
+    with (
+        socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as gcs,
+        socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as tx,
+    ):
+        gcs.bind(two.endpoint.config.gcs_address)
+        gcs.settimeout(10.0)
+        loop.start()
+        try:
+            for data in flood:
+                tx.sendto(data, ("127.0.0.1", one.endpoint.local_port))
+            deadline = time.monotonic() + 10.0
+            while one.endpoint.counters.datagrams < len(flood) and time.monotonic() < deadline:
+                time.sleep(0.01)
+            ping = mav.command_long_encode(2, 1, 31000, 0, 0, 0, 0, 0, 0, 0, 0)
+            gcs.sendto(bytes(ping.pack(mav)), ("127.0.0.1", two.endpoint.local_port))
+            parser = mavlink2.MAVLink(None)
+            ack = None
+            while ack is None:
+                for m in parser.parse_buffer(gcs.recv(4096)) or []:
+                    if m.get_type() == "COMMAND_ACK" and m.command == 31000:
+                        ack = m
+        finally:
+            stop.set()
+            loop.join(timeout=5.0)
+            proc.close()
+    assert ack.get_srcSystem() == 2 and ack.result == mavlink2.MAV_RESULT_UNSUPPORTED
+    assert one.endpoint.counters.datagrams == len(flood)
+    assert one.endpoint.counters.other_target >= 40  # vehicle 2's commands, dropped by 1
+    assert one.vehicle.calls == [] and two.vehicle.calls == []
+    counters = two.endpoint.counters
+    assert (counters.datagrams, counters.messages, counters.dropped) == (1, 1, 0)
