@@ -97,9 +97,11 @@ class Blackboard:
         open_idx = np.flatnonzero(self._open)
         if open_idx.size == 0 or not alive.any():
             return ()
-        delta = self._pos[open_idx][:, None, :] - pos_enu_m[None, :, :]
-        d2_h = np.vecdot(delta[..., :2], delta[..., :2])
-        d2 = d2_h + delta[..., 2] ** 2
+        # (targets, agents) per axis: no (T, N, 3) temporary, a few hundred of each stay cheap
+        tgt = self._pos[open_idx]
+        dx, dy, dz = (tgt[:, axis, None] - pos_enu_m[:, axis] for axis in range(3))
+        d2_h = dx * dx + dy * dy
+        d2 = d2_h + dz * dz
         hit = ((d2 <= reach_3d_m**2) | (d2_h <= reach_horizontal_m**2)) & alive[None, :]
         newly = []
         for row in np.flatnonzero(hit.any(axis=1)):
