@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trisar_gcs.control.geometry import BoxArrays, close_pairs, nearest_box_points, norms
+from trisar_gcs.control.geometry import BoxArrays, close_pairs, inside_boxes, norms
 from trisar_gcs.control.params import AvoidanceParams
 
 
@@ -44,6 +44,12 @@ def repulsion_velocities(
             out[:, axis] += np.bincount(i, push[:, axis], minlength=out.shape[0])
             out[:, axis] -= np.bincount(j, push[:, axis], minlength=out.shape[0])
     if boxes.count:
-        away = pos_enu_m[:, None, :] - nearest_box_points(pos_enu_m, boxes)
-        out += _push(away, norms(away), avoidance).sum(axis=1)
+        # Only boxes within d_safe on every axis can push (a superset of those within d_safe).
+        rows, idx = np.nonzero(inside_boxes(pos_enu_m, boxes, avoidance.d_safe_m))
+        if rows.size:
+            p = pos_enu_m[rows]
+            away = p - np.clip(p, boxes.min_enu_m[idx], boxes.max_enu_m[idx])
+            push = _push(away, norms(away), avoidance)
+            for axis in range(3):
+                out[:, axis] += np.bincount(rows, push[:, axis], minlength=out.shape[0])
     return out
