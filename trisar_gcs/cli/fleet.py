@@ -108,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
             link_seed=args.link_seed,
             param_file=args.param_file,
             wipe_params=args.wipe,
+            vehicles_per_process=args.vehicles_per_process,
         )
     except ValueError as exc:  # before any process or router starts
         print(f"trisar fleet up: error: {exc}", file=sys.stderr, flush=True)
