@@ -1,12 +1,17 @@
 """Episodes on the JSBSim fleet: lockstep real-time factor beside the kinematic backend, scaling
-with fleet size, and realtime setpoint latency and control-period jitter.
+with fleet size in both process layouts, and realtime setpoint latency and control-period jitter.
 
 1. The default mission (metropolis, variant full) in lockstep with 5 drone processes, repeated on
    one fleet reset between episodes: wall time of the measured episode against its sim time (the
-   real-time factor, target >= 20x), the take-off phase and the process start-up apart; beside
-   it, the kinematic backend flying the same episodes in the same run.
-2. Lockstep real-time factor for 5, 10, 25 and 50 drone processes (the metropolis for 5, then
-   `scenario_gen` ring scenarios with 8 targets per 5 agents; episodes cut at --max-steps).
+   real-time factor), the take-off phase and the process start-up apart; beside it, the
+   kinematic backend flying the same episodes in the same run.
+2. The scaling table, lockstep, for each fleet size (the metropolis for 5, then `scenario_gen`
+   ring scenarios with 8 targets per 5 agents; episodes cut at --max-steps) and each layout:
+   one process per vehicle, and K vehicles per process (--vehicles-per-process). Per row: the
+   processes, start-up (launch to every vehicle heard), the measured episode's real-time
+   factor, the ground station's CPU per control step, the drones' CPU per vehicle (% of one
+   core over the episode's wall time) and memory per vehicle (proportional set size, so shared
+   libraries are counted once, summed over the drone processes).
 3. Realtime mode (vehicles on the wall clock, GCS at 10 Hz wall): the control period's jitter
    over a realtime episode, then the setpoint-to-vehicle latency: from sending a velocity
    setpoint to the vehicle echoing it in POSITION_TARGET_LOCAL_NED (requested at 50 Hz, so the
@@ -15,13 +20,14 @@ with fleet size, and realtime setpoint latency and control-period jitter.
 The host's speed, bare JSBSim on the same model, is measured before and after the lockstep
 episodes: on a shared machine it drifts by tens of percent within minutes.
 
-    python -m benchmarks.episode [--repeats 3] [--sizes 5 10 25 50] [--max-steps 300]
-                                 [--latency-s 10] [--json]
+    python -m benchmarks.episode [--repeats 3] [--sizes 5 10 25 50 100 200] [--max-steps 100]
+                                 [--vehicles-per-process 25] [--no-realtime] [--json]
 """
 
 from __future__ import annotations
 
 import math
+import os
 import select
 import time
 import uuid
@@ -31,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks._common import emit, parser, print_table
+from benchmarks.drone_cpu import cpu_s
 from benchmarks.vehicle import bare_jsbsim_speedup
 from trisar_fleet.contract.clock import ClockMode
 from trisar_gcs.episode.kinematic import KinematicFleet
@@ -48,27 +55,57 @@ ECHO_TOL_M_S = 1e-4
 PROBE_SPEED_M_S = 0.2
 
 
-def _config(scenario: Scenario, lockstep: bool = True) -> StackConfig:
+def _config(scenario: Scenario, lockstep: bool = True, per_process: int = 1) -> StackConfig:
     clock = ClockMode.LOCKSTEP if lockstep else ClockMode.REALTIME
-    return StackConfig.for_scenario(scenario, f"bench{uuid.uuid4().hex[:8]}", clock=clock)
+    return StackConfig.for_scenario(
+        scenario, f"bench{uuid.uuid4().hex[:8]}", clock=clock, vehicles_per_process=per_process
+    )
 
 
 def _ids(scenario: Scenario) -> list[str]:
     return [a.agent_id for a in scenario.agents]
 
 
-def lockstep_episodes(scenario: Scenario, repeats: int) -> dict[str, Any]:
-    """Fly `repeats` episodes on one lockstep fleet; return start-up and per-episode figures."""
+def pss_mb(pid: int) -> float:
+    """Return a process's proportional set size, MB (shared pages split among their users)."""
+    with open(f"/proc/{pid}/smaps_rollup", encoding="ascii") as f:
+        for line in f:
+            if line.startswith("Pss:"):
+                return int(line.split()[1]) / 1024.0
+    return math.nan
+
+
+def _drones_cpu_s(pids: list[int]) -> float:
+    return sum(cpu_s(pid) for pid in pids)
+
+
+def lockstep_episodes(scenario: Scenario, repeats: int, per_process: int = 1) -> dict[str, Any]:
+    """Fly `repeats` episodes on one lockstep fleet; return start-up and per-episode figures.
+
+    CPU is counted over each measured episode (after take-off): the drone processes' from
+    /proc, the ground station's own (all its threads, Zenoh's included) from os.times.
+    """
     rows = []
-    with FleetStack(_config(scenario)) as stack:
+    n = len(scenario.agents)
+    with FleetStack(_config(scenario, per_process=per_process)) as stack:
+        assert stack.launcher is not None
+        pids = [proc.pid for proc in stack.launcher.procs]
         for r in range(repeats):
             stack.reset(f"bench-{r}")
-            fleet = stack.episode_fleet(_ids(scenario), land_at_finish=False)
+            marks: dict[str, float] = {}
+
+            def mark(phase: str, marks: dict[str, float] = marks) -> None:
+                if phase == "mission":  # take-off done, the measured episode starts
+                    marks.update(gcs=_own_cpu_s(), drones=_drones_cpu_s(pids))
+
+            fleet = stack.episode_fleet(_ids(scenario), land_at_finish=False, on_phase=mark)
             result = run_episode(scenario, Variant.FULL, SEED + r, fleet, backend="jsbsim")
+            gcs_s, drones_s = _own_cpu_s() - marks["gcs"], _drones_cpu_s(pids) - marks["drones"]
             timing = fleet.record_info()["timing"]
+            steps = result.record.steps
             rows.append(
                 {
-                    "steps": result.record.steps,
+                    "steps": steps,
                     "completed": result.record.completed,
                     "episode_sim_s": timing["episode_sim_s"],
                     "episode_wall_s": timing["episode_wall_s"],
@@ -76,10 +113,25 @@ def lockstep_episodes(scenario: Scenario, repeats: int) -> dict[str, Any]:
                     "takeoff_sim_s": result.record.start_phase.sim_time_s,
                     "takeoff_wall_s": timing["start_phase_wall_s"],
                     "step_ms_median": result.record.timing.step_ms_median,
+                    "gcs_cpu_ms_per_step": 1e3 * gcs_s / steps,
+                    "drone_cpu_pct_per_vehicle": 100.0 * drones_s / timing["episode_wall_s"] / n,
                 }
             )
+        memory = sum(pss_mb(pid) for pid in pids)
         startup = stack.startup_wall_s
-    return {"drones": len(scenario.agents), "startup_wall_s": startup, "episodes": rows}
+    return {
+        "drones": n,
+        "vehicles_per_process": per_process,
+        "processes": len(pids),
+        "startup_wall_s": startup,
+        "memory_mb_per_vehicle": memory / n,
+        "episodes": rows,
+    }
+
+
+def _own_cpu_s() -> float:
+    t = os.times()
+    return t.user + t.system
 
 
 def kinematic_episodes(scenario: Scenario, repeats: int) -> list[dict[str, Any]]:
@@ -190,6 +242,8 @@ def _show(results: dict[str, Any]) -> None:
             "episode wall s",
             "real-time factor",
             "step ms",
+            "GCS CPU ms/step",
+            "drone CPU %/vehicle",
         ],
         [
             [
@@ -202,6 +256,8 @@ def _show(results: dict[str, Any]) -> None:
                 _median(eps, "episode_wall_s"),
                 _median(eps, "rtf"),
                 _median(eps, "step_ms_median"),
+                _median(eps, "gcs_cpu_ms_per_step"),
+                _median(eps, "drone_cpu_pct_per_vehicle"),
             ],
             [
                 "kinematic",
@@ -213,33 +269,53 @@ def _show(results: dict[str, Any]) -> None:
                 _median(kin, "episode_wall_s"),
                 _median(kin, "rtf"),
                 math.nan,
+                math.nan,
+                math.nan,
             ],
         ],
     )
     each = ", ".join(f"{e['rtf']:.1f}" for e in eps)
-    print(f"target: jsbsim lockstep >= 20x real time; per episode {each}")
-    ref = results["host_reference"]
-    print(
-        f"host speed now: bare JSBSim {ref['before']:.0f}x real time before the episodes, "
-        f"{ref['after']:.0f}x after (a quiet host gives about 900x; a shared host drifts, "
-        f"and the episode figures with it)\n"
-    )
+    print(f"target: jsbsim lockstep >= 50x real time; per episode {each}\n")
     print_table(
-        "Lockstep scaling (one episode each, cut at --max-steps)",
-        ["drones", "start-up s", "steps", "episode sim s", "episode wall s", "real-time factor"],
+        "Lockstep scaling (one episode each after take-off, cut at --max-steps)",
+        [
+            "vehicles",
+            "per process",
+            "processes",
+            "start-up s",
+            "steps",
+            "episode sim s",
+            "real-time factor",
+            "GCS CPU ms/step",
+            "drone CPU %/vehicle",
+            "memory MB/vehicle",
+        ],
         [
             [
                 s["drones"],
+                s["vehicles_per_process"],
+                s["processes"],
                 s["startup_wall_s"],
                 s["episodes"][0]["steps"],
                 s["episodes"][0]["episode_sim_s"],
-                s["episodes"][0]["episode_wall_s"],
                 s["episodes"][0]["rtf"],
+                s["episodes"][0]["gcs_cpu_ms_per_step"],
+                s["episodes"][0]["drone_cpu_pct_per_vehicle"],
+                s["memory_mb_per_vehicle"],
             ]
             for s in results["scaling"]
         ],
     )
-    rt = results["realtime"]
+    print("targets: 50 vehicles >= 10x, 100 >= 5x, 200 >= 2x real time")
+    ref = results["host_reference"]
+    print(
+        f"host speed: bare JSBSim {ref['before']:.0f}x real time before the lockstep runs, "
+        f"{ref['after']:.0f}x after (a quiet host gives about 900x; a shared host drifts, "
+        f"and the episode figures with it)"
+    )
+    rt = results.get("realtime")
+    if rt is None:
+        return
     print()
     print_table(
         "Realtime mode, 5 drones, GCS at 10 Hz wall",
@@ -276,14 +352,22 @@ def main() -> None:
         "--sizes",
         type=int,
         nargs="+",
-        default=[5, 10, 25, 50],
-        help="fleet sizes for the scaling table (5 10 25 50)",
+        default=[5, 10, 25, 50, 100, 200],
+        help="fleet sizes of the scaling table (5 10 25 50 100 200)",
+    )
+    p.add_argument(
+        "--vehicles-per-process",
+        type=int,
+        default=25,
+        metavar="K",
+        help="the second layout of the scaling table: K vehicles per process, beside one per "
+        "process (25; 1 gives only the one-per-process layout)",
     )
     p.add_argument(
         "--max-steps",
         type=int,
-        default=300,
-        help="cut-off of scaling and realtime episodes, steps (300)",
+        default=100,
+        help="cut-off of scaling and realtime episodes, steps (100)",
     )
     p.add_argument(
         "--latency-s",
@@ -291,19 +375,26 @@ def main() -> None:
         default=10.0,
         help="wall seconds of setpoint-latency probing (10)",
     )
+    p.add_argument("--no-realtime", action="store_true", help="skip the realtime section")
     args = p.parse_args()
     base = load_scenario(default_scenario_path())
+    layouts = sorted({1, args.vehicles_per_process})
     before = bare_jsbsim_speedup()
     lockstep = lockstep_episodes(base, args.repeats)
+    kinematic = kinematic_episodes(base, args.repeats)
+    scaling = [
+        lockstep_episodes(scaled_scenario(base, n, args.max_steps), 1, k)
+        for k in layouts
+        for n in args.sizes
+    ]
     results: dict[str, Any] = {
         "host_reference": {"before": before, "after": bare_jsbsim_speedup()},
         "lockstep": lockstep,
-        "kinematic": kinematic_episodes(base, args.repeats),
-        "scaling": [
-            lockstep_episodes(scaled_scenario(base, n, args.max_steps), 1) for n in args.sizes
-        ],
-        "realtime": realtime_figures(base, min(args.max_steps, 150), args.latency_s),
+        "kinematic": kinematic,
+        "scaling": scaling,
     }
+    if not args.no_realtime:
+        results["realtime"] = realtime_figures(base, min(args.max_steps, 150), args.latency_s)
     emit(args.json, results, _show)
 
 

@@ -76,6 +76,14 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
     for dest in ("link_up", "link_down", "link_seed"):  # the drone's own options, one table
         OPTION_BY_DEST[dest].add_to(group)
     group.add_argument(
+        "--vehicles-per-process",
+        type=argtypes.positive_int,
+        default=1,
+        metavar="K",
+        help="drones per drone process, each still its own MAVLink vehicle with its own port, "
+        "system id and Zenoh keys (default 1: one process per drone)",
+    )
+    group.add_argument(
         "--no-tlogs",
         action="store_true",
         help="do not record per-vehicle tlogs under DIR/tlogs (default: record)",
@@ -132,6 +140,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
         link_up=args.link_up,
         link_down=args.link_down,
         link_seed=args.link_seed,
+        vehicles_per_process=args.vehicles_per_process,
     )
 
     def say(text: str) -> None:
@@ -139,12 +148,13 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
             note(text)
 
     with _sigterm_as_interrupt():
+        count = len(config.spawns_enu_m)
+        k = config.vehicles_per_process
         say(
-            f"starting {len(config.spawns_enu_m)} drone processes ({args.personality}, "
+            f"starting {count} drones in {-(-count // k)} processes ({args.personality}, "
             f"{args.clock})"
         )
         t0 = time.perf_counter()
-        count = len(config.spawns_enu_m)
         bar = None if quiet else terminal_bar("drones up", count, "drone", sys.stderr)
         try:  # start() stops whatever it started if it fails
             stack = FleetStack(config, on_drone_ready=None if bar is None else bar.update).start()

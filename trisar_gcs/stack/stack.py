@@ -58,8 +58,10 @@ class StackConfig:
         wind_enu_m_s: steady wind of a launched fleet, set before its first episode.
         signing_key: MAVLink 2 signing key of every link (and of launched drones); None: none.
         link_up, link_down, link_seed: launched drones' impaired radio (None: perfect).
-        pin_drones: lockstep: pin launched drone i to the (i + cpu_offset)-th CPU allowed, in
+        pin_drones: lockstep: pin launched process p to the (p + cpu_offset)-th CPU allowed, in
             turn (launcher.spread_cpus); parallel fleets take different offsets.
+        vehicles_per_process: launched vehicles per drone process (K; default 1, one process per
+            drone); each vehicle keeps its own MAVLink port, system id and Zenoh keys.
 
     `for_scenario` fills spawns (on the ground below the ring), origin and dt from a scenario.
     """
@@ -84,6 +86,7 @@ class StackConfig:
     link_up: LinkImpairment | None = None
     link_down: LinkImpairment | None = None
     link_seed: int = 0
+    vehicles_per_process: int = 1
 
     @classmethod
     def for_scenario(cls, scenario: Scenario, fleet: str, **settings: Any) -> StackConfig:
@@ -206,6 +209,7 @@ class FleetStack:
             link_up=cfg.link_up,
             link_down=cfg.link_down,
             link_seed=cfg.link_seed,
+            vehicles_per_process=cfg.vehicles_per_process,
         )
         ready = self._on_drone_ready
         self.launcher = FleetLauncher(spec, on_ready=None if ready is None else lambda _d: ready())
