@@ -81,6 +81,44 @@ def test_lost_drone_is_noticed_and_its_targets_reallocated(how: signal.Signals) 
     assert fleet.record_info()["losses"][0]["reason"] == loss.reason
 
 
+def test_killed_process_of_two_vehicles_loses_both_and_reallocates_the_searcher() -> None:
+    """Two vehicles per process: killing the one of UAV_3 (search) and UAV_4 (relay) loses
+    exactly those two, by their tokens, and UAV_3's targets go to the searchers left."""
+    scenario = load_scenario(default_scenario_path())
+    ids = [a.agent_id for a in scenario.agents]
+    searcher = 2
+    assert scenario.agents[searcher].role is Role.SEARCH
+    assert scenario.agents[searcher + 1].role is Role.RELAY
+    config = StackConfig.for_scenario(
+        scenario, f"kill2{uuid.uuid4().hex[:10]}", vehicles_per_process=2
+    )
+    with FleetStack(config) as stack:
+        assert stack.launcher is not None and len(stack.launcher.procs) == 3
+        proc = stack.launcher.process_of(searcher)
+        assert stack.launcher.process_of(searcher + 1) is proc
+        fleet = stack.episode_fleet(ids)
+
+        def kill_mid_mission(step: int, reached: int, total: int) -> None:
+            if step == KILL_AT_STEP:
+                os.killpg(proc.pid, signal.SIGKILL)
+
+        result = run_episode(
+            scenario, Variant.FULL, 2, fleet, backend="jsbsim", progress=kill_mid_mission
+        )
+        assert proc.wait(timeout=5) == -signal.SIGKILL
+    rec = result.record
+    assert rec.completed, "the mission completes without the two lost vehicles"
+    lost = {vid: v.lost_at_step for vid, v in rec.vehicles.items() if v.lost_at_step is not None}
+    assert sorted(lost) == [ids[searcher], ids[searcher + 1]]
+    assert all(KILL_AT_STEP < step <= KILL_AT_STEP + 30 for step in lost.values())
+    assert sorted(loss.system_id for loss in fleet.losses) == [searcher + 1, searcher + 2]
+    assert {loss.reason for loss in fleet.losses} == {"liveliness token gone"}
+    assert [r.lost_vehicle for r in rec.reallocations] == [ids[searcher]]
+    (realloc,) = rec.reallocations
+    assert realloc.allocation is not None and realloc.task_ids
+    assert not set(realloc.allocation.assignment) & set(lost)
+
+
 def _track(view: FleetView, history: dict[int, list[tuple[str, float]]]) -> None:
     """Append each vehicle's (what, speed m/s): its mode, or "down" once landed and disarmed."""
     for vid, state in view.latest().items():
