@@ -2,7 +2,16 @@
 
 from __future__ import annotations
 
-from trisar_gcs.experiments.chaos import FLEET_FAULTS, MAX_FAULT_STEP, WORKER_FAULTS, chaos_plan
+import pytest
+
+from trisar_gcs.experiments.chaos import (
+    FLEET_FAULTS,
+    MAX_FAULT_STEP,
+    WORKER_FAULTS,
+    Fault,
+    FaultTrigger,
+    chaos_plan,
+)
 from trisar_gcs.experiments.seeds import study_jobs
 
 
@@ -39,3 +48,30 @@ def test_fleet_faults_strike_every_vehicle_and_leave_the_worker_faults_where_the
     assert all(f.vehicle is None for f in plan.values() if f.kind in WORKER_FAULTS)
     some = fleet[0]
     assert some.describe() == f"{some.kind} of vehicle {some.vehicle + 1} at step {some.at_step}"
+
+
+class _Fleets:
+    """Stands in for a study fleet: records what it was struck with."""
+
+    def __init__(self) -> None:
+        self.struck: list[Fault] = []
+
+    def strike(self, fault: Fault) -> None:
+        self.struck.append(fault)
+
+
+def test_trigger_strikes_the_fleet_once_when_its_step_is_flown() -> None:
+    fault, fleets = Fault("link-cut", 3, vehicle=1), _Fleets()
+    trigger = FaultTrigger(fault, fleets)
+    for step in (1, 2):
+        trigger(step, 0, 2)
+    assert (fleets.struck, trigger.struck_at) == ([], None)  # an episode ending here is whole
+    for step in (3, 4, 5):
+        trigger(step, 1, 2)
+    assert (fleets.struck, trigger.struck_at) == ([fault], 3)
+    assert trigger.describe() == "chaos link-cut of vehicle 2 at step 3 struck at step 3"
+
+
+def test_a_fleet_fault_needs_a_fleet_that_takes_it() -> None:
+    with pytest.raises(ValueError, match="drone-kill: this backend takes no fleet faults"):
+        FaultTrigger(Fault("drone-kill", 2, vehicle=0), object())
