@@ -165,6 +165,11 @@ def test_lockstep_ticks_setpoint_seqs_and_reset(
                 break
         assert s.pos_enu_m[0] == pytest.approx(5.0, abs=0.1)
         assert s.pos_enu_m[1] == pytest.approx(5.0, abs=0.1)
+        # Only vehicle 1 was reset: its process-mate (K = 2) flies on from where it was.
+        clock.put(ClockTick(n + 1, (n + 2) * 0.1).encode())
+        got = _states_at(states, n + 1, {1, 2}, 5.0)
+        assert got[2].sim_time_s == pytest.approx((n + 2) * 0.1)
+        assert got[2].pos_enu_m[0] == pytest.approx(0.0, abs=0.1)
         last = None
         deadline = time.monotonic() + 5.0
         while last is None or last.counters["datagrams"] < 1:

@@ -29,16 +29,17 @@ SHORT_WAIT_S = 0.5
 class Gcs:
     """A bare MAVLink sender with a settable header seq."""
 
-    def __init__(self, port: int) -> None:
+    def __init__(self, port: int, sysid: int = 1) -> None:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.addr = ("127.0.0.1", port)
+        self.sysid = sysid
         self.mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
 
     def setpoint(self, seq: int) -> int:
         self.mav.seq = seq
         msg = self.mav.set_position_target_local_ned_encode(
             0,
-            1,
+            self.sysid,
             1,
             mavlink2.MAV_FRAME_LOCAL_NED,
             0b0000111111000111,
@@ -130,3 +131,28 @@ def test_setpoint_held_from_before_a_reset_does_not_count(rig: tuple[DroneProces
     gcs.setpoint(91)
     _timed_step(d, ClockTick(2, 0.2, {1: 91}))
     assert d.drones[0].missed_setpoints == 1
+
+
+def test_two_vehicles_of_one_process_each_wait_for_their_own_setpoint(
+    free_udp_port: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(drone_module, "SETPOINT_WAIT_S", SHORT_WAIT_S)
+    proc = fake_process(free_udp_port, count=2)
+    one, two = proc.drones
+    gcs_one, gcs_two = Gcs(one.endpoint.local_port), Gcs(two.endpoint.local_port, 2)
+    try:
+        gcs_one.setpoint(5)
+        gcs_two.setpoint(60)
+        proc._step(ClockTick(0, 0.1, {1: 5, 2: 60}))
+        assert (one.missed_setpoints, two.missed_setpoints) == (0, 0)
+        gcs_one.setpoint(6)  # vehicle 2's setpoint for tick 1 never comes
+        t0 = time.monotonic()
+        proc._step(ClockTick(1, 0.2, {1: 6, 2: 61}))
+        assert time.monotonic() - t0 >= drone_module.SETPOINT_WAIT_S - 0.05
+        assert (one.missed_setpoints, two.missed_setpoints) == (0, 1)
+        assert one.vehicle.sim_time_s == two.vehicle.sim_time_s == 0.2
+        assert [(s.vehicle_id, s.tick) for s in proc.bus.states[-2:]] == [(1, 1), (2, 1)]
+    finally:
+        gcs_one.sock.close()
+        gcs_two.sock.close()
+        proc.close()
