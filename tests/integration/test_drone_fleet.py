@@ -74,7 +74,11 @@ def _alive_tokens(bus: Any, fleet_name: str) -> set[str]:
 def test_fleet_of_five_distinct_ids_ports_and_states(
     fleet, bus, fleet_name: str, per_process: int
 ) -> None:
-    states, sub = _subscribe(bus, keys.vehicle_states(fleet_name), VehicleTelemetry)
+    states: queue.Queue = queue.Queue()
+    sub = bus.declare_subscriber(  # (key, state): each state on its own vehicle's key
+        keys.vehicle_states(fleet_name),
+        lambda s: states.put((str(s.key_expr), VehicleTelemetry.decode(s.payload.to_bytes()))),
+    )
     launcher = fleet(count=5, vehicles_per_process=per_process)
     try:
         assert len(launcher.procs) == -(-5 // per_process)
@@ -88,7 +92,9 @@ def test_fleet_of_five_distinct_ids_ports_and_states(
         deadline = time.monotonic() + 10.0
         while seen != {1, 2, 3, 4, 5} and time.monotonic() < deadline:
             with contextlib.suppress(queue.Empty):
-                seen.add(states.get(timeout=0.5).vehicle_id)
+                key, state = states.get(timeout=0.5)
+                assert key == keys.vehicle_state(fleet_name, state.vehicle_id)
+                seen.add(state.vehicle_id)
         assert seen == {1, 2, 3, 4, 5}
         assert _alive_tokens(bus, fleet_name) == {
             keys.vehicle_alive(fleet_name, i) for i in range(1, 6)
