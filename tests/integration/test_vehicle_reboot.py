@@ -96,8 +96,8 @@ def test_reboot_keeps_parameters_across_reboots_and_restarts(fleet, tmp_path: Pa
         assert gcs.command(REBOOT, 1).result == mavlink2.MAV_RESULT_ACCEPTED
         first = _rebooted(gcs, k)
         # Silent for the boot: the first frame after it is stamped at least that far in.
-        assert gcs.seen[first].time_boot_ms >= REBOOT_SILENT_S * 1000 - 1
-        assert gcs.seen[first].time_boot_ms < (REBOOT_SILENT_S + 1.5) * 1000
+        assert REBOOT_SILENT_S == 3.0  # a flight controller's boot, not an instant restart
+        assert 2999 <= gcs.seen[first].time_boot_ms < 4500
         gcs.wait_msg("SYS_STATUS", lambda m: True, 5.0, since=first)
         assert not _ready(gcs)  # its sensors settle again after boot
         gcs.wait_msg("STATUSTEXT", lambda m: m.text == "Frame: QUAD/X", 5.0, since=k)  # banner

@@ -29,6 +29,23 @@ def test_save_then_load_round_trips_and_leaves_no_temporary_file(tmp_path: Path)
     assert [p.name for p in store.path.parent.iterdir()] == ["v1.parm"]
 
 
+def test_a_save_that_fails_midway_leaves_the_old_file_whole(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    store = ParamStore(tmp_path / "v1.parm")
+    store.save({"RTL_ALT": 15.0})
+    before = store.path.read_text()
+
+    def crash(src: object, dst: object) -> None:
+        raise OSError("power lost")
+
+    monkeypatch.setattr("os.replace", crash)
+    with pytest.raises(ParamFileError, match="cannot write"):
+        store.save({"RTL_ALT": 42.0})
+    assert store.path.read_text() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["v1.parm"]
+
+
 def test_mavproxy_style_lines_and_comments_load(tmp_path: Path) -> None:
     path = tmp_path / "p.parm"
     path.write_text("# saved by param save\nRTL_ALT,30  # metres\n\n  WP_SPEED   5\n")
