@@ -110,6 +110,16 @@ def test_reboot_keeps_parameters_across_reboots_and_restarts(fleet, tmp_path: Pa
         ack = gcs.command(REBOOT, 1, 0, 0, 0, 0, REBOOT_FORCE_MAGIC)
         assert ack.result == mavlink2.MAV_RESULT_ACCEPTED
         first = _rebooted(gcs, k)
+        # Nothing between the ACK and the boot's banner: not even the forced disarm's STATUSTEXT.
+        after = gcs.seen.index(ack) + 1
+        boot = next(
+            i
+            for i, m in enumerate(gcs.seen[after:], after)
+            if m.get_type() == "STATUSTEXT" and m.text.startswith("ArduCopter V")
+        )
+        assert boot <= first
+        between = gcs.seen[after:boot]
+        assert between == [], [(m.get_type(), getattr(m, "text", "")) for m in between]
         gcs.wait_msg("HEARTBEAT", lambda m: m.get_srcSystem() == 1, 5.0, since=first)
         assert not gcs.armed()
     finally:

@@ -6,11 +6,14 @@ from pathlib import Path
 
 import pytest
 
+from trisar_fleet.__main__ import build_parser, config_from_args
+from trisar_fleet.contract.launcher import FleetSpec
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.mavlink.param_file import ParamFile
 from trisar_fleet.mavlink.params import ParamBridge, ParamTableSource
 from trisar_fleet.vehicle.param_store import ParamFileError, ParamStore
 from trisar_fleet.vehicle.params import ParamTable
+from trisar_gcs.cli.main import main
 
 
 def _bridge(personality: Personality = Personality.ARDUCOPTER) -> tuple[ParamTable, ParamBridge]:
@@ -104,3 +107,30 @@ def test_a_failed_save_is_logged_not_raised(
     pf.store = ParamStore(tmp_path / "a_file" / "v1.parm")  # its folder is a file: unwritable
     pf.save()
     assert "cannot write" in caplog.text
+
+
+def test_a_fleet_needs_sysid_in_its_param_file_and_passes_it_to_every_drone() -> None:
+    with pytest.raises(ValueError, match=r"shared by 2 drones: put \{sysid\}"):
+        FleetSpec(count=2, param_file="params/fleet.parm")
+    FleetSpec(count=1, param_file="params/one.parm")  # one drone may have a plain path
+    spec = FleetSpec(count=2, param_file="params/v{sysid}.parm", wipe_params=True)
+    for k in range(2):
+        argv = spec.command(k)
+        assert "--param-file=params/v{sysid}.parm" in argv and "--wipe" in argv
+    assert "--wipe" not in FleetSpec(count=1, param_file="p.parm").command(0)
+
+
+def test_fleet_up_refuses_a_shared_param_file_before_starting_anything(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["fleet", "up", "--count", "3", "--param-file", "/tmp/shared.parm"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "{sysid}" in err[0]
+
+
+def test_each_drone_resolves_sysid_in_its_param_file() -> None:
+    args = build_parser().parse_args(["--instance", "4", "--param-file", "p/v{sysid}.parm"])
+    assert config_from_args(args).param_file == Path("p/v5.parm")
+    wipe_alone = build_parser().parse_args(["--wipe"])
+    with pytest.raises(ValueError, match="--wipe needs --param-file"):
+        config_from_args(wipe_alone)
