@@ -61,23 +61,32 @@ def _episode(stack: FleetStack) -> list[Step]:
     return steps
 
 
+def _assert_same(fresh: list[Step], again: list[Step], what: str) -> None:
+    assert len(again) == len(fresh), what
+    for k, ((a, sa), (b, sb)) in enumerate(zip(fresh, again, strict=True)):
+        assert a.keys() == b.keys()
+        for name in a:
+            assert np.array_equal(a[name], b[name]), f"{what}: {name} at step {k}"
+        assert sa == sb, f"{what}: telemetry differs at step {k}"
+
+
 def test_episode_after_a_reset_is_bit_identical_to_a_fresh_fleets() -> None:
-    config = StackConfig(
-        fleet=f"rst{uuid.uuid4().hex[:10]}",
-        spawns_enu_m=GROUND_ENU_M,
-        origin=GeodeticOrigin(-35.363261, 149.165230, 584.0),
-    )
-    with FleetStack(config) as stack:
-        fresh = _episode(stack)  # as `trisar run` flies: no reset before the first episode
-        for episode in ("second", "third"):
-            stack.reset(episode)
-            again = _episode(stack)
-            assert len(again) == len(fresh)
-            for k, ((a, sa), (b, sb)) in enumerate(zip(fresh, again, strict=True)):
-                assert a.keys() == b.keys()
-                for name in a:
-                    assert np.array_equal(a[name], b[name]), f"{episode}: {name} at step {k}"
-                assert sa == sb, f"{episode} episode's telemetry differs at step {k}"
+    """Also with both vehicles in one process (--vehicles-per-process 2): the same episode."""
+    fresh: list[Step] = []
+    for per_process, resets in ((1, ("second", "third")), (2, ("second",))):
+        config = StackConfig(
+            fleet=f"rst{uuid.uuid4().hex[:10]}",
+            spawns_enu_m=GROUND_ENU_M,
+            origin=GeodeticOrigin(-35.363261, 149.165230, 584.0),
+            vehicles_per_process=per_process,
+        )
+        with FleetStack(config) as stack:
+            first = _episode(stack)  # as `trisar run` flies: no reset before the first episode
+            fresh = fresh or first
+            _assert_same(fresh, first, f"{per_process} per process, first episode")
+            for episode in resets:
+                stack.reset(episode)
+                _assert_same(fresh, _episode(stack), f"{per_process} per process, {episode}")
     assert np.linalg.norm(fresh[-1][0]["pos_enu_m"] - START_ENU_M) > 3.0  # it really flew
     modes = {s.mode for _, states in fresh for s in states}
     assert len(modes) >= 2 and all(s.armed for s in fresh[-1][1])  # took off: modes changed
