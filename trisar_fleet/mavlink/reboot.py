@@ -52,15 +52,18 @@ def reboot_reply(personality: Personality, params: tuple[float, ...], armed: boo
 class RebootCycle:
     """The power-cycle clock of one vehicle: silent for REBOOT_SILENT_S, then booted.
 
-    The silence ends by sim time or, when a lockstep clock stands still, by the wall clock, so a
-    paused vehicle does not stay silent for ever.
+    The silence ends by sim time, so it is the same at any speed-up and in lockstep; only when
+    sim time has stood still for as long (a paused lockstep clock) does the wall clock end it,
+    so a paused vehicle does not stay silent for ever.
     """
 
     def __init__(self, silent_s: float = REBOOT_SILENT_S) -> None:
         self.silent_s = silent_s
         self.boot_s = 0.0  # sim time of the last power cycle; time_boot_ms counts from it
         self._pending = False
-        self._until: tuple[float, float] | None = None  # (sim, wall) the silence ends at
+        self._until: float | None = None  # sim time the silence ends at
+        self._last_sim_s = 0.0
+        self._sim_moved_wall_s = 0.0  # wall time sim time last advanced at
         self.reboots = 0
 
     @property
@@ -74,14 +77,18 @@ class RebootCycle:
 
     def step(self, sim_s: float, wall_s: float) -> Phase:
         """Advance the cycle to now and say what this pass is."""
+        if sim_s != self._last_sim_s:
+            self._last_sim_s, self._sim_moved_wall_s = sim_s, wall_s
         if self._pending:
             self._pending = False
-            self._until = (sim_s + self.silent_s, wall_s + self.silent_s)
+            self._until = sim_s + self.silent_s
+            self._sim_moved_wall_s = wall_s
             self.boot_s = sim_s
             return Phase.POWER_OFF
         if self._until is None:
             return Phase.RUNNING
-        if sim_s < self._until[0] and wall_s < self._until[1]:
+        stood_still = wall_s - self._sim_moved_wall_s >= self.silent_s
+        if sim_s < self._until and not stood_still:
             return Phase.SILENT
         self._until = None
         self.reboots += 1

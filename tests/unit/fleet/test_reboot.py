@@ -59,6 +59,15 @@ def test_cycle_ends_by_wall_time_when_sim_time_stands_still() -> None:
     assert cycle.step(5.0, 3.0) is Phase.BOOTED
 
 
+def test_a_slow_clock_that_still_runs_ends_the_silence_by_sim_time_only() -> None:
+    cycle = RebootCycle(silent_s=3.0)
+    cycle.request()
+    cycle.step(5.0, 0.0)
+    for k in range(1, 30):  # 0.1 s of sim per wall second: ten times slower than real time
+        assert cycle.step(5.0 + 0.1 * k, float(k)) is Phase.SILENT
+    assert cycle.step(8.0, 30.0) is Phase.BOOTED
+
+
 def test_boot_clock_counts_from_the_power_cycle_and_a_reset_forgets_it() -> None:
     state = VehicleState(
         sim_time_s=14.5,
