@@ -85,6 +85,8 @@ class ManualFlight:
 
     def _boot_manual(self) -> None:
         self.rc.reset()
+        self._rc_key: tuple[int, int, float | None] | None = None
+        self._rc_now: tuple[list[int], Sticks | None] = ([], None)
         self._rc_failsafe = False
         self._gesture_s = 0.0
         self._pilot_climbing = False
@@ -95,16 +97,26 @@ class ManualFlight:
         v = self.params.values
         return v["COM_RC_LOSS_T"] if self.rc.style is RcStyle.PX4 else v["RC_OVERRIDE_TIME"]
 
+    def _read_rc(self: Autopilot) -> tuple[list[int], Sticks | None]:
+        """Return (channels, sticks) now, worked out once per change (and per period in use)."""
+        rc, params = self.rc, self.params
+        key = (rc.version, params.version, self.nav.sim_time_s if rc.active else None)
+        if key != self._rc_key:
+            v = params.values
+            fault = TransmitterFault(int(v["SIM_RC_FAIL"]))
+            now, timeout = self.nav.sim_time_s, self.rc_timeout_s()
+            channels = rc.channels(now, timeout, fault, int(v["RCMAP_THROTTLE"]))
+            self._rc_now = (channels, sticks_from_channels(channels, v))
+            self._rc_key = (rc.version, params.version, now if rc.active else None)
+        return self._rc_now
+
     def rc_channels(self: Autopilot) -> list[int]:
         """Return every channel's PWM now (0: no value)."""
-        v = self.params.values
-        fault = TransmitterFault(int(v["SIM_RC_FAIL"]))
-        throttle = int(v["RCMAP_THROTTLE"])
-        return self.rc.channels(self.nav.sim_time_s, self.rc_timeout_s(), fault, throttle)
+        return list(self._read_rc()[0])
 
     def sticks(self: Autopilot) -> Sticks | None:
         """Return the sticks now; None when the channels have no valid input."""
-        return sticks_from_channels(self.rc_channels(), self.params.values)
+        return self._read_rc()[1]
 
     def stick_channel(self: Autopilot, axis: str) -> int:
         """Return the channel (1-based) of a stick by RCMAP_*."""
@@ -117,7 +129,7 @@ class ManualFlight:
         sticks = self.sticks()
         if sticks is None:
             return "PreArm: RC not found (no transmitter, no override)"
-        throttle_pwm = self.rc_channels()[self.stick_channel("throttle") - 1]
+        throttle_pwm = self._read_rc()[0][self.stick_channel("throttle") - 1]
         if throttle_pwm < self.params.values["FS_THR_VALUE"]:
             return f"PreArm: radio failsafe, throttle {throttle_pwm} < FS_THR_VALUE"
         if self.mode is FlightMode.MANUAL and sticks.throttle > MANUAL_IDLE_THROTTLE:
@@ -144,7 +156,7 @@ class ManualFlight:
         if self.rc.style is RcStyle.PX4:
             lost = self.rc.input_lost(self.nav.sim_time_s, v["COM_RC_LOSS_T"])
             return lost, "Failsafe: manual control lost"
-        throttle_pwm = self.rc_channels()[self.stick_channel("throttle") - 1]
+        throttle_pwm = self._read_rc()[0][self.stick_channel("throttle") - 1]
         if throttle_pwm == 0:
             return True, "Radio failsafe: no RC input"
         return throttle_pwm < v["FS_THR_VALUE"], f"Radio failsafe: throttle {throttle_pwm}"
@@ -158,10 +170,9 @@ class ManualFlight:
     def _watch_gesture(self: Autopilot, dt_s: float) -> None:
         """Throttle down and yaw right held (ARMING_RUDDER): arm; yaw left: disarm (stick modes)."""
         option = int(self.params.values["ARMING_RUDDER"])
-        sticks = self.sticks()
         wanted: Gesture | None = None
-        ready = option and sticks is not None and sticks.throttle == 0.0 and self.landed
-        if ready and sticks is not None and self.mode in STICK_MODES:  # not GUIDED, not AUTO
+        sticks = self.sticks() if option and self.landed and self.mode in STICK_MODES else None
+        if sticks is not None and sticks.throttle == 0.0:  # not in GUIDED, not in AUTO
             if not self.armed and sticks.yaw > GESTURE_YAW:
                 wanted = Gesture.ARM
             elif self.armed and option == 2 and sticks.yaw < -GESTURE_YAW:

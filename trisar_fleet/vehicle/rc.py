@@ -133,6 +133,8 @@ class RcInput:
         self._override: list[int] = [0] * NUM_CHANNELS
         self._override_s: list[float] = [-math.inf] * NUM_CHANNELS
         self.last_input_s: float | None = None  # the last override or MANUAL_CONTROL taken
+        self.active = 0  # channels holding an override now: none means the transmitter alone
+        self.version = 0  # counts changes, so a reader can cache the transmitter's channels
 
     # ----- input -------------------------------------------------------------------------------
     def override(self, values: Sequence[int], now_s: float) -> int:
@@ -156,8 +158,7 @@ class RcInput:
                 if value == RELEASE_HIGH:
                     self._release(i)
                     continue
-            self._override[i] = value
-            self._override_s[i] = now_s
+            self._set(i, value, now_s)
             taken += 1
         if taken:
             self.last_input_s = now_s
@@ -172,17 +173,23 @@ class RcInput:
             pwm = manual_control_pwm(axis, value)
             if pwm is None:
                 continue
-            i = channel_of[axis] - 1
-            self._override[i] = pwm
-            self._override_s[i] = now_s
+            self._set(channel_of[axis] - 1, pwm, now_s)
             taken += 1
         if taken:
             self.last_input_s = now_s
         return taken
 
+    def _set(self, i: int, pwm: int, now_s: float) -> None:
+        self.active += self._override[i] == 0
+        self._override[i] = pwm
+        self._override_s[i] = now_s
+        self.version += 1
+
     def _release(self, i: int) -> None:
+        self.active -= self._override[i] != 0
         self._override[i] = 0
         self._override_s[i] = -math.inf
+        self.version += 1
 
     # ----- output ------------------------------------------------------------------------------
     def overridden(self, i: int, now_s: float, timeout_s: float) -> bool:
@@ -207,11 +214,13 @@ class RcInput:
     ) -> list[int]:
         """Return every channel's PWM now (0: no value), overrides over the transmitter."""
         out = self.transmitter(fault, throttle_channel)
-        if timeout_s == 0.0 and self.style is RcStyle.ARDUPILOT:  # RC_OVERRIDE_TIME 0: off
-            return out
+        if not self.active or (timeout_s == 0.0 and self.style is RcStyle.ARDUPILOT):
+            return out  # RC_OVERRIDE_TIME 0: overrides are off
         for i in range(NUM_CHANNELS):
             if self.overridden(i, now_s, timeout_s):
                 out[i] = self._override[i]
+            elif self._override[i]:
+                self._release(i)  # lapsed: gone until the next override, as ArduPilot's
         return out
 
     def input_lost(self, now_s: float, timeout_s: float) -> bool:

@@ -59,10 +59,11 @@ def test_an_override_lapses_per_channel_after_its_timeout() -> None:
     rc = RcInput()
     rc.override([1600, 1600, 1600, 1600], 0.0)
     rc.override([U16, 1700], 2.0)
+    assert _channels(rc, 0.5, timeout=0.0)[0] == 1500  # 0: overrides off (ArduPilot)
+    assert _channels(rc, 3.5, timeout=-1.0)[0] == 1600  # -1: never lapses
     ch = _channels(rc, 3.5)
     assert ch[0] == 1500 and ch[1] == 1700  # channel 1 lapsed at 3 s, channel 2 lives on
-    assert _channels(rc, 3.5, timeout=-1.0)[0] == 1600  # -1: never lapses
-    assert _channels(rc, 0.5, timeout=0.0)[0] == 1500  # 0: overrides off (ArduPilot)
+    assert rc.active == 1 and _channels(rc, 3.5, timeout=-1.0)[0] == 1500  # gone once lapsed
     assert rc.input_lost(5.1, 3.0) and not rc.input_lost(4.9, 3.0)
 
 
