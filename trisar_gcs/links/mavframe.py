@@ -63,3 +63,36 @@ def split_frames(data: bytes) -> Iterator[FrameHeader]:
             i = end
         else:
             i += 1
+
+
+def scan_frames(data: bytes, msg_id: int) -> tuple[int, list[tuple[int, int, int]]]:
+    """Return (complete frames in data, (start, end, system id) of those with msg_id).
+
+    The same walk as split_frames, header arithmetic only: a liveness read looks for one id in
+    every datagram a vehicle streams, and building a FrameHeader per frame cost it four times
+    as much as the walk.
+    """
+    found: list[tuple[int, int, int]] = []
+    count = 0
+    i = 0
+    n = len(data)
+    while i < n:
+        magic = data[i]
+        if magic == MAGIC_V2 and i + _HEADER_V2 <= n:
+            end = i + _HEADER_V2 + data[i + 1] + _CRC + (_SIGNATURE if data[i + 2] & _SIGNED else 0)
+            if end > n:
+                break
+            if data[i + 7] | (data[i + 8] << 8) | (data[i + 9] << 16) == msg_id:
+                found.append((i, end, data[i + 5]))
+        elif magic == MAGIC_V1 and i + _HEADER_V1 <= n:
+            end = i + _HEADER_V1 + data[i + 1] + _CRC
+            if end > n:
+                break
+            if data[i + 5] == msg_id:
+                found.append((i, end, data[i + 3]))
+        else:
+            i += 1
+            continue
+        count += 1
+        i = end
+    return count, found

@@ -40,7 +40,7 @@ from trisar_fleet.contract.signing import (
     signing_timestamp,
 )
 from trisar_gcs.errors import CommandRejected, CommandTimeout, ConnectTimeout, LinkError
-from trisar_gcs.links.mavframe import split_frames
+from trisar_gcs.links.mavframe import scan_frames, split_frames
 from trisar_gcs.links.transport import MavlinkUrl, Transport
 
 logger = logging.getLogger(__name__)
@@ -361,6 +361,8 @@ class MavlinkLink(Closing):
 
     def _take(self, data: bytes, decoded: frozenset[int] | None = None) -> int:
         decoded = self._decoded if decoded is None else decoded
+        if decoded is _HEARTBEAT_ONLY and self._tlog is None and not self._transport.stream:
+            return self._take_heartbeats(data)
         if self._transport.stream:
             data = self._residual + data
         end = 0
@@ -378,6 +380,17 @@ class MavlinkLink(Closing):
                 self._dispatch(raw, now_s)
         if self._transport.stream:
             self._residual = data[end:][-280:]
+        self.frames_in += count
+        return count
+
+    def _take_heartbeats(self, data: bytes) -> int:
+        """Decode only this vehicle's HEARTBEATs of a datagram (no tlog to feed)."""
+        count, heartbeats = scan_frames(data, mavlink2.MAVLINK_MSG_ID_HEARTBEAT)
+        if heartbeats:
+            now_s = time.monotonic()
+            for start, end, sysid in heartbeats:
+                if self.system_id is None or sysid == self.system_id:
+                    self._dispatch(data[start:end], now_s)
         self.frames_in += count
         return count
 

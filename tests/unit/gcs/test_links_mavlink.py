@@ -16,7 +16,7 @@ from pymavlink.dialects.v20 import common as mav
 from tests.conftest import find_free_port
 from trisar_fleet.contract.personality import FlightMode, Personality
 from trisar_gcs.errors import CommandRejected, CommandTimeout, ConnectTimeout
-from trisar_gcs.links.mavframe import split_frames
+from trisar_gcs.links.mavframe import scan_frames, split_frames
 from trisar_gcs.links.mavlink_link import (
     VELOCITY_ONLY_TYPE_MASK,
     MavlinkLink,
@@ -197,3 +197,49 @@ def test_split_frames_skips_garbage_and_keeps_boundaries() -> None:
     assert data[frames[0].start : frames[0].end] == a
     assert data[frames[1].start : frames[1].end] == b
     assert all(f.system_id == 7 for f in frames)
+
+
+def test_scan_frames_walks_as_split_frames_and_finds_one_id() -> None:
+    v2 = mav.MAVLink(None, 7, 1)
+    v1 = mav.MAVLink(None, 9, 1)
+    v1.WIRE_PROTOCOL_VERSION = "1.0"
+    hb = v2.heartbeat_encode(2, 3, 0, 0, 3).pack(v2)
+    signed = bytearray(v2.command_ack_encode(400, 0).pack(v2))
+    signed[2] |= 0x01  # flagged signed: 13 signature bytes follow the crc, here a fake
+    signed += bytes([0xFE, 0, 0, 7, 1, 0]) + bytes(7)  # v1 heartbeat a walk must step over
+    hb1 = v1.heartbeat_encode(2, 3, 0, 0, 3).pack(v1, force_mavlink1=True)
+    text_frame = v2.statustext_encode(4, b"\xfd\x09hi").pack(v2)
+    data = b"\x00" + hb + bytes(signed) + b"\x13" + hb1 + text_frame + hb + hb[:7]
+    count, found = scan_frames(data, mav.MAVLINK_MSG_ID_HEARTBEAT)
+    frames = list(split_frames(data))
+    assert count == len(frames) == 5
+    assert found == [(f.start, f.end, f.system_id) for f in frames if f.msg_id == 0]
+    assert [sysid for *_, sysid in found] == [7, 9, 7]
+    assert scan_frames(data, mav.MAVLINK_MSG_ID_STATUSTEXT)[1] == [
+        (frames[3].start, frames[3].end, 7)
+    ]
+
+
+def test_liveness_poll_decodes_only_this_vehicles_heartbeats(port: int) -> None:
+    with MavlinkLink(f"udpin:127.0.0.1:{port}", system_id=3) as link:
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        ours, other = mav.MAVLink(None, 3, 1), mav.MAVLink(None, 4, 1)
+        quad, apm = mav.MAV_TYPE_QUADROTOR, mav.MAV_AUTOPILOT_ARDUPILOTMEGA
+
+        def send(*frames: bytes) -> None:
+            sock.sendto(b"".join(frames), ("127.0.0.1", port))
+
+        send(
+            other.heartbeat_encode(quad, apm, 0, 0, 3).pack(other),
+            ours.statustext_encode(4, b"not read for liveness").pack(ours),
+        )
+        assert link.poll(1.0, liveness_only=True) == 2
+        assert link.heartbeat is None and link.statustext_count == 0
+        send(ours.heartbeat_encode(quad, apm, 0, 0, 3).pack(ours))
+        assert link.poll(1.0, liveness_only=True) == 1
+        assert link.heartbeat is not None and link.heartbeat.system_id == 3
+        assert math.isfinite(link.last_heartbeat_s)
+        send(ours.statustext_encode(4, b"read in full").pack(ours))
+        link.poll(1.0)
+        assert link.statustext_count == 1 and link.frames_in == 4
+        sock.close()
