@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any, BinaryIO
 
 from pymavlink.dialects.v20 import common as mavlink2
+from pymavlink.generator.mavcrc import x25crc
 
 from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.errors import ContractError
@@ -607,10 +608,24 @@ class MavlinkLink(Closing):
         )
 
     def send_velocity(self, vel_enu_m_s: Vec3, time_boot_ms: int = 0) -> int:
-        """Send a velocity-only SET_POSITION_TARGET_LOCAL_NED; return its MAVLink header seq."""
+        """Send a velocity-only SET_POSITION_TARGET_LOCAL_NED; return its MAVLink header seq.
+
+        Unsigned, the frame is packed here in one go (velocity_setpoint_frame, the same bytes
+        as pymavlink's): a fleet's setpoints go out every step, one per vehicle.
+        """
         vn, ve, vd = enu_to_ned(vel_enu_m_s)
-        seq = self._mav.seq
-        self._mav.set_position_target_local_ned_send(
+        mav = self._mav
+        seq = mav.seq
+        if not mav.signing.sign_outgoing:
+            target = (self._target(), AUTOPILOT_COMPONENT_ID)
+            frame = velocity_setpoint_frame(seq, time_boot_ms, target, (vn, ve, vd))
+            self._transmit(frame)
+            mav.seq = (seq + 1) % 256
+            mav.total_packets_sent += 1
+            mav.total_bytes_sent += len(frame)
+            self.last_setpoint_seq = seq
+            return seq
+        mav.set_position_target_local_ned_send(
             time_boot_ms & 0xFFFFFFFF,
             self._target(),
             AUTOPILOT_COMPONENT_ID,
@@ -696,6 +711,54 @@ class MavlinkLink(Closing):
         if self._tlog is not None:
             self._tlog.close()
             self._tlog = None
+
+
+_SETPOINT_ID = mavlink2.MAVLINK_MSG_ID_SET_POSITION_TARGET_LOCAL_NED
+_SETPOINT_CRC_EXTRA = bytes([mavlink2.MAVLink_set_position_target_local_ned_message.crc_extra])
+_SETPOINT_HEADER = struct.Struct("<BBBBBBBHB")
+# time_boot_ms, x, y, z, vx, vy, vz, afx, afy, afz, yaw, yaw_rate, type_mask, target system,
+# target component, frame: pymavlink's wire order (largest fields first)
+_SETPOINT_PAYLOAD = struct.Struct("<IfffffffffffHBBB")
+
+
+def velocity_setpoint_frame(
+    seq: int, time_boot_ms: int, target: tuple[int, int], vel_ned_m_s: Vec3
+) -> bytes:
+    """Return the unsigned MAVLink 2 frame of a velocity-only SET_POSITION_TARGET_LOCAL_NED
+    from the ground station (the bytes pymavlink would pack; its last payload byte, the frame
+    LOCAL_NED = 1, is never zero, so the payload is never truncated); target is (system,
+    component)."""
+    vn, ve, vd = vel_ned_m_s
+    payload = _SETPOINT_PAYLOAD.pack(
+        time_boot_ms & 0xFFFFFFFF,
+        0.0,
+        0.0,
+        0.0,
+        vn,
+        ve,
+        vd,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        VELOCITY_ONLY_TYPE_MASK,
+        *target,
+        mavlink2.MAV_FRAME_LOCAL_NED,
+    )
+    header = _SETPOINT_HEADER.pack(
+        0xFD,
+        len(payload),
+        0,
+        0,
+        seq,
+        GCS_SYSTEM_ID,
+        GCS_COMPONENT_ID,
+        _SETPOINT_ID & 0xFFFF,
+        _SETPOINT_ID >> 16,
+    )
+    crc = x25crc(header[1:] + payload + _SETPOINT_CRC_EXTRA).crc
+    return header + payload + struct.pack("<H", crc)
 
 
 def poll_links(links: Sequence[MavlinkLink], *, liveness_only: bool = False) -> None:

@@ -9,6 +9,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from pymavlink import mavutil
 from pymavlink.dialects.v20 import common as mav
@@ -18,11 +19,14 @@ from trisar_fleet.contract.personality import FlightMode, Personality
 from trisar_gcs.errors import CommandRejected, CommandTimeout, ConnectTimeout
 from trisar_gcs.links.mavframe import scan_frames, split_frames
 from trisar_gcs.links.mavlink_link import (
+    GCS_COMPONENT_ID,
+    GCS_SYSTEM_ID,
     VELOCITY_ONLY_TYPE_MASK,
     MavlinkLink,
     arm_command,
     mode_command,
     takeoff_command,
+    velocity_setpoint_frame,
 )
 
 Answer = Callable[[Any], list[tuple[str, dict[str, Any]]]]
@@ -243,3 +247,21 @@ def test_liveness_poll_decodes_only_this_vehicles_heartbeats(port: int) -> None:
         link.poll(1.0)
         assert link.statustext_count == 1 and link.frames_in == 4
         sock.close()
+
+
+def test_velocity_setpoint_frame_is_pymavlinks_frame_byte_for_byte() -> None:
+    enc = mav.MAVLink(None, GCS_SYSTEM_ID, GCS_COMPONENT_ID)
+    rng = np.random.default_rng(5)
+    cases = [(0, 0, (0.0, 0.0, 0.0)), (255, 2**32 + 7, (-0.0, 1e-9, -12.5))]
+    cases += [
+        (int(rng.integers(256)), int(rng.integers(2**32)), tuple(rng.normal(0.0, 8.0, 3)))
+        for _ in range(50)
+    ]
+    for seq, time_ms, (vn, ve, vd) in cases:
+        enc.seq = seq
+        target = (int(rng.integers(1, 256)), 1)
+        expected = enc.set_position_target_local_ned_encode(
+            time_ms & 0xFFFFFFFF, *target, mav.MAV_FRAME_LOCAL_NED, VELOCITY_ONLY_TYPE_MASK,
+            0, 0, 0, vn, ve, vd, 0, 0, 0, 0, 0,
+        ).pack(enc)  # fmt: skip
+        assert velocity_setpoint_frame(seq, time_ms, target, (vn, ve, vd)) == expected
