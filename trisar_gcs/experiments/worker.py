@@ -135,13 +135,18 @@ def run_job(
             error = ""
             break
         except Exception as exc:  # report any episode failure to the runner, keep serving
-            logger.exception("episode %s, attempt %d failed", name, attempt)
-            shutil.rmtree(tmp, ignore_errors=True)
-            error = str(exc) if isinstance(exc, FaultStruck) else repr(exc)
-            fleets.discard()
-            if trigger is not None and trigger.struck_at is not None:
-                if not isinstance(exc, FaultStruck):
+            struck = trigger is not None and trigger.struck_at is not None
+            if isinstance(exc, FaultStruck):  # the planned outcome of a chaos fault
+                logger.warning("episode %s: %s", name, exc)
+                error = str(exc)
+            else:
+                logger.exception("episode %s, attempt %d failed", name, attempt)
+                error = repr(exc)
+                if struck and trigger is not None:
                     error = f"{trigger.describe()}; the episode then failed: {error}"
+            shutil.rmtree(tmp, ignore_errors=True)
+            fleets.discard()
+            if struck:  # a chaos fault would strike again
                 break
     return {
         "name": name,
