@@ -1,0 +1,183 @@
+"""The PSO and the control step against the paper's algorithm written out one particle at a time.
+
+`pso_velocities` is vectorised over agents and particles and only looks for penalties near each
+agent; the reference below is the algorithm as the paper states it, particle by particle, with
+the penalties counted over every other agent and box, drawing from the generator in the order
+the module documents (the P start noises of every agent, then r1 and r2 per iteration, agent and
+particle). Same seed, same draws: the two must pick the same velocities.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from trisar_gcs.control.config import ControlConfig, ControlInput
+from trisar_gcs.control.geometry import BoxArrays
+from trisar_gcs.control.params import AvoidanceParams, PsoParams
+from trisar_gcs.control.pso import (
+    PenaltyPairs,
+    candidate_cost,
+    penalty_reach_m,
+    pso_velocities,
+    target_heading,
+)
+from trisar_gcs.control.repulsion_code import repulsion_code_step
+from trisar_gcs.control.step import control_step, off_step
+
+V_MAX, DT = 15.0, 0.1
+BOXES = BoxArrays.from_corners([((3.0, -5.0, 0.0), (8.0, 5.0, 20.0))])
+
+
+def _clamp(v: np.ndarray) -> np.ndarray:
+    speed = math.sqrt(float(v @ v))
+    return v if speed <= V_MAX else v * (V_MAX / speed)
+
+
+def _reference(
+    pos: np.ndarray, target: np.ndarray, has: np.ndarray, cfg: ControlConfig, seed: int
+) -> np.ndarray:
+    """The paper's PSO, one agent and particle at a time."""
+    pso, d_safe = cfg.pso, cfg.avoidance.d_safe_m
+    rng = np.random.default_rng(seed)
+    owners = [k for k in range(len(pos)) if has[k]]
+    out = np.zeros((len(pos), 3))
+    if not owners:
+        return out
+    noise = rng.normal(0.0, pso.noise_std_m_s, (len(owners), pso.particles, 3))
+    r = rng.random((pso.iterations, 2, len(owners), pso.particles))
+
+    def cost(k: int, v: np.ndarray) -> float:
+        q = pos[k] + v * DT
+        total = float(np.linalg.norm(q - target[k]))
+        if cfg.avoidance.pso_penalties:
+            near = [j for j in range(len(pos)) if j != k and np.linalg.norm(q - pos[j]) < d_safe]
+            lo, hi = cfg.boxes.min_enu_m - d_safe, cfg.boxes.max_enu_m + d_safe
+            boxes = [b for b in range(cfg.boxes.count) if np.all((lo[b] <= q) & (q <= hi[b]))]
+            total += pso.collision_penalty * (len(near) + len(boxes))
+        return total
+
+    for row, k in enumerate(owners):
+        delta = target[k] - pos[k]
+        dist = float(np.linalg.norm(delta))
+        base = delta / dist * min(V_MAX, dist) if dist > 0 else np.zeros(3)
+        vel = [_clamp(base + noise[row, m]) for m in range(pso.particles)]
+        best = [v.copy() for v in vel]
+        best_cost = [cost(k, v) for v in vel]
+        for it in range(pso.iterations):
+            g = best[int(np.argmin(best_cost))]
+            for m in range(pso.particles):
+                r1, r2 = r[it, 0, row, m], r[it, 1, row, m]
+                v = pso.inertia * vel[m] + pso.c1 * r1 * (best[m] - vel[m])
+                vel[m] = _clamp(v + pso.c2 * r2 * (g - vel[m]))
+                c = cost(k, vel[m])
+                if c < best_cost[m]:
+                    best[m], best_cost[m] = vel[m].copy(), c
+        out[k] = best[int(np.argmin(best_cost))]
+    return out
+
+
+SCENES = {
+    "open air": (
+        np.array([[0.0, 0, 10], [40.0, 0, 10], [0.0, 40, 10]]),
+        np.array([[100.0, 0, 10], [40.0, 0.5, 10.2], [0.0, 40, 10]]),
+        np.array([True, True, False]),
+    ),
+    "a neighbour and a box ahead": (
+        np.array([[0.0, 0, 10], [1.0, 2.6, 10], [-1.0, 0, 10], [0.2, -2.0, 10.5]]),
+        np.array([[30.0, 0, 10], [1.0, -30, 10], [-1.0, 0, 10], [30.0, -2, 10]]),
+        np.array([True, True, True, True]),
+    ),
+}
+
+
+@pytest.mark.parametrize("scene", list(SCENES))
+@pytest.mark.parametrize("penalties", [True, False])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_pso_picks_what_the_papers_algorithm_picks(
+    scene: str, penalties: bool, seed: int
+) -> None:
+    pos, target, has = SCENES[scene]
+    pso = PsoParams(particles=8, iterations=6)
+    cfg = ControlConfig(V_MAX, DT, pso, AvoidanceParams(pso_penalties=penalties), BOXES)
+    got = pso_velocities(pos, target, has, cfg, np.random.default_rng(seed))
+    np.testing.assert_allclose(got, _reference(pos, target, has, cfg, seed), atol=1e-9)
+
+
+def test_near_the_target_the_heading_is_the_offset_itself() -> None:
+    base = target_heading(np.zeros((2, 3)), np.array([[0.3, 0.4, 0.0], [0.0, 0.0, -0.2]]), V_MAX)
+    np.testing.assert_allclose(base, [[0.3, 0.4, 0.0], [0.0, 0.0, -0.2]])
+
+
+def test_the_penalty_reach_is_d_safe_plus_one_full_speed_step() -> None:
+    cfg = ControlConfig(12.0, 0.2, PsoParams(), AvoidanceParams(d_safe_m=3.0))
+    assert penalty_reach_m(cfg) == pytest.approx(3.0 + 12.0 * 0.2)
+
+
+def _pairs(pos: list, boxes: BoxArrays) -> tuple[PenaltyPairs, ControlConfig]:
+    cfg = ControlConfig(V_MAX, DT, PsoParams(particles=1), AvoidanceParams(d_safe_m=2.5), boxes)
+    return PenaltyPairs.find(np.array(pos, dtype=float), np.array([0]), cfg), cfg
+
+
+def test_a_neighbour_exactly_d_safe_from_q_is_not_penalised_one_just_inside_is() -> None:
+    pairs, _ = _pairs([[0.0, 0, 0], [3.5, 0, 0]], BoxArrays.from_corners([]))
+    steps = np.array([[[1.0, 0.0, 0.0]], [[1.25, 0.0, 0.0]]])  # q 2.5 m and 2.25 m from it
+    assert pairs.hits(steps[:1], 2.5).tolist() == [[0.0]]
+    assert pairs.hits(steps[1:], 2.5).tolist() == [[1.0]]
+
+
+def test_q_exactly_on_a_box_inflated_by_d_safe_is_penalised() -> None:
+    # The box's west face at x = 3 inflated to x = 0.5: a step of 0.5 m puts q on it.
+    pairs, _ = _pairs([[0.0, 0, 10]], BOXES)
+    assert pairs.hits(np.array([[[0.5, 0.0, 0.0]]]), 2.5).tolist() == [[1.0]]
+    assert pairs.hits(np.array([[[0.25, 0.0, 0.0]]]), 2.5).tolist() == [[0.0]]
+
+
+def test_a_candidates_cost_is_its_distance_to_the_target_plus_a_penalty_per_hit() -> None:
+    # q = (0.5, 0, 10) lies on the inflated box and 2 m from a neighbour: two penalties.
+    pairs, cfg = _pairs([[0.0, 0, 10], [0.5, 2.0, 10]], BOXES)
+    cfg = replace(cfg, pso=PsoParams(particles=1, collision_penalty=7.0))
+    vel = np.array([[[5.0, 0.0, 0.0]]])  # 0.5 m in one step
+    offset = (np.array([0.0, 0, 10]) - np.array([0.5, 4.0, 10]))[None, None, :]
+    assert candidate_cost(vel, offset, pairs, cfg).tolist() == [[pytest.approx(4.0 + 2 * 7.0)]]
+    assert candidate_cost(vel, offset, None, cfg).tolist() == [[pytest.approx(4.0)]]
+
+
+# Two agents 1 m apart (inside d_safe), both holding: repulsion pushes them apart.
+CLOSE = ControlInput(
+    pos_enu_m=np.array([[0.0, 0, 10], [1.0, 0, 10]]),
+    vel_enu_m_s=np.zeros((2, 3)),
+    target_enu_m=np.zeros((2, 3)),
+    has_target=np.array([False, False]),
+)
+
+
+@pytest.mark.parametrize(("repulsion", "penalties"), [(True, False), (False, True), (True, True)])
+def test_the_off_level_switches_every_avoidance_off(repulsion: bool, penalties: bool) -> None:
+    cfg = ControlConfig(V_MAX, DT, PsoParams(), AvoidanceParams(repulsion=True), BOXES)
+    assert np.abs(control_step(*_args(CLOSE), cfg, np.random.default_rng(0))).max() > 0.1
+    flown = replace(cfg, avoidance=AvoidanceParams(repulsion=repulsion, pso_penalties=penalties))
+    assert np.all(off_step(CLOSE, flown, np.random.default_rng(0)) == 0.0)
+
+
+def _args(state: ControlInput) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return state.pos_enu_m, state.target_enu_m, state.has_target
+
+
+def test_the_public_codes_level_keeps_the_pso_penalties_whatever_the_scenario_says() -> None:
+    # An agent heading for a target through a neighbour 2.5 m ahead: with penalties the chosen
+    # q keeps d_safe from it; the scenario's pso_penalties = False does not switch them off.
+    state = ControlInput(
+        pos_enu_m=np.array([[0.0, 0, 10], [3.95, 0, 10]]),
+        vel_enu_m_s=np.zeros((2, 3)),
+        target_enu_m=np.array([[100.0, 0, 10], [3.95, 0, 10]]),
+        has_target=np.array([True, False]),
+    )
+    for penalties in (True, False):
+        cfg = ControlConfig(V_MAX, DT, PsoParams(), AvoidanceParams(pso_penalties=penalties))
+        for seed in range(5):
+            v = repulsion_code_step(state, cfg, np.random.default_rng(seed))
+            assert np.linalg.norm(state.pos_enu_m[0] + v[0] * DT - state.pos_enu_m[1]) >= 2.5

@@ -1,0 +1,67 @@
+"""The shared geometry: boxes as read-only float arrays, inclusive box tests, strict close pairs.
+
+Expected values are worked out by hand on exactly representable coordinates, so that the
+boundaries (a point on an inflated face, a pair exactly the radius apart) are tested as such.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from trisar_gcs.control import geometry
+from trisar_gcs.control.geometry import BoxArrays, close_pairs, inside_boxes
+
+
+def test_boxes_are_read_only_float_arrays_even_from_integer_corners() -> None:
+    boxes = BoxArrays.from_corners([((0, 0, 0), (10, 20, 30)), ((1, 2, 3), (4, 5, 6))])
+    assert boxes.count == 2
+    assert boxes.min_enu_m.dtype == np.float64 and boxes.max_enu_m.dtype == np.float64
+    assert boxes.min_enu_m.shape == (2, 3) and boxes.max_enu_m.tolist()[1] == [4.0, 5.0, 6.0]
+    for array in (boxes.min_enu_m, boxes.max_enu_m):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0, 0] = 99.0
+
+
+def test_a_box_of_no_thickness_is_a_box_and_an_inverted_one_is_refused() -> None:
+    flat = BoxArrays.from_corners([((0.0, 0.0, 5.0), (10.0, 10.0, 5.0))])  # a roof, 0 m tall
+    assert flat.count == 1
+    with pytest.raises(ValueError, match=r"^every box needs max_enu_m >= min_enu_m on each axis$"):
+        BoxArrays.from_corners([((0.0, 0.0, 0.0), (10.0, -1.0, 5.0))])
+
+
+def test_a_point_on_an_inflated_face_is_inside() -> None:
+    boxes = BoxArrays.from_corners([((0.0, 0.0, 0.0), (10.0, 10.0, 10.0))])
+    points = np.array(
+        [[-1.0, 5.0, 5.0], [11.0, 5.0, 5.0], [5.0, 5.0, 11.0], [-1.25, 5.0, 5.0], [5.0, 11.5, 5]]
+    )
+    assert inside_boxes(points, boxes, 1.0)[:, 0].tolist() == [True, True, True, False, False]
+
+
+@pytest.fixture(params=["dense", "sweep"])
+def path(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Run close_pairs on all pairs at once, or on its sort-and-sweep path."""
+    monkeypatch.setattr(geometry, "DENSE_PAIRS_MAX", 1000 if request.param == "dense" else 0)
+    return str(request.param)
+
+
+def test_pairs_exactly_the_radius_apart_are_not_close(path: str) -> None:
+    # 40 agents 2.5 m apart on x; agent 40 is (1.5, 2) from agent 0: 2.5 m (a 3-4-5 triangle)
+    # though only 1.5 m apart along x; agent 41 at (1.5, -1.5) is 2.12 m from 0, and agent 1
+    # at 2.5 m is 2.24 m from 40 and 1.80 m from 41.
+    pos = np.zeros((42, 3))
+    pos[:40, 0] = 2.5 * np.arange(40)
+    pos[40] = (1.5, 2.0, 0.0)
+    pos[41] = (1.5, -1.5, 0.0)
+    i, j = close_pairs(pos, 2.5)
+    assert list(zip(i.tolist(), j.tolist(), strict=True)) == [(0, 41), (1, 40), (1, 41)]
+    assert i.dtype == np.intp and j.dtype == np.intp
+
+
+def test_no_close_pairs_gives_empty_index_arrays(path: str) -> None:
+    pos = np.zeros((40, 3))
+    pos[:, 0] = 10.0 * np.arange(40)
+    i, j = close_pairs(pos, 2.5)
+    assert i.shape == j.shape == (0,)
+    assert i.dtype == np.intp and j.dtype == np.intp
+    assert pos[i].shape == (0, 3)  # usable as indices
