@@ -3,8 +3,9 @@
 DroneKit (dronekit2): `vehicle.version` and `vehicle.capabilities` from AUTOPILOT_VERSION, every
 `send_calibrate_*` answered (COMMAND_ACK and the texts), `reboot()` refused armed and then taken:
 the vehicle comes back disarmed, not armable until it settled again, with its clock restarted.
-MAVProxy (headless, commands on its stdin): `reboot`, seen by a pymavlink link on its --out port
-as the gap and the banner after it.
+MAVProxy (headless, commands on its stdin): `accelcal` answered with Enter at each prompt,
+`magcal start` to its report and MAVProxy's own accept, and `reboot`, all seen by a pymavlink
+link on its --out port.
 """
 
 from __future__ import annotations
@@ -19,10 +20,12 @@ from tests.conftest import find_free_port
 from tests.integration.plan_helpers import until
 from tests.integration.pymavlink_gcs import PymavlinkGcs
 from tests.integration.test_mavproxy_missions import MavproxyConsole
+from trisar_fleet.mavlink.calibration import POSITIONS
 
 dronekit = pytest.importorskip("dronekit")
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
 SPEEDUP = 4.0
+MAG_CAL_SUCCESS = mavlink2.MAG_CAL_SUCCESS
 
 
 class Heard:
@@ -104,7 +107,7 @@ def test_dronekit_version_capabilities_calibrations_and_reboot(fleet) -> None:
         vehicle.close()
 
 
-def test_mavproxy_reboot(fleet, tmp_path: Path) -> None:
+def test_mavproxy_accelcal_magcal_and_reboot(fleet, tmp_path: Path) -> None:
     pytest.importorskip("MAVProxy")
     drone = fleet(count=1, speedup=SPEEDUP).drones[0]
     out_port = find_free_port(socket.SOCK_DGRAM)
@@ -112,14 +115,30 @@ def test_mavproxy_reboot(fleet, tmp_path: Path) -> None:
         watch = PymavlinkGcs("127.0.0.1", out_port)
         try:
             watch.connect(timeout_s=30.0)
-            watch.wait(
-                "up 5 s",
-                lambda: (
-                    watch.last.get("ATTITUDE") is not None
-                    and watch.last["ATTITUDE"].time_boot_ms > 5000
-                ),
-                15.0,
+            # accelcal: MAVProxy answers each "Place vehicle ..." prompt on Enter (COMMAND_ACK).
+            k = len(watch.seen)
+            proxy.send("accelcal")
+            for where in POSITIONS:
+                prompt = f"Place vehicle {where} and press any key."
+                watch.wait_msg("STATUSTEXT", lambda m, p=prompt: m.text == p, 10.0, since=k)
+                k = len(watch.seen)
+                proxy.send("")
+            watch.wait_msg("STATUSTEXT", lambda m: m.text == "Calibration successful", 10.0)
+            # magcal: the report, then MAVProxy's own DO_ACCEPT_MAG_CAL, ACCEPTED.
+            k = len(watch.seen)
+            proxy.send("magcal start")
+            watch.wait_msg(
+                "MAG_CAL_REPORT", lambda m: m.cal_status == MAG_CAL_SUCCESS, 10.0, since=k
             )
+            accept = watch.wait_msg(
+                "COMMAND_ACK",
+                lambda m: m.command == mavlink2.MAV_CMD_DO_ACCEPT_MAG_CAL,
+                10.0,
+                since=k,
+            )
+            assert accept.result == mavlink2.MAV_RESULT_ACCEPTED
+            # reboot: ACCEPTED, the gap, the banner after it.
+            watch.wait("up 5 s", lambda: watch.last["ATTITUDE"].time_boot_ms > 5000, 15.0)
             k = len(watch.seen)
             proxy.send("reboot")
             watch.wait_msg("ATTITUDE", lambda m: m.time_boot_ms < 5000, 15.0, since=k)

@@ -59,6 +59,7 @@ class _MagCal:
     autoreboot: bool
     delay_s: float
     done: bool = False
+    saved: bool = False
     next_progress_s: float = 0.0
 
 
@@ -243,10 +244,13 @@ class Calibrations:
             self._save_mag()
 
     def _save_mag(self) -> None:
+        """Store the offsets (again: accepting an autosaved result is ACCEPTED, as ArduPilot's)."""
         mag = self.mag
+        if mag is None or mag.saved:
+            return
+        mag.saved = True
         self.saved_mag_offsets = MAG_OFFSETS
-        self.mag = None
-        if mag is not None and mag.autoreboot:
+        if mag.autoreboot:
             self._reboot()
 
     # ---- time --------------------------------------------------------------------------------

@@ -102,6 +102,17 @@ def test_compass_without_autosave_waits_for_accept_and_can_reboot() -> None:
     assert rig.cal.saved_mag_offsets is None and rig.reboots == 0
     assert rig.run(accept) == ACCEPTED
     assert rig.cal.saved_mag_offsets is not None and rig.reboots == 1
+    assert rig.run(accept) == ACCEPTED and rig.reboots == 1  # MAVProxy accepts after autosave
+
+
+def test_an_autosaved_compass_may_still_be_accepted_and_a_cancel_forgets_it() -> None:
+    rig = Rig(Personality.ARDUCOPTER)
+    assert rig.run(mavlink2.MAV_CMD_DO_START_MAG_CAL, 0, 1, 1) == ACCEPTED
+    rig.cal.service(MAG_CAL_S + 0.1)
+    assert rig.cal.saved_mag_offsets is not None and rig.reboots == 0
+    assert rig.run(mavlink2.MAV_CMD_DO_ACCEPT_MAG_CAL, 1) == ACCEPTED
+    assert rig.run(mavlink2.MAV_CMD_DO_CANCEL_MAG_CAL) == ACCEPTED
+    assert rig.run(mavlink2.MAV_CMD_DO_ACCEPT_MAG_CAL, 1) == FAILED
 
 
 def test_a_reset_abandons_the_six_point_calibration() -> None:
