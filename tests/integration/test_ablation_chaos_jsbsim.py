@@ -1,8 +1,9 @@
 """Chaos inside a JSBSim study: a drone killed, a drone hung, a link cut; nothing lost or left.
 
-Cheap on purpose: two drones, four episodes of 30 steps on two workers, lockstep, and the runner
-called in-process (no report or figures). SEED's plan at a share of 0.75 faults three of the four
-episodes, one with each fleet fault, and leaves the first worker's first episode clean.
+Cheap on purpose: two drones, four episodes of 30 steps on two workers (the resume on one),
+lockstep, and the runner called in-process (no report or figures). SEED's plan at a share of
+0.75 faults three of the four episodes, one with each fleet fault, and leaves the first worker's
+first episode clean.
 """
 
 from __future__ import annotations
@@ -112,7 +113,8 @@ def test_jsbsim_chaos_loses_no_record_leaves_no_process_and_resume_reruns_the_st
     assert _study_processes(out) == []
     assert "ignored SIGTERM" not in _worker_logs(out)  # the hung drone was continued first
 
-    resumed = run_study(replace(config, chaos=0.0), scenario.sha256, io.StringIO())
+    # The resume on one worker (one fleet for three short episodes costs less than two).
+    resumed = run_study(replace(config, chaos=0.0, jobs=1), scenario.sha256, io.StringIO())
     assert (resumed.skipped, resumed.ran, resumed.failed) == (1, len(plan), [])
     after = _records(out)
     assert set(after) == {j.name for j in jobs} and after[jobs[0].name] == records[jobs[0].name]
