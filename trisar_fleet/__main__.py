@@ -109,13 +109,19 @@ def config_from_args(args: argparse.Namespace, k: int = 0) -> DroneConfig:
     )
 
 
+def _process_name(args: argparse.Namespace) -> str:
+    """Return the log name of the process: drone3, or drones3-22 for several vehicles."""
+    first, last = args.instance + 1, args.instance + args.vehicles_per_process
+    return f"drone{first}" if first == last else f"drones{first}-{last}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one drone until SIGINT or SIGTERM."""
     args = build_parser().parse_args(argv)
     logging.basicConfig(
         level=args.log_level.upper(),
         stream=sys.stderr,
-        format=f"%(asctime)s %(levelname)s drone{args.instance + 1} %(name)s: %(message)s",
+        format=f"%(asctime)s %(levelname)s {_process_name(args)} %(name)s: %(message)s",
     )
     log = logging.getLogger("trisar_fleet")
     try:
