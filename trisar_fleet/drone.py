@@ -343,6 +343,7 @@ class DroneProcess:
         self.bus: Any = None
         self._links = selectors.DefaultSelector()  # every vehicle's socket
         self._selector = selectors.DefaultSelector()  # those and the bus's wake-up
+        self._bus_only = selectors.DefaultSelector()  # the bus's wake-up alone
         try:
             for config in configs:
                 self.drones.append(Drone(config, vehicle_factory))
@@ -356,6 +357,7 @@ class DroneProcess:
             self._selector.register(d.endpoint, selectors.EVENT_READ, d)
         if self.bus is not None:
             self._selector.register(self.bus.wakeup, selectors.EVENT_READ, None)
+            self._bus_only.register(self.bus.wakeup, selectors.EVENT_READ, None)
             for d in self.drones:
                 d.bus = self.bus
         self._radios = [d for d in self.drones if d.endpoint.radio is not None]
@@ -374,7 +376,8 @@ class DroneProcess:
         """Wait for a datagram (unless not `mavlink`) or a bus hand-over, at most timeout_s;
         drain the vehicles whose sockets are readable (and those behind an impaired radio,
         whose delayed deliveries are due by the clock, not by a datagram)."""
-        events = self._selector.select(max(0.0, timeout_s))
+        # Not `mavlink`: a datagram waiting must not end the wait (select is level-triggered).
+        events = (self._selector if mavlink else self._bus_only).select(max(0.0, timeout_s))
         readable = [key.data for key, _ in events if key.data is not None]
         if self.bus is not None:
             self.bus.wakeup.clear()
@@ -527,8 +530,8 @@ class DroneProcess:
 
     def close(self) -> None:
         """Release every vehicle's link and vehicle, then the bus."""
-        self._links.close()
-        self._selector.close()
+        for selector in (self._links, self._selector, self._bus_only):
+            selector.close()
         for d in self.drones:
             d.close()
         if self.bus is not None:
