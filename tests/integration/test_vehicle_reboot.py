@@ -3,8 +3,8 @@
 One ArduCopter drone with a --param-file: the banner on PARAM_REQUEST_LIST, a PARAM_SET written
 to the file, reboots refused while armed (and with an unsupported param 1), then a reboot that
 goes silent, comes back with time_boot_ms restarted, disarmed, settling again, banner sent and
-the parameter kept; a forced reboot while armed. Then the process is restarted on the same file
-(the value is kept) and with --wipe (the default is back).
+the parameter and the mission kept; a forced reboot while armed. Then the process is restarted
+on the same file (the value is kept) and with --wipe (the default is back).
 """
 
 from __future__ import annotations
@@ -14,7 +14,9 @@ from pathlib import Path
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from tests.integration.mission_client import download, fields, upload, waypoint
 from tests.integration.pymavlink_gcs import PymavlinkGcs
+from trisar_fleet.contract.frames import DEFAULT_ORIGIN
 from trisar_fleet.mavlink.reboot import REBOOT_FORCE_MAGIC, REBOOT_SILENT_S
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
@@ -91,6 +93,11 @@ def test_reboot_keeps_parameters_across_reboots_and_restarts(fleet, tmp_path: Pa
         gcs.wait("disarmed", lambda: not gcs.armed(), 5.0)
         assert gcs.command(REBOOT, 2).result == mavlink2.MAV_RESULT_UNSUPPORTED  # shutdown
 
+        lat, lon = DEFAULT_ORIGIN.lat_deg, DEFAULT_ORIGIN.lon_deg
+        plan = [waypoint(lat, lon, 0.0), waypoint(lat + 1e-4, lon, 10.0), waypoint(lat, lon, 12.0)]
+        assert upload(gcs, plan).type == mavlink2.MAV_MISSION_ACCEPTED
+        stored = fields(download(gcs))[1:]  # seq 0 is home, set again at boot
+
         _up_long_enough(gcs)
         k = len(gcs.seen)
         assert gcs.command(REBOOT, 1).result == mavlink2.MAV_RESULT_ACCEPTED
@@ -103,6 +110,7 @@ def test_reboot_keeps_parameters_across_reboots_and_restarts(fleet, tmp_path: Pa
         gcs.wait_msg("STATUSTEXT", lambda m: m.text == "Frame: QUAD/X", 5.0, since=k)  # banner
         assert not gcs.armed() and gcs.mode() == "STABILIZE"
         assert _param(gcs, "RTL_ALT") == 42.0
+        assert fields(download(gcs))[1:] == stored  # the mission is kept too, as in storage
 
         _arm(gcs)  # forced reboot while armed: accepted, comes back disarmed
         _up_long_enough(gcs)

@@ -22,7 +22,7 @@ from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.battery import Battery
 from trisar_fleet.vehicle.fdm import DEFAULT_PHYSICS_HZ, QuadFdm
 from trisar_fleet.vehicle.manual_flight import Gesture
-from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionType
+from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionStore, MissionType
 from trisar_fleet.vehicle.params import ParamTable
 from trisar_fleet.vehicle.rc import RcStyle
 from trisar_fleet.vehicle.types import (
@@ -330,8 +330,16 @@ class Vehicle(Closing):
         self._fcs_version = -1  # the FDM re-init put the XML gains back: apply the params again
 
     def reboot(self) -> None:
-        """Boot the autopilot again where the airframe is (a power cycle; physics runs on)."""
+        """Boot the autopilot again where the airframe is (a power cycle; physics runs on).
+
+        The stored mission, fence and rally lists survive, as in ArduPilot's storage; the
+        mission's progress starts over.
+        """
+        kept = self.autopilot.missions
+        self.autopilot.missions = MissionStore()  # the one boot clears
         self.autopilot.boot(self._sample)
+        self.autopilot.missions = kept
+        self.autopilot.load_mission()
         self._last_sp_event_s = -math.inf
 
     def set_wind(self, wind_enu_m_s: Vec3) -> None:
