@@ -1,9 +1,16 @@
-"""The chaos plan: drawn from the master seed, reproducible, its share honoured, stable under n."""
+"""Chaos: the plan (drawn from the master seed, reproducible, its share honoured, stable under
+n), its trigger, and what the worker makes of a struck episode."""
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
+from pathlib import Path
+
 import pytest
 
+from trisar_gcs.episode.fleet import Fleet
+from trisar_gcs.episode.kinematic import KinematicFleet
 from trisar_gcs.experiments.chaos import (
     FLEET_FAULTS,
     MAX_FAULT_STEP,
@@ -13,6 +20,8 @@ from trisar_gcs.experiments.chaos import (
     chaos_plan,
 )
 from trisar_gcs.experiments.seeds import study_jobs
+from trisar_gcs.experiments.worker import run_job
+from trisar_gcs.mission.scenario import Scenario, default_scenario_path, load_scenario
 
 
 def test_plan_is_reproducible_and_extends_with_the_study() -> None:
@@ -75,3 +84,57 @@ def test_trigger_strikes_the_fleet_once_when_its_step_is_flown() -> None:
 def test_a_fleet_fault_needs_a_fleet_that_takes_it() -> None:
     with pytest.raises(ValueError, match="drone-kill: this backend takes no fleet faults"):
         FaultTrigger(Fault("drone-kill", 2, vehicle=0), object())
+
+
+class _StrikableFleets(_Fleets):
+    """Healthy kinematic fleets that take chaos strikes (and notice nothing of them)."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        super().__init__()
+        self.scenario, self.discarded = scenario, 0
+
+    @contextlib.contextmanager
+    def episode_fleet(self) -> Iterator[Fleet]:
+        with KinematicFleet.for_scenario(self.scenario) as fleet:
+            yield fleet
+
+    def discard(self) -> None:
+        self.discarded += 1
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+def _job(fault: Fault) -> dict:
+    job = study_jobs(3, 1)[0]
+    kind = {"kind": fault.kind, "at_step": fault.at_step, "vehicle": fault.vehicle}
+    return {"variant": job.variant, "index": 0, "seed": job.seed, "name": job.name, "fault": kind}
+
+
+def test_a_struck_episode_is_failed_with_its_reason_not_kept_and_not_retried(
+    tmp_path: Path,
+) -> None:
+    scenario = load_scenario(default_scenario_path())
+    (tmp_path / "episodes").mkdir()
+    fleets = _StrikableFleets(scenario)
+    job = _job(Fault("drone-kill", 3, vehicle=0))
+    answer = run_job(job, scenario, fleets, "kinematic", tmp_path)
+    assert (answer["ok"], answer["attempts"], fleets.discarded) == (False, 1, 1)
+    assert len(fleets.struck) == 1  # once: a retry would strike again
+    assert answer["error"] == (
+        "chaos drone-kill of vehicle 1 at step 3 struck at step 3; "
+        "the ground station did not notice UAV_1"
+    )
+    assert list((tmp_path / "episodes").iterdir()) == []  # no record, no temp dir
+
+
+def test_a_fault_the_episode_ends_before_never_strikes_and_the_episode_is_kept(
+    tmp_path: Path,
+) -> None:
+    scenario = load_scenario(default_scenario_path())
+    (tmp_path / "episodes").mkdir()
+    fleets = _StrikableFleets(scenario)
+    job = _job(Fault("link-cut", scenario.thresholds.max_steps + 1, vehicle=1))
+    answer = run_job(job, scenario, fleets, "kinematic", tmp_path)
+    assert (answer["ok"], fleets.struck, fleets.discarded) == (True, [], 0)
+    assert (tmp_path / "episodes" / job["name"] / "episode.json").is_file()
