@@ -65,6 +65,8 @@ def configs_from_args(args: argparse.Namespace) -> list[DroneConfig]:
     """Return one DroneConfig per vehicle the options describe (typed by the option table)."""
     if args.serial and args.vehicles_per_process > 1:
         raise ValueError("--serial carries one vehicle: use --vehicles-per-process 1")
+    if args.param_file and args.vehicles_per_process > 1 and "{sysid}" not in args.param_file:
+        raise ValueError("--param-file for several vehicles needs {sysid} in its path")
     if args.instance + args.vehicles_per_process - 1 > argtypes.MAX_SYSID - 2:
         raise ValueError(
             f"instances {args.instance}..{args.instance + args.vehicles_per_process - 1} "

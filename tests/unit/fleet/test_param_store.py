@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from trisar_fleet.__main__ import build_parser, config_from_args
+from trisar_fleet.__main__ import build_parser, config_from_args, configs_from_args
 from trisar_fleet.contract.launcher import FleetSpec
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.mavlink.param_file import ParamFile
@@ -131,6 +131,9 @@ def test_fleet_up_refuses_a_shared_param_file_before_starting_anything(
 def test_each_drone_resolves_sysid_in_its_param_file() -> None:
     args = build_parser().parse_args(["--instance", "4", "--param-file", "p/v{sysid}.parm"])
     assert config_from_args(args).param_file == Path("p/v5.parm")
+    two = build_parser().parse_args(["--vehicles-per-process", "2", "--param-file", "p.parm"])
+    with pytest.raises(ValueError, match=r"several vehicles needs \{sysid\}"):
+        configs_from_args(two)
     wipe_alone = build_parser().parse_args(["--wipe"])
     with pytest.raises(ValueError, match="--wipe needs --param-file"):
         config_from_args(wipe_alone)
