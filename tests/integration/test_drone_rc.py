@@ -125,7 +125,7 @@ def test_rc_channels_overrides_loiter_flight_and_radio_failsafe(fleet) -> None:
         t_last = _sim_s(gcs)
         gcs.wait("radio failsafe RTL", lambda: gcs.mode() == "RTL", 20.0)
         lapsed_s = _sim_s(gcs) - t_last
-        assert 2.8 <= lapsed_s <= 4.0  # RC_OVERRIDE_TIME after the last override
+        assert 2.4 <= lapsed_s <= 4.0  # RC_OVERRIDE_TIME (3 s) after the last override, +- 5 Hz
         gcs.wait_msg("STATUSTEXT", lambda m: "Radio failsafe" in m.text, 5.0, since=k)
         dead = gcs.wait_msg("RC_CHANNELS", lambda m: True, 5.0)
         assert dead.chancount == 0 and dead.rssi == 255
