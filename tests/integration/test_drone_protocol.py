@@ -29,11 +29,16 @@ def _param(gcs: PymavlinkGcs, name: str) -> object:
     return gcs.wait_msg("PARAM_VALUE", lambda m: m.param_id == name, 5.0)
 
 
-def test_commands_acks_and_refusals(fleet) -> None:
-    drone = fleet(count=1, speedup=SPEEDUP).drones[0]
+@pytest.mark.parametrize("per_process", [1, 2])
+def test_commands_acks_and_refusals(fleet, per_process: int) -> None:
+    """Also as the second vehicle of a process that runs two, which no client can tell."""
+    launcher = fleet(count=per_process, speedup=SPEEDUP, vehicles_per_process=per_process)
+    drone = launcher.drones[-1]
     gcs = PymavlinkGcs(drone.gcs_host, drone.gcs_port)
     try:
         gcs.connect()
+        me = gcs.conn.target_system
+        assert me == per_process
         # Unknown command: exactly one UNSUPPORTED.
         assert gcs.command(31000, 1).result == mavlink2.MAV_RESULT_UNSUPPORTED
         # Take-off while disarmed: refused, with a STATUSTEXT saying why.
@@ -67,7 +72,7 @@ def test_commands_acks_and_refusals(fleet) -> None:
         k = len(gcs.seen)
         assert gcs.command(511, 30, 50_000).result == mavlink2.MAV_RESULT_ACCEPTED
         gcs.wait_msg("ATTITUDE", lambda m: True, 5.0, since=k)
-        gcs.mav.request_data_stream_send(1, 1, mavlink2.MAV_DATA_STREAM_POSITION, 1, 0)
+        gcs.mav.request_data_stream_send(me, 1, mavlink2.MAV_DATA_STREAM_POSITION, 1, 0)
         gcs.pump(0.5)
         k = len(gcs.seen)
         t1 = gcs.last["ATTITUDE"].time_boot_ms
@@ -82,7 +87,7 @@ def test_commands_acks_and_refusals(fleet) -> None:
             ),
             20.0,
         )
-        gcs.mav.set_mode_send(1, mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 4)
+        gcs.mav.set_mode_send(me, mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 4)
         gcs.wait("GUIDED by SET_MODE", lambda: gcs.mode() == "GUIDED", 5.0)
         before = _acks(gcs, 400)
         assert gcs.command(400, 1).result == mavlink2.MAV_RESULT_ACCEPTED
@@ -96,11 +101,11 @@ def test_commands_acks_and_refusals(fleet) -> None:
         assert gcs.command(176, 1, 7).result == mavlink2.MAV_RESULT_DENIED  # CIRCLE: not flown
         gcs.wait_msg("STATUSTEXT", lambda m: "CIRCLE" in m.text, 5.0, since=k)
         # NAV_TAKEOFF as COMMAND_INT in a relative-altitude frame (position stream back on).
-        gcs.mav.request_data_stream_send(1, 1, mavlink2.MAV_DATA_STREAM_POSITION, 5, 1)
+        gcs.mav.request_data_stream_send(me, 1, mavlink2.MAV_DATA_STREAM_POSITION, 5, 1)
         gcs.wait_msg("GLOBAL_POSITION_INT", lambda m: True, 5.0)
         assert gcs.command(400, 1).result == mavlink2.MAV_RESULT_ACCEPTED
         gcs.mav.command_int_send(
-            1, 1, mavlink2.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 22, 0, 0, 0, 0, 0, 0, 0, 0, 4.0
+            me, 1, mavlink2.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 22, 0, 0, 0, 0, 0, 0, 0, 0, 4.0
         )
         ack = gcs.wait_msg("COMMAND_ACK", lambda m: m.command == 22, 5.0)
         assert ack.result == mavlink2.MAV_RESULT_ACCEPTED
