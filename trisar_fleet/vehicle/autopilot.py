@@ -152,9 +152,13 @@ class Autopilot(AutoFlight, ManualFlight):
         rate, so the vehicle slows smoothly instead of overshooting and coming back.
         """
         self._hold_xy: tuple[float, float] | None = None
-        p = self.params.values["POS_Z_P"]
-        self._z_target = self.nav.pos_enu_m[2] + (self.nav.vel_enu_m_s[2] / p if p > 0 else 0.0)
+        self._z_target = self._stopping_z()
         self._yaw_target = self.yaw_ned_rad
+
+    def _stopping_z(self) -> float:
+        """Return the altitude vz / POS_Z_P ahead, where the P law asks for the current vz."""
+        p = self.params.values["POS_Z_P"]
+        return self.nav.pos_enu_m[2] + (self.nav.vel_enu_m_s[2] / p if p > 0 else 0.0)
 
     # ----- transitions (checked by commands.py) ----------------------------------------------
     def enter_mode(self, mode: FlightMode, why: str = "") -> None:

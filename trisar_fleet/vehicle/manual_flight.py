@@ -90,6 +90,7 @@ class ManualFlight:
         self._rc_failsafe = False
         self._gesture_s = 0.0
         self._pilot_climbing = False
+        self._pilot_climb = 0.0
 
     # ----- the channels ------------------------------------------------------------------------
     def rc_timeout_s(self: Autopilot) -> float:
@@ -194,6 +195,9 @@ class ManualFlight:
         if mode is FlightMode.MANUAL:
             return self._stabilize(sticks)
         climb = manual.climb_rate(sticks.throttle, v["THR_DZ"], v["SPD_MAX_UP"], v["SPD_MAX_DN"])
+        if climb == 0.0 and self._pilot_climb != 0.0:  # the stick is back in the deadzone:
+            self._z_target = self._stopping_z()  # hold where the climb can stop, no overshoot
+        self._pilot_climb = climb
         self._pilot_climbing = climb > 0.0
         if self.landed and climb <= 0.0:
             self._latch_targets()

@@ -52,6 +52,21 @@ def test_alt_hold_leans_and_holds_the_altitude(vehicle: Vehicle) -> None:
     assert down.landed and down.armed
 
 
+def test_the_throttle_takes_off_in_alt_hold_and_holds_at_mid_stick(vehicle: Vehicle) -> None:
+    vehicle.advance_to(vehicle.params.get("ARM_SETTLE_S"))
+    assert vehicle.set_mode(FlightMode.ALT_HOLD) == Accepted()
+    _sticks(vehicle, [1500, 1500, 1000, 1500], 0.5)
+    assert vehicle.arm() == Accepted()
+    idle = _sticks(vehicle, [1500, 1500, 1500, 1500], 2.0)  # mid stick: no climb demand
+    assert idle.landed and idle.armed
+    climbed = _sticks(vehicle, [1500, 1500, 1900, 1500], 3.0)
+    assert not climbed.landed and climbed.pos_enu_m[2] > 3.0
+    _sticks(vehicle, CENTRED, 2.0)
+    a = _sticks(vehicle, CENTRED, 0.1)
+    b = _sticks(vehicle, CENTRED, 3.0)
+    assert abs(b.pos_enu_m[2] - a.pos_enu_m[2]) < 0.3
+
+
 def test_poshold_brakes_and_holds_when_the_sticks_centre(vehicle: Vehicle) -> None:
     _airborne_in(vehicle, FlightMode.POSHOLD)
     _sticks(vehicle, [1700, 1500, 1500, 1500], 2.0)  # roll right: east
