@@ -27,7 +27,7 @@ class FlightMode(enum.Enum):
     POSHOLD = "poshold"  # ArduCopter POSHOLD: sticks to lean angle, brakes and holds when centred
     GUIDED = "guided"  # external velocity setpoints: ArduCopter GUIDED, PX4 OFFBOARD
     TAKEOFF = "takeoff"
-    HOLD = "hold"  # the autopilot's own hold, no sticks: ArduCopter BRAKE, PX4 AUTO.LOITER
+    HOLD = "hold"  # the autopilot's own hold, sticks ignored: ArduCopter BRAKE, PX4 AUTO.LOITER
     LAND = "land"
     RTL = "rtl"
     AUTO = "auto"  # flies the uploaded mission: ArduCopter AUTO, PX4 AUTO.MISSION
@@ -99,7 +99,7 @@ class ModeTable:
 
 ARDUCOPTER_MODES = ModeTable(
     # ArduCopter takes off in GUIDED: NAV_TAKEOFF does not change the reported mode.
-    # LOITER (5) decodes to the stick-flown POSCTL; the autopilot's own HOLD still shows as it.
+    # LOITER (5) is the stick-flown POSCTL; the autopilot's own hold, sticks ignored, is BRAKE.
     encode={
         FlightMode.MANUAL: 0,
         FlightMode.ALT_HOLD: 2,
@@ -107,10 +107,10 @@ ARDUCOPTER_MODES = ModeTable(
         FlightMode.GUIDED: 4,
         FlightMode.TAKEOFF: 4,
         FlightMode.POSCTL: 5,
-        FlightMode.HOLD: 5,
         FlightMode.RTL: 6,
         FlightMode.LAND: 9,
         FlightMode.POSHOLD: 16,
+        FlightMode.HOLD: 17,
     },
     names={
         0: "STABILIZE",
@@ -123,7 +123,7 @@ ARDUCOPTER_MODES = ModeTable(
         16: "POSHOLD",
         17: "BRAKE",
     },
-    aliases={17: FlightMode.HOLD},
+    aliases={},
 )
 
 PX4_MODES = ModeTable(

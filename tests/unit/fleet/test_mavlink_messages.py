@@ -46,7 +46,7 @@ def _builder(personality: Personality) -> MessageBuilder:
         (Personality.ARDUCOPTER, FlightMode.GUIDED, "GUIDED"),
         (Personality.ARDUCOPTER, FlightMode.LAND, "LAND"),
         (Personality.ARDUCOPTER, FlightMode.RTL, "RTL"),
-        (Personality.ARDUCOPTER, FlightMode.HOLD, "LOITER"),
+        (Personality.ARDUCOPTER, FlightMode.HOLD, "BRAKE"),
         (Personality.PX4, FlightMode.GUIDED, "OFFBOARD"),
         (Personality.PX4, FlightMode.HOLD, "LOITER"),
         (Personality.PX4, FlightMode.TAKEOFF, "TAKEOFF"),

@@ -32,13 +32,9 @@ def test_px4_offboard_number() -> None:
     assert PX4_MODES.custom_mode(FlightMode.LAND) == 100925440
 
 
-# Modes that share a number with another: ArduCopter takes off in GUIDED and shows its own hold
-# as LOITER (which, selected, is the stick-flown POSCTL); PX4 has no POSHOLD.
+# Modes that share a number with another: ArduCopter takes off in GUIDED; PX4 has no POSHOLD.
 SHARED_NUMBERS = {
-    Personality.ARDUCOPTER: {
-        FlightMode.TAKEOFF: FlightMode.GUIDED,
-        FlightMode.HOLD: FlightMode.POSCTL,
-    },
+    Personality.ARDUCOPTER: {FlightMode.TAKEOFF: FlightMode.GUIDED},
     Personality.PX4: {FlightMode.POSHOLD: FlightMode.POSCTL},
 }
 
