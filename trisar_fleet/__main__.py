@@ -66,11 +66,6 @@ def configs_from_args(args: argparse.Namespace) -> list[DroneConfig]:
     if args.serial and args.vehicles_per_process > 1:
         raise ValueError("--serial carries one vehicle: use --vehicles-per-process 1")
     if args.param_file and args.vehicles_per_process > 1 and "{sysid}" not in args.param_file:
-        raise ValueError(
-            f"--param-file {args.param_file!r} would be shared by {args.vehicles_per_process} "
-            "vehicles: put {sysid} in it (e.g. params/vehicle{sysid}.parm)"
-        )
-    if args.param_file and args.vehicles_per_process > 1 and "{sysid}" not in args.param_file:
         raise ValueError("--param-file for several vehicles needs {sysid} in its path")
     if args.instance + args.vehicles_per_process - 1 > argtypes.MAX_SYSID - 2:
         raise ValueError(

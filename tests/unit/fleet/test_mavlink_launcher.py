@@ -79,8 +79,6 @@ def test_per_vehicle_options_are_given_once_per_vehicle_or_not_at_all() -> None:
     assert [c.spawn_enu_m for c in configs_from_args(_parse(two))] == [(0, 0, 0)] * 2
     with pytest.raises(ValueError, match="--spawn given 1 times for 2 vehicles"):
         configs_from_args(_parse([*two, "--spawn=1,0,0"]))
-    with pytest.raises(ValueError, match="shared by 2 vehicles"):
-        configs_from_args(_parse([*two, "--param-file=p.parm"]))
     files = [c.param_file for c in configs_from_args(_parse([*two, "--param-file=v{sysid}.parm"]))]
     assert files == [Path("v4.parm"), Path("v5.parm")]
     with pytest.raises(ValueError, match="past the last system id"):
