@@ -7,6 +7,7 @@ is the aviation convention (roll, pitch, yaw of the body in NED), as MAVLink ATT
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from trisar_fleet.contract import _json_wire as wire
@@ -59,6 +60,11 @@ class VehicleTelemetry:
     def decode(cls, payload: bytes) -> VehicleTelemetry:
         """Parse a wire payload; raise ContractError (or SchemaVersionError) if malformed."""
         obj = wire.load(payload, _KIND, TELEMETRY_SCHEMA_VERSION)
+        return _decode_exact(obj) or cls._decode_checked(obj)
+
+    @classmethod
+    def _decode_checked(cls, obj: dict) -> VehicleTelemetry:
+        """Field by field, converting what may be converted, naming the first bad field."""
         return cls(
             vehicle_id=wire.field(obj, "id", _KIND, int),
             sim_time_s=wire.field(obj, "t", _KIND, float),
@@ -72,3 +78,49 @@ class VehicleTelemetry:
             landed=wire.field(obj, "landed", _KIND, bool),
             tick=wire.field(obj, "tick", _KIND, int),
         )
+
+
+def _decode_exact(obj: dict) -> VehicleTelemetry | None:
+    """Return the sample when every field has exactly the type the encoder writes and every
+    vector is finite; None sends it to the field-by-field path (which converts or names the
+    fault). A ground station decodes one sample per vehicle per step: this is a third of it.
+    """
+    try:
+        vid, t, bat, tick = obj["id"], obj["t"], obj["bat"], obj["tick"]
+        mode, armed, landed = obj["mode"], obj["armed"], obj["landed"]
+        pos, vel, acc, rpy = obj["pos"], obj["vel"], obj["acc"], obj["rpy"]
+    except KeyError:
+        return None
+    if not (
+        type(vid) is int
+        and type(tick) is int
+        and type(t) is float
+        and type(bat) is float
+        and type(mode) is str
+        and type(armed) is bool
+        and type(landed) is bool
+        and type(pos) is list
+        and type(vel) is list
+        and type(acc) is list
+        and type(rpy) is list
+        and len(pos) == len(vel) == len(acc) == len(rpy) == 3
+    ):
+        return None
+    values = (*pos, *vel, *acc, *rpy)
+    # a NaN or an infinity anywhere makes the sum non-finite (an overflowing sum of finite
+    # values only costs the slow path)
+    if not all(type(v) is float for v in values) or not math.isfinite(sum(values)):
+        return None
+    return VehicleTelemetry(
+        vid,
+        t,
+        (pos[0], pos[1], pos[2]),
+        (vel[0], vel[1], vel[2]),
+        (acc[0], acc[1], acc[2]),
+        (rpy[0], rpy[1], rpy[2]),
+        bat,
+        mode,
+        armed,
+        landed,
+        tick,
+    )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 
@@ -54,6 +55,33 @@ def test_telemetry_refuses_nan_position() -> None:
     obj["pos"] = [float("nan"), 0.0, 0.0]
     with pytest.raises(ContractError, match="not finite"):
         VehicleTelemetry.decode(json.dumps(obj).encode())
+
+
+def _with(**fields: object) -> bytes:
+    return json.dumps({**json.loads(SAMPLE.encode()), **fields}).encode()
+
+
+@pytest.mark.parametrize(
+    ("fields", "bad"),
+    [
+        ({"id": True}, "id"),
+        ({"tick": 1.0}, "tick"),
+        ({"armed": 1}, "armed"),
+        ({"mode": 4}, "mode"),
+        ({"rpy": [0.0, float("inf"), 0.0]}, "rpy"),
+        ({"vel": [0.0, 0.0]}, "vel"),
+        ({"acc": None}, "acc"),
+    ],
+)
+def test_telemetry_refuses_each_mistyped_field_by_name(fields: dict, bad: str) -> None:
+    with pytest.raises(ContractError, match=rf"vehicle_state\.{bad}"):
+        VehicleTelemetry.decode(_with(**fields))
+
+
+def test_telemetry_takes_integers_where_floats_are_written() -> None:
+    decoded = VehicleTelemetry.decode(_with(t=12, bat=97, pos=[1, -2, 10.5]))
+    assert decoded == replace(SAMPLE, sim_time_s=12.0, battery_pct=97.0)
+    assert all(type(v) is float for v in (*decoded.pos_enu_m, decoded.sim_time_s))
 
 
 def test_clock_tick_round_trip() -> None:
