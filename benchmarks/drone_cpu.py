@@ -343,6 +343,7 @@ def show(results: dict[str, Any]) -> None:
         [
             r["case"],
             r["vehicles"],
+            r.get("hovering", 1),
             r["procs"],
             r.get("start_s", nan),
             r["cpu_pct_vehicle"],
@@ -360,6 +361,7 @@ def show(results: dict[str, Any]) -> None:
         [
             "case",
             "vehicles",
+            "hovering",
             "procs",
             "start-up s",
             "CPU %/vehicle",
