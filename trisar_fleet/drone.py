@@ -381,8 +381,8 @@ class DroneProcess:
         readable = [key.data for key, _ in events if key.data is not None]
         if self.bus is not None:
             self.bus.wakeup.clear()
-        if not mavlink:
-            return
+        if not mavlink:  # what came meanwhile is read now, unwaited (heartbeats, commands)
+            readable = [key.data for key, _ in self._links.select(0.0)]
         for d in readable:
             d.endpoint.drain()
         for d in self._radios:

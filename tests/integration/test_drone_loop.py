@@ -170,6 +170,50 @@ def test_command_right_after_a_lockstep_step_is_answered_without_another_tick(
     assert drone.drones[0].vehicle.sim_time_s == pytest.approx(0.1)  # no tick: time stood still
 
 
+def test_command_is_read_while_ticks_keep_the_drone_in_its_tick_only_wait(
+    drone: DroneProcess, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ticks that name no setpoint (take-off) and come faster than the tick-only window must
+    not leave the socket unread: the command (or a GCS heartbeat) is read on the next tick."""
+    monkeypatch.setattr(drone_module, "TICK_ONLY_WAIT_S", 30.0)  # the window never runs out
+    stop = threading.Event()
+    loop = threading.Thread(target=drone._run_lockstep, args=(stop,), daemon=True)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as gcs:
+        gcs.bind(drone.drones[0].endpoint.config.gcs_address)
+        gcs.settimeout(5.0)
+        loop.start()
+
+        def tick(k: int) -> None:
+            drone.bus.ticks.put(ClockTick(k, 0.1 * (k + 1), {}))
+            drone.bus.wakeup.poke()
+            deadline = time.monotonic() + 5.0
+            while (not drone.bus.states or drone.bus.states[-1].tick < k) and (
+                time.monotonic() < deadline
+            ):
+                time.sleep(0.001)
+
+        try:
+            tick(0)
+            mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
+            msg = mav.command_long_encode(1, 1, 31000, 0, 0, 0, 0, 0, 0, 0, 0)
+            gcs.sendto(bytes(msg.pack(mav)), ("127.0.0.1", drone.drones[0].endpoint.local_port))
+            time.sleep(0.05)  # in the socket before the tick comes
+            tick(1)
+            parser = mavlink2.MAVLink(None)
+            acks: list = []
+            while not acks:  # a socket.timeout (5 s, no tick meanwhile) fails the test
+                acks = [
+                    m
+                    for m in parser.parse_buffer(gcs.recv(4096)) or []
+                    if m.get_type() == "COMMAND_ACK" and m.command == 31000
+                ]
+        finally:
+            stop.set()
+            drone.bus.wakeup.poke()
+            loop.join(timeout=5.0)
+    assert [a.result for a in acks] == [mavlink2.MAV_RESULT_UNSUPPORTED]
+
+
 def test_bad_input_to_one_vehicle_never_disturbs_its_process_mate(free_udp_port: int) -> None:
     """Two vehicles in one realtime loop; vehicle 1's socket gets a seeded flood of garbage,
     mutated frames, NaN setpoints and arm/land commands addressed to vehicle 2. Vehicle 2 sees
