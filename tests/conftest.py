@@ -1,6 +1,8 @@
 """Fixtures every test may use: free ports, unique fleet names, Zenoh endpoints, leak checks.
 
-Nothing here sleeps for synchronisation and nothing uses a fixed port, so tests run in parallel.
+Nothing here sleeps for synchronisation and nothing uses a fixed port, so tests run in parallel
+(pytest-xdist workers, docs/testing.md "Wall time"). A module whose tests share a module-scoped
+fixture runs on one worker, so that fixture (a fleet's eight episodes, a Dask study) is built once.
 """
 
 from __future__ import annotations
@@ -23,6 +25,17 @@ def find_free_port(kind: int = socket.SOCK_DGRAM) -> int:
 def find_free_port_block(count: int, stride: int, kind: int = socket.SOCK_DGRAM) -> int:
     """Return a base port such that base + stride * i is free for every i < count."""
     return free_port_block(count, stride, kind=kind)
+
+
+@pytest.hookimpl(tryfirst=True)  # before xdist turns xdist_group marks into its scheduling groups
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Group the tests of a module that share a module-scoped fixture onto one xdist worker."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:
+            continue
+        if any(d.scope == "module" for defs in info.name2fixturedefs.values() for d in defs):
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
 
 
 @pytest.fixture
