@@ -17,9 +17,9 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from tests.conftest import find_free_port
+from tests.integration.mavproxy import MavproxyConsole
 from tests.integration.plan_helpers import until
 from tests.integration.pymavlink_gcs import PymavlinkGcs
-from tests.integration.test_mavproxy_missions import MavproxyConsole
 from trisar_fleet.mavlink.calibration import POSITIONS
 
 dronekit = pytest.importorskip("dronekit")
