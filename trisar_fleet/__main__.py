@@ -65,6 +65,8 @@ def configs_from_args(args: argparse.Namespace) -> list[DroneConfig]:
     """Return one DroneConfig per vehicle the options describe (typed by the option table)."""
     if args.serial and args.vehicles_per_process > 1:
         raise ValueError("--serial carries one vehicle: use --vehicles-per-process 1")
+    if args.param_file and args.vehicles_per_process > 1 and "{sysid}" not in args.param_file:
+        raise ValueError("--param-file for several vehicles needs {sysid} in its path")
     if args.instance + args.vehicles_per_process - 1 > argtypes.MAX_SYSID - 2:
         raise ValueError(
             f"instances {args.instance}..{args.instance + args.vehicles_per_process - 1} "
@@ -109,13 +111,19 @@ def config_from_args(args: argparse.Namespace, k: int = 0) -> DroneConfig:
     )
 
 
+def _process_name(args: argparse.Namespace) -> str:
+    """Return the log name of the process: drone3, or drones3-22 for several vehicles."""
+    first, last = args.instance + 1, args.instance + args.vehicles_per_process
+    return f"drone{first}" if first == last else f"drones{first}-{last}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one drone until SIGINT or SIGTERM."""
     args = build_parser().parse_args(argv)
     logging.basicConfig(
         level=args.log_level.upper(),
         stream=sys.stderr,
-        format=f"%(asctime)s %(levelname)s drone{args.instance + 1} %(name)s: %(message)s",
+        format=f"%(asctime)s %(levelname)s {_process_name(args)} %(name)s: %(message)s",
     )
     log = logging.getLogger("trisar_fleet")
     try:
