@@ -20,8 +20,8 @@ with fleet size in both process layouts, and realtime setpoint latency and contr
 The host's speed, bare JSBSim on the same model, is measured before and after the lockstep
 episodes: on a shared machine it drifts by tens of percent within minutes.
 
-    python -m benchmarks.episode [--repeats 3] [--sizes 5 10 25 50 100 200] [--max-steps 100]
-                                 [--vehicles-per-process 25] [--no-realtime] [--json]
+    python -m benchmarks.episode [--repeats 3] [--sizes 5 10 25 50 100 200] [--max-steps 60]
+                                 [--vehicles-per-process 20] [--no-realtime] [--json]
 """
 
 from __future__ import annotations
@@ -53,6 +53,7 @@ SEED = 1
 ECHO_RATE_HZ = 50.0
 ECHO_TOL_M_S = 1e-4
 PROBE_SPEED_M_S = 0.2
+REALTIME_STEPS = 150  # 15 s of wall time at 10 Hz for the jitter figures
 
 
 def _config(scenario: Scenario, lockstep: bool = True, per_process: int = 1) -> StackConfig:
@@ -358,16 +359,16 @@ def main() -> None:
     p.add_argument(
         "--vehicles-per-process",
         type=int,
-        default=25,
+        default=20,
         metavar="K",
         help="the second layout of the scaling table: K vehicles per process, beside one per "
-        "process (25; 1 gives only the one-per-process layout)",
+        "process (20; 1 gives only the one-per-process layout)",
     )
     p.add_argument(
         "--max-steps",
         type=int,
-        default=100,
-        help="cut-off of scaling and realtime episodes, steps (100)",
+        default=60,
+        help="cut-off of the scaling episodes, steps (60)",
     )
     p.add_argument(
         "--latency-s",
@@ -382,10 +383,10 @@ def main() -> None:
     before = bare_jsbsim_speedup()
     lockstep = lockstep_episodes(base, args.repeats)
     kinematic = kinematic_episodes(base, args.repeats)
-    scaling = [
+    scaling = [  # both layouts of a size back to back: the host drifts less between them
         lockstep_episodes(scaled_scenario(base, n, args.max_steps), 1, k)
-        for k in layouts
         for n in args.sizes
+        for k in layouts
     ]
     results: dict[str, Any] = {
         "host_reference": {"before": before, "after": bare_jsbsim_speedup()},
@@ -394,7 +395,7 @@ def main() -> None:
         "scaling": scaling,
     }
     if not args.no_realtime:
-        results["realtime"] = realtime_figures(base, min(args.max_steps, 150), args.latency_s)
+        results["realtime"] = realtime_figures(base, REALTIME_STEPS, args.latency_s)
     emit(args.json, results, _show)
 
 
