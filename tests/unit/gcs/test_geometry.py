@@ -32,10 +32,17 @@ def test_a_box_of_no_thickness_is_a_box_and_an_inverted_one_is_refused() -> None
 
 def test_a_point_on_an_inflated_face_is_inside() -> None:
     boxes = BoxArrays.from_corners([((0.0, 0.0, 0.0), (10.0, 10.0, 10.0))])
-    points = np.array(
-        [[-1.0, 5.0, 5.0], [11.0, 5.0, 5.0], [5.0, 5.0, 11.0], [-1.25, 5.0, 5.0], [5.0, 11.5, 5]]
-    )
-    assert inside_boxes(points, boxes, 1.0)[:, 0].tolist() == [True, True, True, False, False]
+    on_faces = [[-1.0, 5, 5], [11.0, 5, 5], [5, -1.0, 5], [5, 11.0, 5], [5, 5, -1.0], [5, 5, 11.0]]
+    beyond = [[-1.25, 5, 5], [11.5, 5, 5], [5, -1.5, 5], [5, 11.25, 5], [5, 5, -2.0], [5, 5, 11.5]]
+    got = inside_boxes(np.array(on_faces + beyond, dtype=float), boxes, 1.0)[:, 0]
+    assert got.tolist() == [True] * 6 + [False] * 6
+    # (..., M): one column per box, for points of any leading shape
+    two = BoxArrays.from_corners([((0.0, 0.0, 0.0), (10.0, 10.0, 10.0)), ((20, 0, 0), (30, 1, 1))])
+    grid = np.array([[[5.0, 5, 5], [25.0, 0.5, 0.5]], [[15.0, 5, 5], [21.0, 1.5, 0]]])
+    assert inside_boxes(grid, two, 0.5).tolist() == [
+        [[True, False], [False, True]],
+        [[False] * 2, [False, True]],
+    ]
 
 
 @pytest.fixture(params=["dense", "sweep"])
