@@ -84,6 +84,9 @@ def _cases() -> list[tuple[np.ndarray, np.ndarray]]:
         scale = rng.choice([0.05, 0.5, 2.0, 8.0])
         x = rng.choice([0.0, 1.0, 2.0]) * c / TAU + rng.normal(size=3) * scale
         out.append((c, x))
+    # just past the cut-off sphere's centre c / tau, moving on: the cone's side is nearest
+    c = np.array([5.0, 0.0, 0.0])
+    out += [(c, c / TAU + np.array([0.1, 0.05, 0.0])), (c, c / TAU + np.array([0.02, 0, 0.01]))]
     return out
 
 
@@ -127,6 +130,16 @@ def test_a_head_on_approach_gets_a_plane_off_the_cone_that_leaves_it(
     assert not _inside_obstacle(c, x + u[0])  # x + u is on the boundary, not in the obstacle
     assert n @ c + BIG_R <= 1e-9  # the normal is the cone's, facing away from agent j
     assert normal[1] == pytest.approx(-n, abs=1e-9)
+
+
+def test_all_but_head_on_at_speed_still_gets_a_unit_normal_off_the_cone() -> None:
+    # Closing at 10 m/s with 5e-10 m/s across the axis: too little to give the side, so the
+    # head-on choice is made; the normal is the cone's all the same.
+    c = np.array([5.0, 0.0, 0.0])
+    u, normal, _ = _pair_plane(c, 2 * c + np.array([0.0, 5e-10, 0.0]))
+    assert np.linalg.norm(normal[0]) == pytest.approx(1.0)
+    assert normal[0] @ c == pytest.approx(-BIG_R)
+    assert np.linalg.norm(u[0]) == pytest.approx(2 * BIG_R)  # depth k R, k = 2
 
 
 @pytest.mark.parametrize("x", [[0.0, 0.0, 0.0], [3.0, 1.0, 0.0], [-4.0, 0.0, 2.0]])
@@ -198,6 +211,7 @@ def test_outside_a_box_the_plane_faces_away_from_its_nearest_point_at_dist_over_
         ((5.0, 9.0, 5.0), (0, 1, 0), 2.0),  # 2 m in from y = 11
         ((5.0, 5.0, 20.5), (0, 0, 1), 0.5),  # 0.5 m below the inflated roof z = 21
         ((5.0, 0.0, 5.0), (0, -1, 0), 1.0),  # 1 m in from y = -1
+        ((9.5, 5.0, 5.0), (1, 0, 0), 1.5),  # 1.5 m in from x = 11
     ],
 )
 def test_inside_a_box_the_plane_leaves_by_the_shallowest_face_within_a_step(
