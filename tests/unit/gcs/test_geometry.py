@@ -72,3 +72,11 @@ def test_no_close_pairs_gives_empty_index_arrays(path: str) -> None:
     assert i.shape == j.shape == (0,)
     assert i.dtype == np.intp and j.dtype == np.intp
     assert pos[i].shape == (0, 3)  # usable as indices
+
+
+def test_the_nearest_point_of_a_box_is_the_point_clipped_to_it_on_every_axis() -> None:
+    boxes = BoxArrays.from_corners([((0.0, 0.0, 0.0), (10.0, 10.0, 10.0))])
+    points = np.array([[-3.0, 5.0, 12.0], [4.0, 6.0, 7.0], [15.0, -2.0, -1.0]])
+    got = geometry.nearest_box_points(points, boxes)
+    assert got.shape == (3, 1, 3)
+    assert got[:, 0].tolist() == [[0.0, 5.0, 10.0], [4.0, 6.0, 7.0], [10.0, 0.0, 0.0]]
