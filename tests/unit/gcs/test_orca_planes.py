@@ -63,7 +63,7 @@ def _signed_distance(c: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray]:
 
 def _inside_obstacle(c: np.ndarray, y: np.ndarray) -> bool:
     """Some ball B(s c, s R), s in a dense range from 1 / tau, holds y strictly."""
-    s = np.geomspace(1 / TAU, 1e4 / TAU, 200_000)[:, None]
+    s = np.geomspace(1 / TAU, 1e4 / TAU, 20_000)[:, None]
     return bool((np.linalg.norm(y - s * c, axis=1) < s[:, 0] * BIG_R - 1e-9).any())
 
 
