@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from trisar_gcs.control.config import ControlConfig, ControlInput
-from trisar_gcs.control.geometry import BoxArrays
+from trisar_gcs.control.geometry import BoxArrays, close_pairs
 from trisar_gcs.control.params import AvoidanceParams, PsoParams
 from trisar_gcs.control.pso import (
     PenaltyPairs,
@@ -25,6 +25,7 @@ from trisar_gcs.control.pso import (
     pso_velocities,
     target_heading,
 )
+from trisar_gcs.control.repulsion import repulsion_velocities
 from trisar_gcs.control.repulsion_code import repulsion_code_step
 from trisar_gcs.control.step import control_step, off_step
 
@@ -181,3 +182,29 @@ def test_the_public_codes_level_keeps_the_pso_penalties_whatever_the_scenario_sa
         for seed in range(5):
             v = repulsion_code_step(state, cfg, np.random.default_rng(seed))
             assert np.linalg.norm(state.pos_enu_m[0] + v[0] * DT - state.pos_enu_m[1]) >= 2.5
+
+
+# ---- The paper's repulsion (k_rep (d_safe - d) / d_safe away from each neighbour and box) ----
+
+REPULSE = AvoidanceParams()  # d_safe 2.5 m, k_rep 3 m/s: 1.8 m/s at 1 m
+NO_BOXES = BoxArrays.from_corners([])
+
+
+def test_a_shared_pair_search_wider_than_d_safe_adds_no_push_for_the_pairs_beyond_it() -> None:
+    pos = np.array([[0.0, 0, 10], [3.0, 0, 10]])  # 3 m apart: a pair for the PSO's 4 m reach
+    near = close_pairs(pos, penalty_reach_m(ControlConfig(V_MAX, DT)))
+    assert near[0].size == 1
+    assert np.all(repulsion_velocities(pos, NO_BOXES, REPULSE, near) == 0.0)
+
+
+def test_a_neighbours_push_and_a_boxs_push_add_up() -> None:
+    # Both agents are 1 m from each other and 1 m south of a box's south face (y = 1).
+    box = BoxArrays.from_corners([((-5.0, 1.0, 0.0), (5.0, 10.0, 20.0))])
+    pos = np.array([[0.0, 0, 10], [1.0, 0, 10]])
+    got = repulsion_velocities(pos, box, REPULSE)
+    np.testing.assert_allclose(got, [[-1.8, -1.8, 0.0], [1.8, -1.8, 0.0]])
+
+
+def test_integer_positions_get_a_float_push() -> None:
+    got = repulsion_velocities(np.array([[0, 0, 10], [1, 0, 10]]), NO_BOXES, REPULSE)
+    np.testing.assert_allclose(got, [[-1.8, 0.0, 0.0], [1.8, 0.0, 0.0]])
