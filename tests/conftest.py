@@ -2,7 +2,8 @@
 
 Nothing here sleeps for synchronisation and nothing uses a fixed port, so tests run in parallel
 (pytest-xdist workers, docs/testing.md "Wall time"). A module whose tests share a module-scoped
-fixture runs on one worker, so that fixture (a fleet's eight episodes, a Dask study) is built once.
+fixture runs on one worker, so that fixture (a fleet's eight episodes, a Dask study) is built once;
+tests marked `long` are handed out first.
 """
 
 from __future__ import annotations
@@ -29,7 +30,12 @@ def find_free_port_block(count: int, stride: int, kind: int = socket.SOCK_DGRAM)
 
 @pytest.hookimpl(tryfirst=True)  # before xdist turns xdist_group marks into its scheduling groups
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Group the tests of a module that share a module-scoped fixture onto one xdist worker."""
+    """Start the `long` tests first, and keep the tests of a module that share a module-scoped
+    fixture on one xdist worker.
+
+    A test of a minute started last would end the run a minute after every other worker is idle.
+    """
+    items.sort(key=lambda item: item.get_closest_marker("long") is None)  # stable: order kept
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         if info is None:

@@ -34,6 +34,7 @@ def _study(out: Path, *where: str) -> list[dict[str, str]]:
     return summary_rows(out)
 
 
+@pytest.mark.long
 def test_jsbsim_study_runs_on_reused_fleets_and_repeats_exactly(tmp_path: Path) -> None:
     first = _study(tmp_path / "a", "--jobs", "1")
     assert len(first) == 4 and all(r["completed"] == "True" for r in first)

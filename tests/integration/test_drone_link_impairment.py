@@ -71,6 +71,7 @@ def test_measured_loss_and_round_trip_match_the_radio_asked_for(fleet) -> None:
     assert min(rtts) >= 0.095
 
 
+@pytest.mark.long
 def test_default_mission_completes_over_a_lossy_slow_radio_in_realtime(tmp_path: Path) -> None:
     radio = "loss=0.1,latency_ms=100"
     out = tmp_path / "lossy"

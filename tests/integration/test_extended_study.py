@@ -26,6 +26,7 @@ def _ablation(out: Path, design: str) -> subprocess.CompletedProcess[str]:
     )
 
 
+@pytest.mark.long
 def test_an_extended_study_flies_every_cell_and_writes_its_tables(tmp_path: Path) -> None:
     out = tmp_path / "ext"
     done = _ablation(out, "extended")

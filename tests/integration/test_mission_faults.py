@@ -130,6 +130,7 @@ def _track(view: FleetView, history: dict[int, list[tuple[str, float]]]) -> None
 FAILSAFE_ENDS = ("rtl", "land", "down")  # a vehicle already on the ground just disarms
 
 
+@pytest.mark.long
 def test_dead_gcs_leaves_vehicles_to_their_failsafes(
     fleet: FleetFactory, zenoh_router: str, fleet_name: str, tmp_path: Path
 ) -> None:

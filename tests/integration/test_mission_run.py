@@ -19,6 +19,7 @@ from trisar_gcs.episode.record import read_record
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
 
 
+@pytest.mark.long
 def test_trisar_run_flies_the_mission_on_jsbsim_in_lockstep(tmp_path: Path) -> None:
     variant = "full"
     out = tmp_path / variant

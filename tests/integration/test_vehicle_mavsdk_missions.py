@@ -152,6 +152,7 @@ async def _goto_offboard_mission(f: Flight) -> None:
     assert (await f.mission.download_mission()).mission_items == []
 
 
+@pytest.mark.long
 def test_mavsdk_goto_offboard_position_and_mission_with_rtl(fleet) -> None:
     asyncio.run(_connected(_url(fleet), _goto_offboard_mission))
 
