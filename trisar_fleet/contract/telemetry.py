@@ -7,6 +7,8 @@ is the aviation convention (roll, pitch, yaw of the body in NED), as MAVLink ATT
 
 from __future__ import annotations
 
+import functools
+import json
 import math
 from dataclasses import dataclass
 
@@ -38,7 +40,7 @@ class VehicleTelemetry:
 
     def encode(self) -> bytes:
         """Return the wire payload."""
-        return wire.dump(
+        return _encode_exact(self) or wire.dump(
             _KIND,
             TELEMETRY_SCHEMA_VERSION,
             {
@@ -78,6 +80,49 @@ class VehicleTelemetry:
             landed=wire.field(obj, "landed", _KIND, bool),
             tick=wire.field(obj, "tick", _KIND, int),
         )
+
+
+_EXACT_LAYOUT = (
+    '{"kind":"%s","v":%d,"id":%d,"t":%s,"pos":[%s,%s,%s],"vel":[%s,%s,%s],"acc":[%s,%s,%s],'
+    '"rpy":[%s,%s,%s],"bat":%s,"mode":%s,"armed":%s,"landed":%s,"tick":%d}'
+)
+_JSON_BOOL = {True: "true", False: "false"}
+_json_str = functools.lru_cache(maxsize=64)(json.dumps)  # a handful of mode names
+
+
+def _encode_exact(t: VehicleTelemetry) -> bytes | None:
+    """Return the payload wire.dump writes, formatted directly, when every field has exactly
+    the type the vehicle fills in and every number is finite (float repr is JSON's); None sends
+    the sample to wire.dump. A drone encodes one sample per vehicle per lockstep tick: this is
+    a fifth of the cost of the general path.
+    """
+    values = (t.sim_time_s, *t.pos_enu_m, *t.vel_enu_m_s, *t.accel_enu_m_s2, *t.attitude_rpy_rad)
+    if not (
+        len(values) == 13
+        and all(type(v) is float for v in values)
+        and type(t.battery_pct) is float
+        and type(t.vehicle_id) is int
+        and type(t.tick) is int
+        and type(t.armed) is bool
+        and type(t.landed) is bool
+        and type(t.mode) is str
+        and math.isfinite(sum(values) + t.battery_pct)
+    ):
+        return None
+    return (
+        _EXACT_LAYOUT
+        % (
+            _KIND,
+            TELEMETRY_SCHEMA_VERSION,
+            t.vehicle_id,
+            *map(float.__repr__, values),
+            float.__repr__(t.battery_pct),
+            _json_str(t.mode),
+            _JSON_BOOL[t.armed],
+            _JSON_BOOL[t.landed],
+            t.tick,
+        )
+    ).encode()
 
 
 def _decode_exact(obj: dict) -> VehicleTelemetry | None:

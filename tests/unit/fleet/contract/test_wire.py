@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from trisar_fleet.contract import keys
@@ -82,6 +83,34 @@ def test_telemetry_takes_integers_where_floats_are_written() -> None:
     decoded = VehicleTelemetry.decode(_with(t=12, bat=97, pos=[1, -2, 10.5]))
     assert decoded == replace(SAMPLE, sim_time_s=12.0, battery_pct=97.0)
     assert all(type(v) is float for v in (*decoded.pos_enu_m, decoded.sim_time_s))
+
+
+def _dumped(t: VehicleTelemetry) -> bytes:
+    """The general JSON path's bytes, which the encoder's direct formatting must equal."""
+    body = {"id": t.vehicle_id, "t": t.sim_time_s, "pos": list(t.pos_enu_m)}
+    body |= {"vel": list(t.vel_enu_m_s), "acc": list(t.accel_enu_m_s2)}
+    body |= {"rpy": list(t.attitude_rpy_rad), "bat": t.battery_pct, "mode": t.mode}
+    body |= {"armed": t.armed, "landed": t.landed, "tick": t.tick}
+    return json.dumps({"kind": "vehicle_state", "v": 1, **body}, separators=(",", ":")).encode()
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {},
+        {"pos_enu_m": (-0.0, 1e-5, 1.2345678901234567e16), "tick": -1},
+        {"vel_enu_m_s": (5e-324, -1.7976931348623157e308, 0.1 + 0.2), "vehicle_id": 255},
+        {"armed": False, "landed": True, "mode": 'odd "mode"\\\n'},
+        {"battery_pct": float("nan")},
+        {"attitude_rpy_rad": (0.0, float("-inf"), 0.0)},
+        {"pos_enu_m": (1, 2, 3), "battery_pct": 97},
+        {"sim_time_s": np.float64(1.25), "vel_enu_m_s": tuple(np.array([0.5, 1.0, 2.0]))},
+        {"vehicle_id": True, "armed": 1},
+    ],
+)
+def test_telemetry_encodes_the_general_json_bytes(change: dict) -> None:
+    sample = replace(SAMPLE, **change)
+    assert sample.encode() == _dumped(sample)
 
 
 def test_clock_tick_round_trip() -> None:
