@@ -372,10 +372,11 @@ class DroneProcess:
 
     # ---- shared pieces -----------------------------------------------------------------------
 
-    def _wait(self, timeout_s: float, mavlink: bool = True) -> None:
+    def _wait(self, timeout_s: float, mavlink: bool = True) -> bool:
         """Wait for a datagram (unless not `mavlink`) or a bus hand-over, at most timeout_s;
         drain the vehicles whose sockets are readable (and those behind an impaired radio,
-        whose delayed deliveries are due by the clock, not by a datagram)."""
+        whose delayed deliveries are due by the clock, not by a datagram). Return True when
+        a socket was readable."""
         # Not `mavlink`: a datagram waiting must not end the wait (select is level-triggered).
         events = (self._selector if mavlink else self._bus_only).select(max(0.0, timeout_s))
         readable = [key.data for key, _ in events if key.data is not None]
@@ -388,6 +389,7 @@ class DroneProcess:
         for d in self._radios:
             if d not in readable:
                 d.endpoint.drain()
+        return bool(readable)
 
     def _sim_control(self) -> list[Drone]:
         """Apply waiting resets and wind; return the vehicles a reset moved back in time."""
@@ -464,30 +466,42 @@ class DroneProcess:
         last_tick_wall = time.monotonic()
         next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
         tick_only_until = 0.0
+        floor_period = 1.0 / self.config.loop_hz
+        next_floor = 0.0
+        unserved = False  # something was read since the vehicles last sent what they owe
         while not stop.is_set() and not self._orphaned():
             pending = not (self.bus.ticks.empty() and self.bus.resets.empty())
             tick_only_s = tick_only_until - time.monotonic()
             if pending:
-                self._wait(0.0)
+                read = self._wait(0.0)
             elif tick_only_s > 0.0:
-                self._wait(tick_only_s, mavlink=False)
+                read = self._wait(tick_only_s, mavlink=False)
             else:
-                self._wait(IDLE_SELECT_S)
+                floor_s = next_floor - time.monotonic()
+                read = self._wait(max(0.0, floor_s) if unserved else IDLE_SELECT_S)
+            unserved = unserved or read
             for d in self._sim_control():
                 d.emit(d.vehicle.state(), -1)
             try:
                 tick = self.bus.ticks.get_nowait()
             except queue.Empty:
+                # Between ticks the wall-clock duties (heartbeat floor, reboot, a command's
+                # mode change in the heartbeat, stats) run at most at the loop rate, as in
+                # realtime: not on every datagram, which in lockstep is mostly each step's
+                # setpoint, read just before its tick (whose step serves every vehicle).
                 now = time.monotonic()
-                for d in self.drones:
-                    d.endpoint.service(d.vehicle.state(), now)  # wall-clock heartbeat floor
-                    d.publish_stats(d.vehicle.sim_time_s, now)
+                if now >= next_floor:
+                    next_floor, unserved = now + floor_period, False
+                    for d in self.drones:
+                        d.endpoint.service(d.vehicle.state(), now)
+                        d.publish_stats(d.vehicle.sim_time_s, now)
                 if now >= next_warn:
                     self._clock_quiet(now - last_tick_wall)
                     next_warn = now + CLOCK_WARN_PERIOD_S
                 continue
             self._step(tick)
             last_tick_wall = time.monotonic()
+            next_floor, unserved = last_tick_wall + floor_period, False
             next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
             tick_only_until = last_tick_wall + TICK_ONLY_WAIT_S
 
