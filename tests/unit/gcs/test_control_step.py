@@ -25,6 +25,7 @@ from trisar_gcs.control.pso import (
     pso_velocities,
     target_heading,
 )
+from trisar_gcs.control.registry import controller
 from trisar_gcs.control.repulsion import repulsion_velocities
 from trisar_gcs.control.repulsion_code import repulsion_code_step
 from trisar_gcs.control.step import control_step, off_step
@@ -208,3 +209,30 @@ def test_a_neighbours_push_and_a_boxs_push_add_up() -> None:
 def test_integer_positions_get_a_float_push() -> None:
     got = repulsion_velocities(np.array([[0, 0, 10], [1, 0, 10]]), NO_BOXES, REPULSE)
     np.testing.assert_allclose(got, [[-1.8, 0.0, 0.0], [1.8, 0.0, 0.0]])
+
+
+# ---- What a caller is told ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("shapes", "message"),
+    [
+        (((2, 3), (1, 3), (2, 3), (2,)), "positions, velocities and targets must all be (N, 3)"),
+        (((2, 3), (2, 3), (2, 3), (3,)), "has_target must be (N,)"),
+    ],
+)
+def test_a_control_input_of_the_wrong_shape_says_which_shape_it_needs(
+    shapes: tuple[tuple[int, ...], ...], message: str
+) -> None:
+    pos, vel, target, has = shapes
+    with pytest.raises(ValueError) as raised:
+        ControlInput(np.zeros(pos), np.zeros(vel), np.zeros(target), np.zeros(has, dtype=bool))
+    assert str(raised.value) == message
+
+
+def test_an_unknown_controller_is_refused_with_the_known_ones_listed() -> None:
+    with pytest.raises(ValueError) as raised:
+        controller("nope")
+    assert (
+        str(raised.value) == "controller 'nope' is not one of off, orca, repulsion, repulsion-code"
+    )
