@@ -27,7 +27,7 @@ from trisar_gcs.control.pso import (
 )
 from trisar_gcs.control.registry import controller
 from trisar_gcs.control.repulsion import repulsion_velocities
-from trisar_gcs.control.repulsion_code import repulsion_code_step
+from trisar_gcs.control.repulsion_code import peer_push, repulsion_code_step, zone_push
 from trisar_gcs.control.step import control_step, off_step
 
 V_MAX, DT = 15.0, 0.1
@@ -236,3 +236,21 @@ def test_an_unknown_controller_is_refused_with_the_known_ones_listed() -> None:
     assert (
         str(raised.value) == "controller 'nope' is not one of off, orca, repulsion, repulsion-code"
     )
+
+
+# ---- The public code's pushes: (N, 3) float arrays whatever the positions' dtype -------------
+
+
+@pytest.mark.parametrize(
+    "boxes",
+    [BoxArrays.from_corners([]), BoxArrays.from_corners([((100.0, 100.0, 0.0), (110, 110, 20))])],
+)
+def test_no_zone_near_gives_a_zero_float_push_per_drone(boxes: BoxArrays) -> None:
+    got = zone_push(np.array([[0, 0, 10], [5, 0, 10], [0, 5, 10]]), boxes, 2.5)
+    assert got.shape == (3, 3) and got.dtype == np.float64 and not got.any()
+
+
+def test_the_peer_push_of_integer_positions_is_a_float_one() -> None:
+    got = peer_push(np.array([[0, 0, 10], [1, 0, 10]]), 2.5)
+    assert got.dtype == np.float64
+    np.testing.assert_allclose(got[:, 0], [-10.0, 10.0])  # min(10, 2 (2.5 / 1)^2)
