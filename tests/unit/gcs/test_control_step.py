@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from trisar_gcs.control.config import ControlConfig, ControlInput
-from trisar_gcs.control.geometry import BoxArrays
+from trisar_gcs.control.geometry import BoxArrays, close_pairs
 from trisar_gcs.control.params import AvoidanceParams, PsoParams
 from trisar_gcs.control.pso import (
     PenaltyPairs,
@@ -25,7 +25,9 @@ from trisar_gcs.control.pso import (
     pso_velocities,
     target_heading,
 )
-from trisar_gcs.control.repulsion_code import repulsion_code_step
+from trisar_gcs.control.registry import controller
+from trisar_gcs.control.repulsion import repulsion_velocities
+from trisar_gcs.control.repulsion_code import peer_push, repulsion_code_step, zone_push
 from trisar_gcs.control.step import control_step, off_step
 
 V_MAX, DT = 15.0, 0.1
@@ -181,3 +183,74 @@ def test_the_public_codes_level_keeps_the_pso_penalties_whatever_the_scenario_sa
         for seed in range(5):
             v = repulsion_code_step(state, cfg, np.random.default_rng(seed))
             assert np.linalg.norm(state.pos_enu_m[0] + v[0] * DT - state.pos_enu_m[1]) >= 2.5
+
+
+# ---- The paper's repulsion (k_rep (d_safe - d) / d_safe away from each neighbour and box) ----
+
+REPULSE = AvoidanceParams()  # d_safe 2.5 m, k_rep 3 m/s: 1.8 m/s at 1 m
+NO_BOXES = BoxArrays.from_corners([])
+
+
+def test_a_shared_pair_search_wider_than_d_safe_adds_no_push_for_the_pairs_beyond_it() -> None:
+    pos = np.array([[0.0, 0, 10], [3.0, 0, 10]])  # 3 m apart: a pair for the PSO's 4 m reach
+    near = close_pairs(pos, penalty_reach_m(ControlConfig(V_MAX, DT)))
+    assert near[0].size == 1
+    assert np.all(repulsion_velocities(pos, NO_BOXES, REPULSE, near) == 0.0)
+
+
+def test_a_neighbours_push_and_a_boxs_push_add_up() -> None:
+    # Both agents are 1 m from each other and 1 m south of a box's south face (y = 1).
+    box = BoxArrays.from_corners([((-5.0, 1.0, 0.0), (5.0, 10.0, 20.0))])
+    pos = np.array([[0.0, 0, 10], [1.0, 0, 10]])
+    got = repulsion_velocities(pos, box, REPULSE)
+    np.testing.assert_allclose(got, [[-1.8, -1.8, 0.0], [1.8, -1.8, 0.0]])
+
+
+def test_integer_positions_get_a_float_push() -> None:
+    got = repulsion_velocities(np.array([[0, 0, 10], [1, 0, 10]]), NO_BOXES, REPULSE)
+    np.testing.assert_allclose(got, [[-1.8, 0.0, 0.0], [1.8, 0.0, 0.0]])
+
+
+# ---- What a caller is told ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("shapes", "message"),
+    [
+        (((2, 3), (1, 3), (2, 3), (2,)), "positions, velocities and targets must all be (N, 3)"),
+        (((2, 3), (2, 3), (2, 3), (3,)), "has_target must be (N,)"),
+    ],
+)
+def test_a_control_input_of_the_wrong_shape_says_which_shape_it_needs(
+    shapes: tuple[tuple[int, ...], ...], message: str
+) -> None:
+    pos, vel, target, has = shapes
+    with pytest.raises(ValueError) as raised:
+        ControlInput(np.zeros(pos), np.zeros(vel), np.zeros(target), np.zeros(has, dtype=bool))
+    assert str(raised.value) == message
+
+
+def test_an_unknown_controller_is_refused_with_the_known_ones_listed() -> None:
+    with pytest.raises(ValueError) as raised:
+        controller("nope")
+    assert (
+        str(raised.value) == "controller 'nope' is not one of off, orca, repulsion, repulsion-code"
+    )
+
+
+# ---- The public code's pushes: (N, 3) float arrays whatever the positions' dtype -------------
+
+
+@pytest.mark.parametrize(
+    "boxes",
+    [BoxArrays.from_corners([]), BoxArrays.from_corners([((100.0, 100.0, 0.0), (110, 110, 20))])],
+)
+def test_no_zone_near_gives_a_zero_float_push_per_drone(boxes: BoxArrays) -> None:
+    got = zone_push(np.array([[0, 0, 10], [5, 0, 10], [0, 5, 10]]), boxes, 2.5)
+    assert got.shape == (3, 3) and got.dtype == np.float64 and not got.any()
+
+
+def test_the_peer_push_of_integer_positions_is_a_float_one() -> None:
+    got = peer_push(np.array([[0, 0, 10], [1, 0, 10]]), 2.5)
+    assert got.dtype == np.float64
+    np.testing.assert_allclose(got[:, 0], [-10.0, 10.0])  # min(10, 2 (2.5 / 1)^2)
