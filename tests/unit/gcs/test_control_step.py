@@ -25,8 +25,9 @@ from trisar_gcs.control.pso import (
     pso_velocities,
     target_heading,
 )
+from trisar_gcs.control.registry import controller
 from trisar_gcs.control.repulsion import repulsion_velocities
-from trisar_gcs.control.repulsion_code import repulsion_code_step
+from trisar_gcs.control.repulsion_code import peer_push, repulsion_code_step, zone_push
 from trisar_gcs.control.step import control_step, off_step
 
 V_MAX, DT = 15.0, 0.1
@@ -208,3 +209,48 @@ def test_a_neighbours_push_and_a_boxs_push_add_up() -> None:
 def test_integer_positions_get_a_float_push() -> None:
     got = repulsion_velocities(np.array([[0, 0, 10], [1, 0, 10]]), NO_BOXES, REPULSE)
     np.testing.assert_allclose(got, [[-1.8, 0.0, 0.0], [1.8, 0.0, 0.0]])
+
+
+# ---- What a caller is told ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("shapes", "message"),
+    [
+        (((2, 3), (1, 3), (2, 3), (2,)), "positions, velocities and targets must all be (N, 3)"),
+        (((2, 3), (2, 3), (2, 3), (3,)), "has_target must be (N,)"),
+    ],
+)
+def test_a_control_input_of_the_wrong_shape_says_which_shape_it_needs(
+    shapes: tuple[tuple[int, ...], ...], message: str
+) -> None:
+    pos, vel, target, has = shapes
+    with pytest.raises(ValueError) as raised:
+        ControlInput(np.zeros(pos), np.zeros(vel), np.zeros(target), np.zeros(has, dtype=bool))
+    assert str(raised.value) == message
+
+
+def test_an_unknown_controller_is_refused_with_the_known_ones_listed() -> None:
+    with pytest.raises(ValueError) as raised:
+        controller("nope")
+    assert (
+        str(raised.value) == "controller 'nope' is not one of off, orca, repulsion, repulsion-code"
+    )
+
+
+# ---- The public code's pushes: (N, 3) float arrays whatever the positions' dtype -------------
+
+
+@pytest.mark.parametrize(
+    "boxes",
+    [BoxArrays.from_corners([]), BoxArrays.from_corners([((100.0, 100.0, 0.0), (110, 110, 20))])],
+)
+def test_no_zone_near_gives_a_zero_float_push_per_drone(boxes: BoxArrays) -> None:
+    got = zone_push(np.array([[0, 0, 10], [5, 0, 10], [0, 5, 10]]), boxes, 2.5)
+    assert got.shape == (3, 3) and got.dtype == np.float64 and not got.any()
+
+
+def test_the_peer_push_of_integer_positions_is_a_float_one() -> None:
+    got = peer_push(np.array([[0, 0, 10], [1, 0, 10]]), 2.5)
+    assert got.dtype == np.float64
+    np.testing.assert_allclose(got[:, 0], [-10.0, 10.0])  # min(10, 2 (2.5 / 1)^2)
