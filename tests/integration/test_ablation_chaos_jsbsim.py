@@ -28,7 +28,7 @@ from trisar_gcs.mission.scenario import (
     load_scenario,
 )
 
-pytestmark = [pytest.mark.integration, pytest.mark.timeout(150)]
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(150), pytest.mark.xdist_group("studies")]
 
 SEED, SHARE, AGENTS = 209, 0.75, 2
 # What the ground station names as the way it lost the struck vehicle, per fault.

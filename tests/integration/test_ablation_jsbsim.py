@@ -12,7 +12,7 @@ import pytest
 from tests.dask_cluster import dask_cluster
 from tests.records import assert_same_study, summary_rows
 
-pytestmark = [pytest.mark.integration, pytest.mark.timeout(300)]
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(300), pytest.mark.xdist_group("studies")]
 
 
 def _study(out: Path, *where: str) -> list[dict[str, str]]:

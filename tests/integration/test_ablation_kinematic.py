@@ -17,7 +17,7 @@ import pytest
 from tests.records import assert_same_study
 from trisar_gcs.experiments.seeds import study_jobs
 
-pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(180), pytest.mark.xdist_group("studies")]
 
 SEED = 4242
 

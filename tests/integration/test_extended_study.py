@@ -13,7 +13,7 @@ import pytest
 from trisar_gcs.experiments.design import EXTENDED_ALLOCATORS, EXTENDED_AVOIDANCE, EXTENDED_CELLS
 from trisar_gcs.experiments.seeds import study_jobs
 
-pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
+pytestmark = [pytest.mark.integration, pytest.mark.timeout(180), pytest.mark.xdist_group("studies")]
 
 SEED = 77
 
