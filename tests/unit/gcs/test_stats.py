@@ -149,6 +149,18 @@ def test_ols_interaction_zero_variance_is_not_defined() -> None:
     assert math.isnan(res.p) and "zero residual variance" in res.note
 
 
+def test_ols_interaction_takes_a_cell_of_one_episode() -> None:
+    """A cell of one episode still fits (its mean is that episode); a missing cell does not."""
+    cells = {**CELL_VALUES, ("ga", "on"): [11.5]}
+    res = stats.ols_interaction(_frame(cells, "y"), "y")
+    m = {k: np.mean(v) for k, v in cells.items()}
+    est = (m["ga", "on"] - m["greedy", "on"]) - (m["ga", "off"] - m["greedy", "off"])
+    assert res.estimate == pytest.approx(est) and math.isfinite(res.p)
+    missing = {k: v for k, v in CELL_VALUES.items() if k != ("ga", "on")}
+    gone = stats.ols_interaction(_frame(missing, "y"), "y")
+    assert math.isnan(gone.estimate) and gone.note == "needs every cell and > 4 episodes"
+
+
 def test_poisson_interaction_is_log_ratio_of_ratios() -> None:
     counts = {
         ("ga", "on"): [1, 2, 0, 1],
@@ -168,17 +180,62 @@ def test_poisson_interaction_is_log_ratio_of_ratios() -> None:
     assert res.p == pytest.approx(2 * sps.norm.sf(abs(est / se)), rel=1e-4)
 
 
+OVERDISPERSED = {
+    ("ga", "on"): [0, 9, 0, 12, 1],
+    ("greedy", "on"): [14, 0, 1, 0, 10],
+    ("ga", "off"): [20, 0, 2, 0, 25],
+    ("greedy", "off"): [0, 30, 1, 15, 0],
+}
+
+
+def _saturated_fit(counts: dict[tuple[str, str], list[int]]) -> tuple[dict, float, float]:
+    """Cell means (every log-link GLM's fit of a saturated 2 x 2), Pearson chi2/df, CT alpha."""
+    means = {k: float(np.mean(v)) for k, v in counts.items()}
+    pairs = [(float(y), means[k]) for k, v in counts.items() for y in v]
+    dispersion = sum((y - mu) ** 2 / mu for y, mu in pairs) / (len(pairs) - 4)
+    alpha = sum((y - mu) ** 2 - y for y, mu in pairs) / sum(mu * mu for _, mu in pairs)
+    return means, dispersion, alpha
+
+
 def test_overdispersed_counts_switch_to_negative_binomial() -> None:
-    counts = {
-        ("ga", "on"): [0, 9, 0, 12, 1],
-        ("greedy", "on"): [14, 0, 1, 0, 10],
-        ("ga", "off"): [20, 0, 2, 0, 25],
-        ("greedy", "off"): [0, 30, 1, 15, 0],
-    }
-    frame = _frame({k: [float(x) for x in v] for k, v in counts.items()}, "v")
+    """NB with the Cameron-Trivedi alpha: the saturated model's estimate, Wald SE and CI by hand."""
+    frame = _frame({k: [float(x) for x in v] for k, v in OVERDISPERSED.items()}, "v")
+    means, dispersion, alpha = _saturated_fit(OVERDISPERSED)
+    assert dispersion > stats.OVERDISPERSION_LIMIT and alpha > stats.MIN_NB_ALPHA
     res = stats.count_interaction(frame, "v")
-    assert res.model.startswith("negative binomial") and "overdispersed" in res.note
-    assert res.ci_low < res.estimate < res.ci_high
+    assert res.model == f"negative binomial GLM (alpha = {alpha:.3g})"
+    assert res.note == f"Poisson overdispersed (Pearson chi2/df = {dispersion:.2f})"
+    est = math.log(means["ga", "on"] / means["greedy", "on"]) - math.log(
+        means["ga", "off"] / means["greedy", "off"]
+    )
+    # var(log mean of a cell) = V(mu) / (n mu^2) = (1 / mu + alpha) / n for NB's V = mu + a mu^2
+    se = math.sqrt(sum((1.0 / mu + alpha) / len(OVERDISPERSED[k]) for k, mu in means.items()))
+    half = sps.norm.ppf(0.975) * se
+    assert res.estimate == pytest.approx(est, rel=1e-6)
+    assert res.ci_low == pytest.approx(est - half, rel=1e-4)
+    assert res.ci_high == pytest.approx(est + half, rel=1e-4)
+    assert res.p == pytest.approx(2 * sps.norm.sf(abs(est / se)), rel=1e-4)
+
+
+def test_overdispersion_just_at_the_limit_stays_poisson() -> None:
+    """Pearson chi2/df at OVERDISPERSION_LIMIT (up to IRLS rounding) keeps the Poisson model."""
+    # two episodes per cell at mu -+ d: chi2 = 4 * 2 d^2 / mu on 8 - 4 df = 1.5 at mu 12, d 3
+    mu, d = 12.0, 3.0
+    cells = {key: [mu - d, mu + d] for key in CELL_VALUES}
+    assert _saturated_fit(cells)[1] == pytest.approx(stats.OVERDISPERSION_LIMIT)
+    res = stats.count_interaction(_frame(cells, "v"), "v")
+    assert res.model == "Poisson GLM" and res.note == ""
+
+
+def test_count_interaction_needs_every_cell_and_more_than_four_episodes() -> None:
+    one_each = {k: [float(i + 1)] for i, k in enumerate(CELL_VALUES)}
+    res = stats.count_interaction(_frame(one_each, "v"), "v")
+    assert math.isnan(res.estimate) and res.note == "needs every cell and > 4 episodes"
+    five = {**one_each, ("ga", "on"): [1.0, 2.0]}
+    assert math.isfinite(stats.count_interaction(_frame(five, "v"), "v").estimate)
+    three_cells = {k: v for k, v in OVERDISPERSED.items() if k != ("ga", "on")}
+    res = stats.count_interaction(_frame(three_cells, "v"), "v")
+    assert math.isnan(res.estimate) and res.model == "Poisson GLM"
 
 
 def test_all_zero_cells_are_regularised_and_said_so() -> None:
