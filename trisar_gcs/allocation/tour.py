@@ -61,6 +61,8 @@ def population_tour_cost(
     the population, one pass over the T genes.
     """
     n_pop, n_tasks = orders.shape
+    if problem.n_agents == 0:  # every task unassigned: nobody to fly a leg from
+        return np.full(n_pop, problem.cost.unassigned_penalty * n_tasks)
     alpha, kappa = agent_factor(problem), task_factor(problem)
     rows = np.arange(n_pop)
     at = np.broadcast_to(problem.agent_pos_enu_m, (n_pop, problem.n_agents, 3)).copy()

@@ -7,17 +7,20 @@ changed without any other unit test noticing; expected values are worked out by 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from trisar_fleet.contract.energy import EnergyModel
-from trisar_gcs.allocation import GaParams
-from trisar_gcs.allocation.ga import evolve, fitness_function
+from trisar_gcs.allocation import GaParams, ga
+from trisar_gcs.allocation.ga import GaAllocator, evolve, fitness_function, swap_mutation
 from trisar_gcs.allocation.ga_tour import GaTourAllocator
 from trisar_gcs.allocation.params import CostParams
 from trisar_gcs.allocation.problem import AllocationProblem
+from trisar_gcs.allocation.registry import make_allocator
+from trisar_gcs.allocation.tour import population_tour_cost
 from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import BoxArrays
 from trisar_gcs.control.params import AvoidanceParams, PsoParams
@@ -367,3 +370,156 @@ def test_cost_parameters_out_of_range_are_refused(fields: dict[str, float], mess
 def test_cost_parameters_at_their_bounds_are_accepted() -> None:
     params = CostParams(rooftop_factor=1e-9, ground_factor=1e-9, unassigned_penalty=0.0)
     assert params.unassigned_penalty == 0.0
+
+
+# ---- ga-tour and the auction at their edges (allocation/ga_tour.py, auction.py) ---------------
+
+
+def _line_problem(n_agents: int) -> AllocationProblem:
+    """Agents at x = 0, 100, ...; three tasks on the x axis; unit factors."""
+    return AllocationProblem(
+        tuple(f"a{i}" for i in range(n_agents)),
+        np.array([[100.0 * i, 0, 0] for i in range(n_agents)]).reshape(n_agents, 3),
+        np.full(n_agents, 100.0),
+        ("t0", "t1", "t2"),
+        np.array([[30.0, 0, 0], [60.0, 0, 0], [80.0, 0, 0]]),
+        np.array([1.0, 1.0, 1.0]),
+        np.array([1.0, 1.0, 1.0]),
+        10.0,
+        CostParams(),
+    )
+
+
+def test_ga_tour_without_agents_leaves_every_task_at_its_penalty() -> None:
+    p = _line_problem(0)
+    got = GaTourAllocator(GaParams(max_generations=2)).allocate(p, np.random.default_rng(0))
+    assert got.assignment == {}
+    assert got.cost == pytest.approx(3 * p.cost.unassigned_penalty)
+
+
+def test_ga_tour_made_without_parameters_runs_the_papers() -> None:
+    assert GaTourAllocator().params == GaParams()
+
+
+def test_the_auction_gives_a_lone_agent_every_task_nearest_first() -> None:
+    got = make_allocator("auction").allocate(_line_problem(1), np.random.default_rng(0))
+    assert got.assignment == {"a0": ("t0", "t1", "t2")}
+
+
+def test_tour_fitness_without_agents_is_every_penalty() -> None:
+    p = _line_problem(0)
+    orders = np.array([[0, 1, 2], [2, 0, 1]])
+    none = np.full((2, 3), -1)
+    got = population_tour_cost(p, orders, none)
+    assert got.tolist() == [3 * p.cost.unassigned_penalty] * 2
+
+
+def test_an_allocation_is_timed_from_its_start() -> None:
+    before = time.perf_counter_ns()
+    got = make_allocator("auction").allocate(_line_problem(2), np.random.default_rng(0))
+    elapsed_ms = (time.perf_counter_ns() - before) / 1e6
+    assert 0.0 < got.time_ms <= elapsed_ms
+
+
+@pytest.mark.parametrize(
+    ("base", "step", "improves"),
+    [(1.0, 1.5e-12, True), (1.0, 0.9e-12, False), (1000.0, 1.5e-9, True), (1000.0, 9e-10, False)],
+)
+def test_the_ga_counts_only_improvements_beyond_its_relative_tolerance(
+    base: float, step: float, improves: bool
+) -> None:
+    """Each generation's children beat the last by `step`: past 1e-12 * max(1, |best|) the GA
+    runs every generation; below it the one-generation stall ends the run at once."""
+    state = {"best": base, "calls": 0}
+
+    def evaluate(orders: np.ndarray) -> np.ndarray:
+        if state["calls"]:
+            state["best"] -= step
+        state["calls"] += 1
+        return np.full(len(orders), state["best"])
+
+    params = GaParams(population=8, max_generations=10, stall_generations=1)
+    _, generations = evolve(np.ones((2, 4)), params, 0.0, np.random.default_rng(0), evaluate)
+    assert generations == (10 if improves else 1)
+
+
+def test_ga_crossover_makes_orders_the_first_population_did_not_have() -> None:
+    """Without mutation, only crossing two different parents makes a new order."""
+    seen: list[set[tuple[int, ...]]] = []
+
+    def evaluate(orders: np.ndarray) -> np.ndarray:
+        seen.append({tuple(o) for o in orders.tolist()})
+        return np.arange(len(orders), dtype=float)
+
+    params = GaParams(
+        population=10, max_generations=3, stall_generations=5, crossover_prob=1.0, mutation_prob=0.0
+    )
+    evolve(np.ones((2, 6)), params, 0.0, np.random.default_rng(3), evaluate)
+    assert set().union(*seen[1:]) - seen[0]
+
+
+def test_swap_mutation_swaps_two_gene_orders() -> None:
+    population = np.tile(np.arange(2), (40, 1))
+    swap_mutation(population, 0.5, np.random.default_rng(0))  # one hit in a row: swapped
+    assert (population[:, 0] == 1).any() and sorted(population[0].tolist()) == [0, 1]
+
+
+def test_the_ga_without_agents_leaves_every_task_at_its_penalty() -> None:
+    p = _line_problem(0)
+    got = GaAllocator(GaParams(max_generations=2)).allocate(p, np.random.default_rng(0))
+    assert got.assignment == {} and got.cost == pytest.approx(3 * p.cost.unassigned_penalty)
+    assert GaAllocator().params == GaParams()
+    three = GaAllocator(GaParams(max_generations=3, stall_generations=5))
+    assert three.allocate(_line_problem(2), np.random.default_rng(0)).generations == 3
+
+
+def test_an_allocation_problem_names_what_is_wrong() -> None:
+    good = _line_problem(2)
+
+    def with_(**change: object) -> AllocationProblem:
+        fields = {f: getattr(good, f) for f in good.__dataclass_fields__}
+        return AllocationProblem(**{**fields, **change})
+
+    with pytest.raises(ValueError, match=r"^battery_pct has shape \(3,\), expected \(2,\)$"):
+        with_(battery_pct=np.ones(3))
+    for name, shape in [("agent_pos_enu_m", "(2, 3)"), ("task_pos_enu_m", "(3, 3)")]:
+        with pytest.raises(
+            ValueError, match=rf"^{name} has shape \(2, 2\), expected \{shape[:-1]}\)$"
+        ):
+            with_(**{name: np.zeros((2, 2))})
+    with pytest.raises(ValueError, match=r"^type_factor has shape \(2,\), expected \(3,\)$"):
+        with_(type_factor=np.ones(2))
+    with pytest.raises(ValueError, match=r"^urgency is not finite$"):
+        with_(urgency=np.array([1.0, math.nan, 1.0]))
+    with pytest.raises(ValueError, match=r"^battery_pct = \[ 50.  100.1\] is outside \[0, 100\]$"):
+        with_(battery_pct=np.array([50.0, 100.1]))
+    with pytest.raises(ValueError, match=r"^battery_pct = .* is outside \[0, 100\]$"):
+        with_(battery_pct=np.array([-0.1, 50.0]))
+    with pytest.raises(ValueError, match=r"^v_max_m_s = 0.0 must be > 0$"):
+        with_(v_max_m_s=0.0)
+    assert with_(battery_pct=np.array([0.0, 100.0])).n_agents == 2  # both bounds are allowed
+    assert with_(v_max_m_s=0.5).v_max_m_s == 0.5
+
+
+@pytest.mark.parametrize("prob", [1.0, 0.5])
+def test_pmx_cut_points_follow_deaps_rule(prob: float, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The segments crossed are DEAP's cxPartialyMatched ones: c1 uniform on 0..T, c2 on
+    0..T-1, bumped past c1 when c2 >= c1, segment [min, max); a pair crosses w.p. prob."""
+    n_genes, n_pairs = 5, 4000
+    masks: list[np.ndarray] = []
+    monkeypatch.setattr(ga, "_pmx_children", lambda keep, give, seg: masks.append(seg) or keep)
+    keep = np.tile(np.arange(n_genes), (2 * n_pairs, 1))
+    ga._pmx_stacked(keep, keep, prob, np.random.default_rng(11))
+    drawn = [(int(m.argmax()), int(m.sum())) if m.any() else None for m in masks[0][:n_pairs]]
+    crossed = [d for d in drawn if d is not None]
+    expected: dict[tuple[int, int], float] = {}
+    for c1 in range(n_genes + 1):
+        for c2 in range(n_genes):
+            lo, hi = sorted((c1, c2 + 1 if c2 >= c1 else c2))
+            if hi > lo:
+                key = (lo, hi - lo)
+                expected[key] = expected.get(key, 0.0) + 1.0 / ((n_genes + 1) * n_genes)
+    share = sum(expected.values())  # draws giving a non-empty segment
+    assert len(crossed) / n_pairs == pytest.approx(prob * share, abs=0.03)
+    for key, p in expected.items():
+        assert crossed.count(key) / len(crossed) == pytest.approx(p / share, abs=0.02), key
