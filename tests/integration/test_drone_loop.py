@@ -89,6 +89,28 @@ def fake_process(port_base: int, count: int = 1) -> DroneProcess:
     )
 
 
+UNKNOWN_COMMAND = 31000  # no handler anywhere: answered COMMAND_ACK UNSUPPORTED
+
+
+def _send_unknown_command(gcs: socket.socket, sysid: int, port: int) -> None:
+    mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
+    msg = mav.command_long_encode(sysid, 1, UNKNOWN_COMMAND, 0, 0, 0, 0, 0, 0, 0, 0)
+    gcs.sendto(bytes(msg.pack(mav)), ("127.0.0.1", port))
+
+
+def _unknown_command_acks(gcs: socket.socket) -> list:
+    """Read datagrams (to gcs's timeout) until one holds ACKs of the unknown command; those."""
+    parser = mavlink2.MAVLink(None)
+    while True:
+        acks = [
+            m
+            for m in parser.parse_buffer(gcs.recv(4096)) or []
+            if m.get_type() == "COMMAND_ACK" and m.command == UNKNOWN_COMMAND
+        ]
+        if acks:
+            return acks
+
+
 @pytest.fixture
 def drone(free_udp_port: int) -> Iterator[DroneProcess]:
     d = fake_process(free_udp_port)
@@ -153,15 +175,8 @@ def test_command_right_after_a_lockstep_step_is_answered_without_another_tick(
             while not drone.bus.states and time.monotonic() < deadline:
                 time.sleep(0.001)
             assert drone.bus.states and drone.bus.states[-1].tick == 0
-            mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
-            msg = mav.command_long_encode(1, 1, 31000, 0, 0, 0, 0, 0, 0, 0, 0)
-            gcs.sendto(bytes(msg.pack(mav)), ("127.0.0.1", drone.drones[0].endpoint.local_port))
-            parser = mavlink2.MAVLink(None)
-            ack = None
-            while ack is None:
-                for m in parser.parse_buffer(gcs.recv(4096)) or []:
-                    if m.get_type() == "COMMAND_ACK" and m.command == 31000:
-                        ack = m
+            _send_unknown_command(gcs, 1, drone.drones[0].endpoint.local_port)
+            ack = _unknown_command_acks(gcs)[0]
         finally:
             stop.set()
             drone.bus.wakeup.poke()
@@ -194,19 +209,10 @@ def test_command_is_read_while_ticks_keep_the_drone_in_its_tick_only_wait(
 
         try:
             tick(0)
-            mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
-            msg = mav.command_long_encode(1, 1, 31000, 0, 0, 0, 0, 0, 0, 0, 0)
-            gcs.sendto(bytes(msg.pack(mav)), ("127.0.0.1", drone.drones[0].endpoint.local_port))
+            _send_unknown_command(gcs, 1, drone.drones[0].endpoint.local_port)
             time.sleep(0.05)  # in the socket before the tick comes
             tick(1)
-            parser = mavlink2.MAVLink(None)
-            acks: list = []
-            while not acks:  # a socket.timeout (5 s, no tick meanwhile) fails the test
-                acks = [
-                    m
-                    for m in parser.parse_buffer(gcs.recv(4096)) or []
-                    if m.get_type() == "COMMAND_ACK" and m.command == 31000
-                ]
+            acks = _unknown_command_acks(gcs)  # a socket.timeout (5 s, no tick) fails the test
         finally:
             stop.set()
             drone.bus.wakeup.poke()
@@ -250,14 +256,8 @@ def test_bad_input_to_one_vehicle_never_disturbs_its_process_mate(free_udp_port:
             deadline = time.monotonic() + 10.0
             while one.endpoint.counters.datagrams < len(flood) and time.monotonic() < deadline:
                 time.sleep(0.01)
-            ping = mav.command_long_encode(2, 1, 31000, 0, 0, 0, 0, 0, 0, 0, 0)
-            gcs.sendto(bytes(ping.pack(mav)), ("127.0.0.1", two.endpoint.local_port))
-            parser = mavlink2.MAVLink(None)
-            ack = None
-            while ack is None:
-                for m in parser.parse_buffer(gcs.recv(4096)) or []:
-                    if m.get_type() == "COMMAND_ACK" and m.command == 31000:
-                        ack = m
+            _send_unknown_command(gcs, 2, two.endpoint.local_port)
+            ack = _unknown_command_acks(gcs)[0]
         finally:
             stop.set()
             loop.join(timeout=5.0)
