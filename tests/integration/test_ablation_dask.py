@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from tests.dask_cluster import Cluster, dask_cluster
+from tests.integration.ablation_cli import kinematic_ablation
 from tests.records import assert_same_study
 from trisar_gcs.cli.main import EXIT_INTERRUPTED
 
@@ -34,21 +34,7 @@ def cluster(tmp_path: Path) -> Iterator[Cluster]:
 
 
 def _ablation(out: Path, episodes: int, *extra: str) -> list[str]:
-    return [
-        sys.executable,
-        "-m",
-        "trisar_gcs.cli.main",
-        "ablation",
-        "--episodes",
-        str(episodes),
-        "--backend",
-        "kinematic",
-        "--seed",
-        str(SEED),
-        "--out",
-        str(out),
-        *extra,
-    ]
+    return kinematic_ablation(out, episodes, SEED, *extra)
 
 
 # Dask's own knob for how long the client waits to (re)connect: 30 s by default, short here

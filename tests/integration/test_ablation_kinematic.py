@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.integration.ablation_cli import kinematic_ablation
 from tests.records import assert_same_study
 from trisar_gcs.experiments.seeds import study_jobs
 
@@ -23,23 +24,7 @@ SEED = 4242
 
 
 def _ablation(out: Path, episodes: int, *extra: str) -> list[str]:
-    return [
-        sys.executable,
-        "-m",
-        "trisar_gcs.cli.main",
-        "ablation",
-        "--episodes",
-        str(episodes),
-        "--jobs",
-        "2",
-        "--backend",
-        "kinematic",
-        "--seed",
-        str(SEED),
-        "--out",
-        str(out),
-        *extra,
-    ]
+    return kinematic_ablation(out, episodes, SEED, "--jobs", "2", *extra)
 
 
 def _run(cmd: list[str]) -> subprocess.CompletedProcess[str]:
