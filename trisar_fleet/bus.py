@@ -91,9 +91,11 @@ class DroneBus(Closing):
         self._wind: SimWind | None = None
         self.bad_payloads = 0
         self._session = open_session(settings)
-        # express: a state goes out at once instead of waiting to be batched (lockstep latency)
+        # Not express: a put then only queues (about 2 us against 36 us for an express one, which
+        # writes to the socket itself), and a process's burst of states leaves in one batch as
+        # soon as Zenoh's tx thread wakes (docs/scaling.md#zenoh).
         self._state_pubs = {
-            i: self._session.declare_publisher(keys.vehicle_state(fleet, i), express=True)
+            i: self._session.declare_publisher(keys.vehicle_state(fleet, i))
             for i in self.vehicle_ids
         }
         self._stats_pubs = {
