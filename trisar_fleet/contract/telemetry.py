@@ -3,20 +3,31 @@
 Versioned: a consumer that meets another TELEMETRY_SCHEMA_VERSION raises SchemaVersionError rather
 than misreading fields. Positions and velocities are local ENU about the mission's origin; attitude
 is the aviation convention (roll, pitch, yaw of the body in NED), as MAVLink ATTITUDE carries it.
+
+The payload is one fixed 144-byte little-endian record (docs/architecture.md#the-state-record):
+a drone encodes, and a ground station decodes, one per vehicle per lockstep tick, so at 200
+vehicles the JSON of schema version 1 cost more than the control step.
 """
 
 from __future__ import annotations
 
 import functools
-import json
 import math
+import struct
 from dataclasses import dataclass
 
-from trisar_fleet.contract import _json_wire as wire
+from trisar_fleet.contract.errors import ContractError, SchemaVersionError
 from trisar_fleet.contract.frames import Vec3
 
-TELEMETRY_SCHEMA_VERSION = 1
+TELEMETRY_SCHEMA_VERSION = 2
 _KIND = "vehicle_state"
+_MAGIC = b"TV"
+_ARMED, _LANDED = 0x01, 0x02
+_MODE_BYTES = 16
+# magic, version, flags, vehicle id, tick, sim time, pos, vel, acc, rpy, battery, mode
+_RECORD = struct.Struct(f"<2sBBIqd3d3d3d3dd{_MODE_BYTES}s")
+TELEMETRY_RECORD_BYTES = _RECORD.size
+_VECTORS = (("pos", 1), ("vel", 4), ("acc", 7), ("rpy", 10))  # offsets in the float run
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,133 +50,77 @@ class VehicleTelemetry:
     tick: int = -1
 
     def encode(self) -> bytes:
-        """Return the wire payload."""
-        return _encode_exact(self) or wire.dump(
-            _KIND,
-            TELEMETRY_SCHEMA_VERSION,
-            {
-                "id": self.vehicle_id,
-                "t": self.sim_time_s,
-                "pos": list(self.pos_enu_m),
-                "vel": list(self.vel_enu_m_s),
-                "acc": list(self.accel_enu_m_s2),
-                "rpy": list(self.attitude_rpy_rad),
-                "bat": self.battery_pct,
-                "mode": self.mode,
-                "armed": self.armed,
-                "landed": self.landed,
-                "tick": self.tick,
-            },
-        )
+        """Return the wire payload; raise ContractError for a field the record cannot hold."""
+        flags = (_ARMED if self.armed else 0) | (_LANDED if self.landed else 0)
+        try:
+            return _RECORD.pack(
+                _MAGIC,
+                TELEMETRY_SCHEMA_VERSION,
+                flags,
+                self.vehicle_id,
+                self.tick,
+                self.sim_time_s,
+                *self.pos_enu_m,
+                *self.vel_enu_m_s,
+                *self.accel_enu_m_s2,
+                *self.attitude_rpy_rad,
+                self.battery_pct,
+                _mode_bytes(self.mode),
+            )
+        except struct.error as exc:
+            msg = f"{_KIND} of vehicle {self.vehicle_id!r} cannot be encoded: {exc}"
+            raise ContractError(msg) from exc
 
     @classmethod
     def decode(cls, payload: bytes) -> VehicleTelemetry:
-        """Parse a wire payload; raise ContractError (or SchemaVersionError) if malformed."""
-        obj = wire.load(payload, _KIND, TELEMETRY_SCHEMA_VERSION)
-        return _decode_exact(obj) or cls._decode_checked(obj)
-
-    @classmethod
-    def _decode_checked(cls, obj: dict) -> VehicleTelemetry:
-        """Field by field, converting what may be converted, naming the first bad field."""
+        """Parse a wire payload; raise ContractError (or SchemaVersionError) naming the fault."""
+        if len(payload) < 3 or payload[:2] != _MAGIC:
+            raise ContractError(f"payload is not a {_KIND} (it does not start with {_MAGIC!r})")
+        if payload[2] != TELEMETRY_SCHEMA_VERSION:
+            raise SchemaVersionError(payload[2], TELEMETRY_SCHEMA_VERSION)
+        if len(payload) != _RECORD.size:
+            raise ContractError(f"{_KIND} payload is {len(payload)} bytes, not {_RECORD.size}")
+        _, _, flags, vid, tick, *floats, bat, mode = _RECORD.unpack(payload)
+        if flags & ~(_ARMED | _LANDED):
+            raise ContractError(f"{_KIND}.flags = {flags:#04x} has bits other than armed, landed")
+        if not math.isfinite(sum(floats, -floats[0])):  # one check for the twelve, mostly
+            _check_finite(floats)
         return cls(
-            vehicle_id=wire.field(obj, "id", _KIND, int),
-            sim_time_s=wire.field(obj, "t", _KIND, float),
-            pos_enu_m=wire.vec3(obj, "pos", _KIND),
-            vel_enu_m_s=wire.vec3(obj, "vel", _KIND),
-            accel_enu_m_s2=wire.vec3(obj, "acc", _KIND),
-            attitude_rpy_rad=wire.vec3(obj, "rpy", _KIND),
-            battery_pct=wire.field(obj, "bat", _KIND, float),
-            mode=wire.field(obj, "mode", _KIND, str),
-            armed=wire.field(obj, "armed", _KIND, bool),
-            landed=wire.field(obj, "landed", _KIND, bool),
-            tick=wire.field(obj, "tick", _KIND, int),
+            vid,
+            floats[0],
+            (floats[1], floats[2], floats[3]),
+            (floats[4], floats[5], floats[6]),
+            (floats[7], floats[8], floats[9]),
+            (floats[10], floats[11], floats[12]),
+            bat,
+            _mode_text(mode),
+            bool(flags & _ARMED),
+            bool(flags & _LANDED),
+            tick,
         )
 
 
-_EXACT_LAYOUT = (
-    '{"kind":"%s","v":%d,"id":%d,"t":%s,"pos":[%s,%s,%s],"vel":[%s,%s,%s],"acc":[%s,%s,%s],'
-    '"rpy":[%s,%s,%s],"bat":%s,"mode":%s,"armed":%s,"landed":%s,"tick":%d}'
-)
-_JSON_BOOL = {True: "true", False: "false"}
-_json_str = functools.lru_cache(maxsize=64)(json.dumps)  # a handful of mode names
+@functools.lru_cache(maxsize=64)  # a handful of mode names
+def _mode_bytes(mode: str) -> bytes:
+    """Return the mode field: ASCII, at most 16 bytes, no NUL (the padding)."""
+    if not (isinstance(mode, str) and mode.isascii() and 0 < len(mode) <= _MODE_BYTES):
+        raise ContractError(f"{_KIND}.mode = {mode!r} is not 1-{_MODE_BYTES} ASCII characters")
+    if "\0" in mode:
+        raise ContractError(f"{_KIND}.mode = {mode!r} holds a NUL, the record's padding")
+    return mode.encode("ascii")
 
 
-def _encode_exact(t: VehicleTelemetry) -> bytes | None:
-    """Return the payload wire.dump writes, formatted directly, when every field has exactly
-    the type the vehicle fills in and every number is finite (float repr is JSON's); None sends
-    the sample to wire.dump. A drone encodes one sample per vehicle per lockstep tick: this is
-    a fifth of the cost of the general path.
-    """
-    values = (t.sim_time_s, *t.pos_enu_m, *t.vel_enu_m_s, *t.accel_enu_m_s2, *t.attitude_rpy_rad)
-    if not (
-        len(values) == 13
-        and all(type(v) is float for v in values)
-        and type(t.battery_pct) is float
-        and type(t.vehicle_id) is int
-        and type(t.tick) is int
-        and type(t.armed) is bool
-        and type(t.landed) is bool
-        and type(t.mode) is str
-        and math.isfinite(sum(values) + t.battery_pct)
-    ):
-        return None
-    return (
-        _EXACT_LAYOUT
-        % (
-            _KIND,
-            TELEMETRY_SCHEMA_VERSION,
-            t.vehicle_id,
-            *map(float.__repr__, values),
-            float.__repr__(t.battery_pct),
-            _json_str(t.mode),
-            _JSON_BOOL[t.armed],
-            _JSON_BOOL[t.landed],
-            t.tick,
-        )
-    ).encode()
+def _mode_text(field: bytes) -> str:
+    text = field.rstrip(b"\0")
+    if not text or b"\0" in text or not text.isascii():
+        raise ContractError(f"{_KIND}.mode = {field!r} is not 1-{_MODE_BYTES} ASCII characters")
+    return text.decode("ascii")
 
 
-def _decode_exact(obj: dict) -> VehicleTelemetry | None:
-    """Return the sample when every field has exactly the type the encoder writes and every
-    vector is finite; None sends it to the field-by-field path (which converts or names the
-    fault). A ground station decodes one sample per vehicle per step: this is a third of it.
-    """
-    try:
-        vid, t, bat, tick = obj["id"], obj["t"], obj["bat"], obj["tick"]
-        mode, armed, landed = obj["mode"], obj["armed"], obj["landed"]
-        pos, vel, acc, rpy = obj["pos"], obj["vel"], obj["acc"], obj["rpy"]
-    except KeyError:
-        return None
-    if not (
-        type(vid) is int
-        and type(tick) is int
-        and type(t) is float
-        and type(bat) is float
-        and type(mode) is str
-        and type(armed) is bool
-        and type(landed) is bool
-        and type(pos) is list
-        and type(vel) is list
-        and type(acc) is list
-        and type(rpy) is list
-        and len(pos) == len(vel) == len(acc) == len(rpy) == 3
-    ):
-        return None
-    values = (*pos, *vel, *acc, *rpy)
-    # a NaN or an infinity anywhere makes the sum non-finite (an overflowing sum of finite
-    # values only costs the slow path)
-    if not all(type(v) is float for v in values) or not math.isfinite(sum(values)):
-        return None
-    return VehicleTelemetry(
-        vid,
-        t,
-        (pos[0], pos[1], pos[2]),
-        (vel[0], vel[1], vel[2]),
-        (acc[0], acc[1], acc[2]),
-        (rpy[0], rpy[1], rpy[2]),
-        bat,
-        mode,
-        armed,
-        landed,
-        tick,
-    )
+def _check_finite(floats: list[float]) -> None:
+    """Raise naming the first vector with a NaN or an infinity (a sum of large finite values
+    overflows too, and passes here)."""
+    for name, start in _VECTORS:
+        vector = tuple(floats[start : start + 3])
+        if not all(math.isfinite(x) for x in vector):
+            raise ContractError(f"{_KIND}.{name} = {vector!r} is not finite")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import struct
 from dataclasses import replace
 
 import numpy as np
@@ -13,7 +14,7 @@ from trisar_fleet.contract.errors import ContractError, SchemaVersionError
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import gcs_port, system_id
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind, VehicleStart
-from trisar_fleet.contract.telemetry import VehicleTelemetry
+from trisar_fleet.contract.telemetry import TELEMETRY_RECORD_BYTES, VehicleTelemetry
 from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
 
 SAMPLE = VehicleTelemetry(
@@ -35,82 +36,126 @@ def test_telemetry_round_trip() -> None:
     assert VehicleTelemetry.decode(SAMPLE.encode()) == SAMPLE
 
 
+def test_telemetry_record_layout_is_the_documented_one() -> None:
+    """docs/architecture.md#the-state-record: 144 bytes, little-endian, at these offsets."""
+    payload = SAMPLE.encode()
+    assert len(payload) == TELEMETRY_RECORD_BYTES == 144
+    assert payload[:4] == b"TV\x02\x01"  # magic, version 2, flags: armed
+    assert struct.unpack_from("<Iq", payload, 4) == (3, 123)
+    floats = struct.unpack_from("<14d", payload, 16)
+    assert floats == (12.3, 1.0, -2.0, 10.5, 0.1, 0.2, -0.3, 0.0, 0.0, 0.01, 0.01, -0.02, 1.5, 97.5)
+    assert payload[128:] == b"guided".ljust(16, b"\0")
+    landed = replace(SAMPLE, armed=False, landed=True).encode()
+    assert landed[3] == 0x02
+
+
 @pytest.mark.parametrize(
     "payload",
-    [b"", b"\xff\xfe", b"[]", b'{"kind":"vehicle_state","v":1}', b"not json at all"],
+    [
+        b"",
+        b"\xff\xfe",
+        b"[]",
+        b'{"kind":"vehicle_state","v":1}',
+        b"not json at all",
+        SAMPLE.encode()[:-1],
+        SAMPLE.encode() + b"\0",
+    ],
 )
 def test_telemetry_refuses_garbage(payload: bytes) -> None:
     with pytest.raises(ContractError):
         VehicleTelemetry.decode(payload)
 
 
-def test_telemetry_refuses_other_version() -> None:
-    obj = json.loads(SAMPLE.encode())
-    obj["v"] = 99
-    with pytest.raises(SchemaVersionError, match="99"):
-        VehicleTelemetry.decode(json.dumps(obj).encode())
+@pytest.mark.parametrize("version", [1, 3, 99])
+def test_telemetry_refuses_other_version(version: int) -> None:
+    payload = bytearray(SAMPLE.encode())
+    payload[2] = version
+    with pytest.raises(SchemaVersionError, match=f"version {version} is not 2"):
+        VehicleTelemetry.decode(bytes(payload) + b"longer in another version")
 
 
-def test_telemetry_refuses_nan_position() -> None:
-    obj = json.loads(SAMPLE.encode())
-    obj["pos"] = [float("nan"), 0.0, 0.0]
-    with pytest.raises(ContractError, match="not finite"):
-        VehicleTelemetry.decode(json.dumps(obj).encode())
-
-
-def _with(**fields: object) -> bytes:
-    return json.dumps({**json.loads(SAMPLE.encode()), **fields}).encode()
+def _patched(offset: int, fmt: str, *values: object) -> bytes:
+    payload = bytearray(SAMPLE.encode())
+    struct.pack_into(fmt, payload, offset, *values)
+    return bytes(payload)
 
 
 @pytest.mark.parametrize(
-    ("fields", "bad"),
+    ("offset", "value", "bad"),
     [
-        ({"id": True}, "id"),
-        ({"tick": 1.0}, "tick"),
-        ({"armed": 1}, "armed"),
-        ({"mode": 4}, "mode"),
-        ({"rpy": [0.0, float("inf"), 0.0]}, "rpy"),
-        ({"vel": [0.0, 0.0]}, "vel"),
-        ({"acc": None}, "acc"),
+        (24, float("nan"), "pos"),
+        (56, float("inf"), "vel"),
+        (88, float("-inf"), "acc"),
+        (104, float("nan"), "rpy"),
     ],
 )
-def test_telemetry_refuses_each_mistyped_field_by_name(fields: dict, bad: str) -> None:
+def test_telemetry_refuses_each_non_finite_vector_by_name(
+    offset: int, value: float, bad: str
+) -> None:
+    with pytest.raises(ContractError, match=rf"vehicle_state\.{bad} = .* is not finite"):
+        VehicleTelemetry.decode(_patched(offset, "<d", value))
+
+
+@pytest.mark.parametrize(
+    ("offset", "fmt", "value", "bad"),
+    [
+        (3, "<B", 0x04, "flags"),
+        (128, "<16s", b"", "mode"),
+        (128, "<16s", b"gu\0ded", "mode"),
+        (128, "<16s", "gü".encode(), "mode"),
+    ],
+)
+def test_telemetry_refuses_bad_flags_and_modes_by_name(
+    offset: int, fmt: str, value: object, bad: str
+) -> None:
     with pytest.raises(ContractError, match=rf"vehicle_state\.{bad}"):
-        VehicleTelemetry.decode(_with(**fields))
-
-
-def test_telemetry_takes_integers_where_floats_are_written() -> None:
-    decoded = VehicleTelemetry.decode(_with(t=12, bat=97, pos=[1, -2, 10.5]))
-    assert decoded == replace(SAMPLE, sim_time_s=12.0, battery_pct=97.0)
-    assert all(type(v) is float for v in (*decoded.pos_enu_m, decoded.sim_time_s))
-
-
-def _dumped(t: VehicleTelemetry) -> bytes:
-    """The general JSON path's bytes, which the encoder's direct formatting must equal."""
-    body = {"id": t.vehicle_id, "t": t.sim_time_s, "pos": list(t.pos_enu_m)}
-    body |= {"vel": list(t.vel_enu_m_s), "acc": list(t.accel_enu_m_s2)}
-    body |= {"rpy": list(t.attitude_rpy_rad), "bat": t.battery_pct, "mode": t.mode}
-    body |= {"armed": t.armed, "landed": t.landed, "tick": t.tick}
-    return json.dumps({"kind": "vehicle_state", "v": 1, **body}, separators=(",", ":")).encode()
+        VehicleTelemetry.decode(_patched(offset, fmt, value))
 
 
 @pytest.mark.parametrize(
     "change",
     [
-        {},
-        {"pos_enu_m": (-0.0, 1e-5, 1.2345678901234567e16), "tick": -1},
-        {"vel_enu_m_s": (5e-324, -1.7976931348623157e308, 0.1 + 0.2), "vehicle_id": 255},
-        {"armed": False, "landed": True, "mode": 'odd "mode"\\\n'},
-        {"battery_pct": float("nan")},
-        {"attitude_rpy_rad": (0.0, float("-inf"), 0.0)},
-        {"pos_enu_m": (1, 2, 3), "battery_pct": 97},
-        {"sim_time_s": np.float64(1.25), "vel_enu_m_s": tuple(np.array([0.5, 1.0, 2.0]))},
-        {"vehicle_id": True, "armed": 1},
+        {"mode": ""},
+        {"mode": "x" * 17},
+        {"mode": "gü"},
+        {"mode": "a\0b"},
+        {"mode": 4},
+        {"vehicle_id": -1},
+        {"vehicle_id": 2**32},
+        {"tick": 2**63},
+        {"pos_enu_m": (0.0, 0.0)},
+        {"battery_pct": "full"},
     ],
 )
-def test_telemetry_encodes_the_general_json_bytes(change: dict) -> None:
+def test_telemetry_encode_refuses_what_the_record_cannot_hold(change: dict) -> None:
+    with pytest.raises(ContractError):
+        replace(SAMPLE, **change).encode()
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"pos_enu_m": (-0.0, 1e-5, 1.2345678901234567e16), "tick": -1},
+        {"vel_enu_m_s": (5e-324, -1.7976931348623157e308, 0.1 + 0.2), "vehicle_id": 255},
+        {"pos_enu_m": (1e308, 1e308, 1e308)},  # finite, though their sum is not
+        {"armed": False, "landed": True, "mode": "x" * 16},
+        {"battery_pct": float("nan"), "sim_time_s": 0.0},
+    ],
+)
+def test_telemetry_round_trips_edge_values_exactly(change: dict) -> None:
     sample = replace(SAMPLE, **change)
-    assert sample.encode() == _dumped(sample)
+    decoded = VehicleTelemetry.decode(sample.encode())
+    assert repr(decoded) == repr(sample)  # repr: -0.0 and NaN compare as written
+
+
+def test_telemetry_takes_integers_and_numpy_where_floats_are_written() -> None:
+    sample = replace(
+        SAMPLE, sim_time_s=np.float64(12.0), battery_pct=97, pos_enu_m=(1, -2, 10.5), armed=1
+    )
+    decoded = VehicleTelemetry.decode(sample.encode())
+    assert decoded == replace(SAMPLE, sim_time_s=12.0, battery_pct=97.0)
+    assert all(type(v) is float for v in (*decoded.pos_enu_m, decoded.sim_time_s))
+    assert decoded.armed is True
 
 
 def test_clock_tick_round_trip() -> None:
