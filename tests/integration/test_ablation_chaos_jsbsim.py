@@ -111,7 +111,7 @@ def test_jsbsim_chaos_loses_no_record_leaves_no_process_and_resume_reruns_the_st
     clean = json.loads(records[jobs[0].name])
     assert clean["backend_info"]["losses"] == [] and clean["steps"] == 30
     assert _study_processes(out) == []
-    assert "ignored SIGTERM" not in _worker_logs(out)  # the hung drone was continued first
+    assert "of SIGTERM; killing" not in _worker_logs(out)  # the hung drone was continued first
 
     # The resume on one worker (one fleet for three short episodes costs less than two).
     resumed = run_study(replace(config, chaos=0.0, jobs=1), scenario.sha256, io.StringIO())

@@ -38,6 +38,9 @@ from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_i
 logger = logging.getLogger(__name__)
 DEFAULT_READY_TIMEOUT_S = 30.0
 DEFAULT_STOP_TIMEOUT_S = 5.0
+# Each process closes its links and Zenoh session on SIGTERM; 200 at once on two cores need
+# more than the 5 s one needs (docs/scaling.md).
+STOP_GRACE_PER_PROCESS_S = 0.05
 
 
 class LaunchError(TrisarError):
@@ -255,15 +258,21 @@ class FleetLauncher:
         return [self.process_of(k).poll() is None for k in range(len(self.drones))]
 
     def stop(self, timeout_s: float = DEFAULT_STOP_TIMEOUT_S) -> list[int | None]:
-        """Terminate every group, wait up to timeout_s, kill what is left; return exit codes."""
+        """Terminate every group, wait up to timeout_s (plus STOP_GRACE_PER_PROCESS_S per
+        process), kill what is left; return exit codes."""
         for proc in self.procs:
             _signal_group(proc, signal.SIGTERM)
-        deadline = time.monotonic() + timeout_s
+        grace_s = timeout_s + STOP_GRACE_PER_PROCESS_S * len(self.procs)
+        deadline = time.monotonic() + grace_s
         for proc in self.procs:
             try:
                 proc.wait(timeout=max(0.0, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
-                logger.warning("drone pid %d ignored SIGTERM; killing its group", proc.pid)
+                logger.warning(
+                    "drone pid %d did not stop within %.1f s of SIGTERM; killing its group",
+                    proc.pid,
+                    grace_s,
+                )
         for proc in self.procs:
             _signal_group(proc, signal.SIGKILL)  # also reaps any child the drone left behind
             if proc.poll() is None:
