@@ -57,8 +57,13 @@ IDLE_SELECT_S = 0.2
 # Lockstep, right after a step: the GCS's next setpoint and tick follow within its control time.
 # Waiting for the tick alone that long means the setpoint datagram, already in the socket when
 # the tick comes, wakes nobody: one wake per step instead of two (a wake costs a cold CPU here).
-# A MAVLink command sent meanwhile is answered at the latest when this runs out.
+# The window is 1.5 times the last gap between ticks, within these bounds: a large fleet's ticks
+# come every 50-100 ms, and a shorter window woke each process once per setpoint datagram and
+# then served every vehicle between ticks, as if the clock were paused. A MAVLink command sent
+# meanwhile is answered on the next tick, or when the window runs out.
 TICK_ONLY_WAIT_S = 0.005
+TICK_ONLY_MAX_S = 0.15
+TICK_ONLY_GAP_FACTOR = 1.5
 TIME_EPS_S = 1e-9
 
 
@@ -112,6 +117,11 @@ class DroneConfig:
             raise ValueError("lockstep needs --zenoh-connect: the clock comes over Zenoh")
         if self.wipe_params and self.param_file is None:
             raise ValueError("--wipe needs --param-file: there is nothing else to wipe")
+
+
+def tick_only_window(gap_s: float) -> float:
+    """Return how long to wait for the next tick alone after a step (TICK_ONLY_WAIT_S)."""
+    return min(TICK_ONLY_MAX_S, max(TICK_ONLY_WAIT_S, TICK_ONLY_GAP_FACTOR * gap_s))
 
 
 def pin_process(cpu: int | None) -> None:
@@ -500,10 +510,10 @@ class DroneProcess:
                     next_warn = now + CLOCK_WARN_PERIOD_S
                 continue
             self._step(tick)
-            last_tick_wall = time.monotonic()
+            gap_s, last_tick_wall = time.monotonic() - last_tick_wall, time.monotonic()
             next_floor, unserved = last_tick_wall + floor_period, False
             next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
-            tick_only_until = last_tick_wall + TICK_ONLY_WAIT_S
+            tick_only_until = last_tick_wall + tick_only_window(gap_s)
 
     def _clock_quiet(self, quiet_s: float) -> None:
         where = "no tick yet" if self._last_tick is None else f"last tick {self._last_tick}"
