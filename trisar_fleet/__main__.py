@@ -131,7 +131,12 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, TrisarError) as exc:
         log.error("bad options: %s", exc)
         return EXIT_USAGE
-    from trisar_fleet.drone import DroneProcess, pin_process, write_line
+    from trisar_fleet.drone import (
+        DroneProcess,
+        batch_schedule_other_threads,
+        pin_process,
+        write_line,
+    )
 
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -146,6 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     except TrisarError as exc:
         log.error("drone %d would not start: %s", args.instance + 1, exc)
         return EXIT_FAILED
+    batch_schedule_other_threads()  # Zenoh's, now that its session is open
     try:
         drone.run(stop, announce=write_line)
     except TrisarError as exc:

@@ -17,6 +17,7 @@ same path; readiness is one JSON line per vehicle on stdout.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import math
@@ -128,6 +129,26 @@ def pin_process(cpu: int | None) -> None:
     """Pin the calling thread to one CPU; threads started afterwards (Zenoh's) inherit it."""
     if cpu is not None:
         os.sched_setaffinity(0, {cpu})
+
+
+def batch_schedule_other_threads() -> int:
+    """Put every thread of this process but the caller under SCHED_BATCH; return how many.
+
+    Zenoh's threads wake on every state put; under the normal policy each wake-up preempted
+    the vehicle loop on its CPU, two context switches per state. Batch threads get the same
+    share of the CPU but do not preempt: they send once the loop blocks, a process's states in
+    fewer batches (docs/scaling.md#zenoh). Linux only; elsewhere a no-op.
+    """
+    setscheduler = getattr(os, "sched_setscheduler", None)
+    if setscheduler is None or not os.path.isdir("/proc/self/task"):
+        return 0
+    me, done = threading.get_native_id(), 0
+    for tid in map(int, os.listdir("/proc/self/task")):
+        if tid != me:
+            with contextlib.suppress(OSError):  # a thread that has just ended
+                setscheduler(tid, os.SCHED_BATCH, os.sched_param(0))
+                done += 1
+    return done
 
 
 def default_vehicle_factory(config: DroneConfig) -> Any:

@@ -10,6 +10,7 @@ ClockTick k, wait for every vehicle's state stamped tick k.
 from __future__ import annotations
 
 import contextlib
+import os
 import queue
 import socket
 import time
@@ -70,6 +71,10 @@ def _alive_tokens(bus: Any, fleet_name: str) -> set[str]:
     }
 
 
+def _thread_policies(pid: int) -> dict[int, int]:
+    return {tid: os.sched_getscheduler(tid) for tid in map(int, os.listdir(f"/proc/{pid}/task"))}
+
+
 @pytest.mark.parametrize("per_process", [1, 3])
 def test_fleet_of_five_distinct_ids_ports_and_states(
     fleet, bus, fleet_name: str, per_process: int
@@ -88,6 +93,10 @@ def test_fleet_of_five_distinct_ids_ports_and_states(
         assert [d.gcs_port for d in drones] == [base + 10 * i for i in range(5)]
         for d in drones:
             assert _heartbeat_sysid(d.gcs_port) == d.sysid
+        for proc in launcher.procs:  # docs/scaling.md#zenoh: Zenoh's threads do not preempt
+            policies = _thread_policies(proc.pid)
+            assert policies.pop(proc.pid) == os.SCHED_OTHER  # the vehicle loop
+            assert policies and set(policies.values()) == {os.SCHED_BATCH}
         seen: set[int] = set()
         deadline = time.monotonic() + 10.0
         while seen != {1, 2, 3, 4, 5} and time.monotonic() < deadline:
