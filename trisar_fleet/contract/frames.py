@@ -11,6 +11,7 @@ Imports nothing but numpy-free standard library, so both sides and every core ca
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -37,11 +38,17 @@ class GeodeticOrigin:
         if not math.isfinite(self.alt_m):
             raise ValueError(f"origin alt_m = {self.alt_m} is not finite")
 
-    def _radii_m(self) -> tuple[float, float]:
-        """Return (meridional, prime-vertical) radii of curvature at the origin's latitude."""
-        s = math.sin(math.radians(self.lat_deg))
-        w = math.sqrt(1.0 - WGS84_E2 * s * s)
-        return WGS84_A_M * (1.0 - WGS84_E2) / (w**3), WGS84_A_M / w
+    def _plane(self) -> tuple[float, float, float]:
+        """Return the meridional and prime-vertical radii (m) at the origin, and cos(lat)."""
+        return _plane_at(self.lat_deg)
+
+
+@functools.lru_cache(maxsize=64)
+def _plane_at(lat_deg: float) -> tuple[float, float, float]:
+    """Cached: every state and telemetry message converts about the same few origins."""
+    s = math.sin(math.radians(lat_deg))
+    w = math.sqrt(1.0 - WGS84_E2 * s * s)
+    return WGS84_A_M * (1.0 - WGS84_E2) / (w**3), WGS84_A_M / w, math.cos(math.radians(lat_deg))
 
 
 DEFAULT_ORIGIN = GeodeticOrigin(-35.363261, 149.165230, 584.0)  # ArduPilot SITL's CMAC field
@@ -59,19 +66,17 @@ def ned_to_enu(v: Vec3) -> Vec3:
 
 def enu_to_geodetic(pos_enu_m: Vec3, origin: GeodeticOrigin) -> tuple[float, float, float]:
     """Return (lat_deg, lon_deg, alt_amsl_m) of a local ENU position."""
-    r_meridian, r_normal = origin._radii_m()
+    r_meridian, r_normal, cos_lat = origin._plane()
     lat = origin.lat_deg + math.degrees(pos_enu_m[1] / r_meridian)
-    lon = origin.lon_deg + math.degrees(
-        pos_enu_m[0] / (r_normal * math.cos(math.radians(origin.lat_deg)))
-    )
+    lon = origin.lon_deg + math.degrees(pos_enu_m[0] / (r_normal * cos_lat))
     return lat, lon, origin.alt_m + pos_enu_m[2]
 
 
 def geodetic_to_enu(lat_deg: float, lon_deg: float, alt_m: float, origin: GeodeticOrigin) -> Vec3:
     """Return the local ENU position of a geodetic point (alt_m above mean sea level)."""
-    r_meridian, r_normal = origin._radii_m()
+    r_meridian, r_normal, cos_lat = origin._plane()
     dlon = (lon_deg - origin.lon_deg + 180.0) % 360.0 - 180.0
-    east = math.radians(dlon) * r_normal * math.cos(math.radians(origin.lat_deg))
+    east = math.radians(dlon) * r_normal * cos_lat
     north = math.radians(lat_deg - origin.lat_deg) * r_meridian
     return east, north, alt_m - origin.alt_m
 

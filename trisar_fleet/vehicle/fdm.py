@@ -10,6 +10,7 @@ a read, against 0.2 us for `fdm[name]` and 0.5 us for `get_property_value`). The
 from __future__ import annotations
 
 import math
+from operator import call
 
 import jsbsim
 
@@ -173,7 +174,7 @@ class QuadFdm(Closing):
         sim_time_s, when given, stamps the sample instead of JSBSim's own clock, which
         accumulates rounding over long runs.
         """
-        t, lat, lon, h, ve, vn, vd, phi, theta, psi, p, q, r, agl = (g() for g in self._get)
+        t, lat, lon, h, ve, vn, vd, phi, theta, psi, p, q, r, agl = map(call, self._get)
         e, n, u = geodetic_to_enu(lat, lon, h, FDM_ORIGIN)
         return FdmSample(
             sim_time_s=t if sim_time_s is None else sim_time_s,
