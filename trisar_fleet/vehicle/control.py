@@ -9,15 +9,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from trisar_fleet.vehicle.types import Vec3
 
 GRAVITY_M_S2 = 9.80665
 
 
-@dataclass(frozen=True, slots=True)
-class AttitudeCommand:
-    """What the inner loops get: NED Euler roll/pitch, body yaw rate, collective thrust."""
+class AttitudeCommand(NamedTuple):
+    """What the inner loops get: NED Euler roll/pitch, body yaw rate, collective thrust.
+
+    A NamedTuple (one per control period): a third of a frozen dataclass's cost.
+    """
 
     roll_rad: float
     pitch_rad: float

@@ -86,7 +86,7 @@ class ManualFlight:
     def _boot_manual(self) -> None:
         self.rc.reset()
         self._rc_key: tuple[int, int, float | None] | None = None
-        self._rc_now: tuple[list[int], Sticks | None] = ([], None)
+        self._rc_now: tuple[list[int], Sticks | None, int] = ([], None, 0)
         self._rc_failsafe = False
         self._gesture_s = 0.0
         self._pilot_climbing = False
@@ -98,8 +98,8 @@ class ManualFlight:
         v = self.params.values
         return v["COM_RC_LOSS_T"] if self.rc.style is RcStyle.PX4 else v["RC_OVERRIDE_TIME"]
 
-    def _read_rc(self: Autopilot) -> tuple[list[int], Sticks | None]:
-        """Return (channels, sticks) now, worked out once per change (and per period in use)."""
+    def _read_rc(self: Autopilot) -> tuple[list[int], Sticks | None, int]:
+        """Return (channels, sticks, throttle PWM) now, worked out once per change or period."""
         rc, params = self.rc, self.params
         key = (rc.version, params.version, self.nav.sim_time_s if rc.active else None)
         if key != self._rc_key:
@@ -107,7 +107,8 @@ class ManualFlight:
             fault = TransmitterFault(int(v["SIM_RC_FAIL"]))
             now, timeout = self.nav.sim_time_s, self.rc_timeout_s()
             channels = rc.channels(now, timeout, fault, int(v["RCMAP_THROTTLE"]))
-            self._rc_now = (channels, sticks_from_channels(channels, v))
+            throttle_pwm = channels[self.stick_channel("throttle") - 1]
+            self._rc_now = (channels, sticks_from_channels(channels, v), throttle_pwm)
             self._rc_key = (rc.version, params.version, now if rc.active else None)
         return self._rc_now
 
@@ -130,7 +131,7 @@ class ManualFlight:
         sticks = self.sticks()
         if sticks is None:
             return "PreArm: RC not found (no transmitter, no override)"
-        throttle_pwm = self._read_rc()[0][self.stick_channel("throttle") - 1]
+        throttle_pwm = self._read_rc()[2]
         if throttle_pwm < self.params.values["FS_THR_VALUE"]:
             return f"PreArm: radio failsafe, throttle {throttle_pwm} < FS_THR_VALUE"
         if self.mode is FlightMode.MANUAL and sticks.throttle > MANUAL_IDLE_THROTTLE:
@@ -140,27 +141,30 @@ class ManualFlight:
     # ----- failsafe and gestures ---------------------------------------------------------------
     def _watch_sticks(self: Autopilot, dt_s: float) -> None:
         """Run the radio failsafe and the arming gesture (every period, armed or not)."""
-        lost, text = self._rc_lost()
+        text = self._rc_lost()
         px4_elsewhere = self.rc.style is RcStyle.PX4 and self.mode not in STICK_MODES
-        if lost and not self._rc_failsafe and not px4_elsewhere:
+        if text is not None and not self._rc_failsafe and not px4_elsewhere:
             self._rc_failsafe = True
             if self.armed:
                 trig = FailsafeTrigger("radio", self._rc_action(), Severity.CRITICAL, text)
                 self._apply_failsafe(trig)
-        elif not lost and self._rc_failsafe:
+        elif text is None and self._rc_failsafe:
             self._rc_failsafe = False
             self.emit(Severity.NOTICE, "Radio failsafe cleared")
         self._watch_gesture(dt_s)
 
-    def _rc_lost(self: Autopilot) -> tuple[bool, str]:
+    def _rc_lost(self: Autopilot) -> str | None:
+        """Return the failsafe's text when the radio input is lost now, else None."""
         v = self.params.values
         if self.rc.style is RcStyle.PX4:
             lost = self.rc.input_lost(self.nav.sim_time_s, v["COM_RC_LOSS_T"])
-            return lost, "Failsafe: manual control lost"
-        throttle_pwm = self._read_rc()[0][self.stick_channel("throttle") - 1]
+            return "Failsafe: manual control lost" if lost else None
+        throttle_pwm = self._read_rc()[2]
         if throttle_pwm == 0:
-            return True, "Radio failsafe: no RC input"
-        return throttle_pwm < v["FS_THR_VALUE"], f"Radio failsafe: throttle {throttle_pwm}"
+            return "Radio failsafe: no RC input"
+        if throttle_pwm < v["FS_THR_VALUE"]:
+            return f"Radio failsafe: throttle {throttle_pwm}"
+        return None
 
     def _rc_action(self: Autopilot) -> FailsafeAction:
         v = self.params.values

@@ -13,7 +13,7 @@ go to the velocity loop's output (see `Autopilot`), so the loop does not lag the
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from trisar_fleet.vehicle.control import clip, limit_norm2, sqrt_speed
 from trisar_fleet.vehicle.types import Vec3
@@ -22,9 +22,11 @@ TRACK_MIN_LEG_M = 1.0
 """Legs shorter than this are flown straight at the target, without track keeping."""
 
 
-@dataclass(frozen=True, slots=True)
-class ApproachLimits:
-    """Speeds (m/s), acceleration (m/s2) and P gains (1/s) of the shaped approach."""
+class ApproachLimits(NamedTuple):
+    """Speeds (m/s), acceleration (m/s2) and P gains (1/s) of the shaped approach.
+
+    A NamedTuple (one per control period of a position target): cheaper than a dataclass.
+    """
 
     speed_xy_m_s: float
     speed_up_m_s: float

@@ -135,9 +135,12 @@ class Geofence:
         )
 
 
-@dataclass(frozen=True, slots=True)
-class FdmSample:
-    """The FDM's truth at one instant: local ENU, SI units, attitude NED (aviation)."""
+class FdmSample(NamedTuple):
+    """The FDM's truth at one instant: local ENU, SI units, attitude NED (aviation).
+
+    A NamedTuple, not a frozen dataclass: one is built every control period, at a third of the
+    cost.
+    """
 
     sim_time_s: float
     pos_enu_m: Vec3

@@ -149,7 +149,7 @@ class Vehicle(Closing):
             mode=ap.mode,
             armed=ap.armed,
             landed=ap.landed,
-            ready_to_arm=commands.prearm_failure(ap, self.battery.pct) is None and not ap.armed,
+            ready_to_arm=not ap.armed and commands.prearm_failure(ap, self.battery.pct) is None,
             home_enu_m=ap.home_enu_m,
         )
 
