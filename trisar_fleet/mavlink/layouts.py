@@ -15,13 +15,15 @@ from __future__ import annotations
 
 import inspect
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from operator import itemgetter
 from typing import Any
 
 from fastcrc import crc16
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-_HEADER = struct.Struct("<BBBBBBBHB")
+_HEADER = struct.Struct("<BBBBBBHB")  # after the magic byte: what the CRC covers first
+_MAGIC_V2 = bytes([mavlink2.PROTOCOL_MARKER_V2])
 _CRC = struct.Struct("<H")
 _CRC_INIT = 0xFFFF
 
@@ -42,7 +44,9 @@ class FrameLayout:
         self._defaults = tuple(p.default for p in params)
         self._required = sum(p.default is inspect.Parameter.empty for p in params)
         order = [cls.fieldnames.index(name) for name in cls.ordered_fieldnames]
-        self._wire_order = order
+        self._wire_order: Callable[[Sequence[Any]], Sequence[Any]] = (
+            itemgetter(*order) if len(order) > 1 else lambda args: (args[order[0]],)
+        )
         self._arrays = any(
             cls.array_lengths[i] and cls.fieldtypes[order[i]] != "char" for i in range(len(order))
         )
@@ -53,7 +57,7 @@ class FrameLayout:
             if len(args) < self._required:
                 raise TypeError(f"message {self.msg_id}: {len(args)} fields given")
             args = (*args, *self._defaults[len(args) :])
-        values = [args[i] for i in self._wire_order]
+        values = self._wire_order(args)
         if self._arrays:
             values = [x for v in values for x in (v if isinstance(v, list | tuple) else (v,))]
         return self._struct.pack(*values)
@@ -62,24 +66,22 @@ class FrameLayout:
         """Return the MAVLink 2 frame (unsigned) carrying these fields."""
         payload = self.payload(args).rstrip(b"\x00") or b"\x00"  # MAVLink 2 truncation
         msg_id = self.msg_id
-        header = _HEADER.pack(
-            253, len(payload), 0, 0, seq, sysid, compid, msg_id & 0xFFFF, msg_id >> 16
+        body = (
+            _HEADER.pack(len(payload), 0, 0, seq, sysid, compid, msg_id & 0xFFFF, msg_id >> 16)
+            + payload
         )
-        body = header + payload
-        crc = crc16.mcrf4xx(body[1:] + self._crc_extra, _CRC_INIT)
-        return body + _CRC.pack(crc)
+        crc = crc16.mcrf4xx(body + self._crc_extra, _CRC_INIT)
+        return _MAGIC_V2 + body + _CRC.pack(crc)
 
 
-class FrameLayouts:
-    """The layouts of a link, built the first time each message id is sent."""
+class FrameLayouts(dict[int, FrameLayout]):
+    """The layouts of a link, built the first time each message id is sent.
 
-    def __init__(self) -> None:
-        self._layouts: dict[int, FrameLayout] = {}
+    A dict whose `__missing__` builds: a lookup of a built layout is the dict's own, no call.
+    """
 
-    def __getitem__(self, msg_id: int) -> FrameLayout:
-        layout = self._layouts.get(msg_id)
-        if layout is None:
-            layout = self._layouts[msg_id] = FrameLayout(msg_id)
+    def __missing__(self, msg_id: int) -> FrameLayout:
+        layout = self[msg_id] = FrameLayout(msg_id)
         return layout
 
 
