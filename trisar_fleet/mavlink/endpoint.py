@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 import math
+import select
 import socket
 import time
 from collections.abc import Callable, Sequence
@@ -221,6 +222,8 @@ class MavlinkEndpoint(Closing):
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECV_BUFFER_BYTES)
         self._sock.bind((config.host, 0))
         self._sock.setblocking(False)
+        self._readable = select.poll()  # asks whether a datagram waits without an exception
+        self._readable.register(self._sock, select.POLLIN)
         self._serial = SerialPort(*config.serial) if config.serial else None
         self._tlog = TlogWriter(config.tlog_path) if config.tlog_path else None
         self.signing = LinkSigning(config.signing_key)
@@ -296,6 +299,7 @@ class MavlinkEndpoint(Closing):
         self.last_setpoint_seq: int | None = None
         self.setpoints_received = 0
         self._batch: list[bytes] | None = None  # frames held while service() runs
+        self._batch_bytes = 0
 
     # ---- socket edge -------------------------------------------------------------------------
 
@@ -317,14 +321,16 @@ class MavlinkEndpoint(Closing):
         if batch is None:
             self._send_datagram(frame)
             return
-        if batch and sum(map(len, batch)) + len(frame) > BATCH_MAX_BYTES:
+        if batch and self._batch_bytes + len(frame) > BATCH_MAX_BYTES:
             self._flush_batch()
         batch.append(frame)
+        self._batch_bytes += len(frame)
 
     def _flush_batch(self) -> None:
         if self._batch:
             self._send_datagram(b"".join(self._batch))
             self._batch.clear()
+            self._batch_bytes = 0
 
     def _send_datagram(self, data: bytes) -> None:
         if self.radio is not None:
@@ -369,9 +375,15 @@ class MavlinkEndpoint(Closing):
         return count
 
     def _read(self) -> bytes | None:
-        """Return one datagram (or the serial bytes waiting); None or BlockingIOError: none."""
+        """Return one datagram (or the serial bytes waiting); None or BlockingIOError: none.
+
+        A zero-timeout poll first: cheaper than the BlockingIOError an empty socket raises,
+        which every drain of a readable socket would otherwise end with.
+        """
         if self._serial is not None:
             return self._serial.read()
+        if not self._readable.poll(0):
+            return None
         return self._sock.recv(MAX_DATAGRAM_BYTES)
 
     def _take(self, data: bytes) -> None:
