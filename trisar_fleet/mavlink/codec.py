@@ -130,7 +130,7 @@ class FrameParser:
             mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
         out: list[Message] = []
         try:
-            msgs = mav.parse_buffer(datagram) or []
+            msgs = self._whole_frame(datagram) or mav.parse_buffer(datagram) or []
         except (mavlink2.MAVError, struct.error, ValueError, IndexError, TypeError) as exc:
             counters.bad_frames += 1
             logger.debug("dropped an unparsable datagram: %s", exc)
@@ -152,6 +152,33 @@ class FrameParser:
             counters.truncated += 1
         counters.messages += len(out)
         return out
+
+    def _whole_frame(self, datagram: bytes) -> list[Message] | None:
+        """Decode a datagram that is exactly one unsigned frame on an unsigned link; else None.
+
+        The common datagram (a setpoint, a heartbeat) goes straight to pymavlink's decode, the
+        step its byte-wise parser ends in, with the bookkeeping that parser does: about 40% of
+        a parse is that parser's own machinery. Anything else goes the whole way.
+        """
+        mav = self._mav
+        if self._stream or mav.signing.secret_key is not None or len(datagram) < 3:
+            return None
+        if datagram[0] == mavlink2.PROTOCOL_MARKER_V2:
+            if datagram[2] != 0:  # signed, or flags pymavlink refuses
+                return None
+            header_len = mavlink2.HEADER_LEN_V2
+        else:
+            header_len = mavlink2.HEADER_LEN_V1
+        if len(datagram) != datagram[1] + header_len + 2:
+            return None
+        mav.total_bytes_received += len(datagram)
+        mav.total_packets_received += 1
+        frame = bytearray(datagram)
+        try:
+            return [mav.decode(frame)]
+        except mavlink2.MAVError as reason:
+            mav.total_receive_errors += 1
+            return [mavlink2.MAVLink_bad_data(frame, reason.message)]
 
 
 class FrameWriter:
