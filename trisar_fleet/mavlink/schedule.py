@@ -92,6 +92,7 @@ class TelemetrySchedule:
             m: 1.0 / r for m, r in self._defaults.items() if r > 0.0
         }
         self._next_s: dict[int, float] = dict.fromkeys(self._interval_s, 0.0)
+        self._first_s = 0.0  # no stream is due before this: most passes send nothing
 
     def supports(self, msg_id: int) -> bool:
         """Return whether this message is one the vehicle can stream."""
@@ -139,23 +140,28 @@ class TelemetrySchedule:
     def due(self, now_s: float) -> list[int]:
         """Return the messages due at now_s and book their next time (no catch-up bursts)."""
         out: list[int] = []
+        if now_s + 1e-9 < self._first_s:
+            return out
         for msg_id, next_s in self._next_s.items():
             if now_s + 1e-9 >= next_s:
                 out.append(msg_id)
                 interval = self._interval_s[msg_id]
                 following = next_s + interval
                 self._next_s[msg_id] = following if following > now_s else now_s + interval
+        self._first_s = min(self._next_s.values(), default=math.inf)
         return out
 
     def restart(self, now_s: float) -> None:
         """Make every stream due at now_s (after a sim reset moved the clock back)."""
         for msg_id in self._next_s:
             self._next_s[msg_id] = now_s
+        self._first_s = now_s
 
     def _set_rate(self, msg_id: int, rate_hz: float, now_s: float) -> None:
         interval = 1.0 / min(rate_hz, MAX_RATE_HZ)
         self._interval_s[msg_id] = interval
         self._next_s[msg_id] = min(self._next_s.get(msg_id, now_s), now_s + interval)
+        self._first_s = min(self._first_s, self._next_s[msg_id])
 
     def _stop(self, msg_id: int) -> None:
         if msg_id == HEARTBEAT:
