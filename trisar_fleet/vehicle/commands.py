@@ -8,6 +8,7 @@ autopilot's transitions. A refusal changes nothing. Reasons read like ArduPilot'
 from __future__ import annotations
 
 import math
+import operator
 
 from trisar_fleet.contract.frames import yaw_ned_to_enu
 from trisar_fleet.contract.personality import STICK_MODES, FlightMode
@@ -126,9 +127,9 @@ def set_velocity(ap: Autopilot, sp: VelocitySetpoint) -> CommandOutcome:
 def setpoint_failure(sp: VelocitySetpoint, absurd_m_s: float) -> Refused | None:
     """Return why a setpoint is unusable (non-finite or absurd), or None."""
     vel = sp.vel_enu_m_s
-    if len(vel) != 3 or not all(math.isfinite(c) for c in vel):
+    if len(vel) != 3 or not all(map(math.isfinite, vel)):
         return Refused(f"Setpoint: velocity {vel} is not finite")
-    speed = math.sqrt(sum(c * c for c in vel))
+    speed = math.sqrt(sum(map(operator.mul, vel, vel)))
     if speed > absurd_m_s:
         return Refused(f"Setpoint: speed {speed:.3g} m/s is absurd (> {absurd_m_s:.0f})")
     if sp.yaw_enu_rad is not None and not math.isfinite(sp.yaw_enu_rad):
