@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from trisar_fleet.contract.frames import (
     GeodeticOrigin,
@@ -71,9 +72,12 @@ class NotFlown:
     invalid: bool
 
 
-@dataclass(frozen=True, slots=True)
-class DecodedSetpoint:
-    """A velocity setpoint and the NED velocity and yaw it was (for POSITION_TARGET echoes)."""
+class DecodedSetpoint(NamedTuple):
+    """A velocity setpoint and the NED velocity and yaw it was (for POSITION_TARGET echoes).
+
+    This and the two below are NamedTuples: one of each per setpoint message, a third of a
+    frozen dataclass's cost to build.
+    """
 
     setpoint: VelocitySetpoint | PositionTarget
     vel_ned_m_s: Vec3
@@ -93,7 +97,7 @@ def decode_velocity(  # noqa: PLR0917  (one positional per message field)
         if type_mask & MASK_POSITION != MASK_POSITION:
             return NotFlown("position setpoints are not flown, only velocity", invalid=False)
         return NotFlown(f"type_mask {type_mask} ignores velocity", invalid=False)
-    if not all(math.isfinite(v) and abs(v) <= MAX_SPEED_M_S for v in vel):
+    if not (all(map(math.isfinite, vel)) and max(map(abs, vel)) <= MAX_SPEED_M_S):
         return NotFlown(f"velocity {vel} is not finite or not plausible", invalid=True)
     if frame in BODY_FRAMES:
         vel_ned = body_to_ned(vel, heading_ned_rad)
@@ -124,8 +128,7 @@ LOCAL_POSITION_FRAMES = frozenset(
 )
 
 
-@dataclass(frozen=True, slots=True)
-class SetpointMessage:
+class SetpointMessage(NamedTuple):
     """The fields of SET_POSITION_TARGET_LOCAL_NED or _GLOBAL_INT (x, y: lat_int, lon_int)."""
 
     frame: int
@@ -138,8 +141,7 @@ class SetpointMessage:
     is_global: bool
 
 
-@dataclass(frozen=True, slots=True)
-class VehicleFrame:
+class VehicleFrame(NamedTuple):
     """What relative frames are relative to: the vehicle's position and heading, home, origin."""
 
     pos_enu_m: Vec3
