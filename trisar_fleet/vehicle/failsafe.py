@@ -71,6 +71,15 @@ class FailsafeMonitor:
             and self.last_gcs_s is not None
             and sim_time_s - self.last_gcs_s > v["FS_GCS_TIMEOUT"]
         )
+        breached = (
+            v["FENCE_ENABLE"] != 0
+            and fence is not None
+            and airborne
+            and not fence.contains(pos_enu_m)
+        )
+        low = battery_pct <= v["BATT_LOW_PCT"] or battery_pct <= v["BATT_CRT_PCT"]
+        if not (gcs_lost or breached or low or self._latched):
+            return fired  # the usual period: nothing fires, no latch to clear
         if self._edge("gcs", gcs_lost):
             fired.append(
                 FailsafeTrigger(
@@ -98,12 +107,6 @@ class FailsafeMonitor:
                     f"Failsafe: battery low {battery_pct:.1f}%",
                 )
             )
-        breached = (
-            v["FENCE_ENABLE"] != 0
-            and fence is not None
-            and airborne
-            and not fence.contains(pos_enu_m)
-        )
         if self._edge("fence", breached):
             x, y, z = pos_enu_m
             fired.append(
