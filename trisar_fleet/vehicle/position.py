@@ -66,7 +66,11 @@ class PositionController:
         cmd = self._slew((vx, vy, vz), limits.accel_m_s2 * dt_s)
         last = self._last_cmd
         if last is not None and dt_s > 0.0:  # the shaped command's own acceleration
-            self.accel_ff_enu_m_s2 = tuple((c - p) / dt_s for c, p in zip(cmd, last, strict=True))  # type: ignore[assignment]
+            self.accel_ff_enu_m_s2 = (
+                (cmd[0] - last[0]) / dt_s,
+                (cmd[1] - last[1]) / dt_s,
+                (cmd[2] - last[2]) / dt_s,
+            )
         self._last_cmd = cmd
         return cmd
 
