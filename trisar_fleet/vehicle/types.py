@@ -57,12 +57,12 @@ class VehicleState:
     home_enu_m: Vec3
 
 
-@dataclass(frozen=True, slots=True)
-class NavStatus:
+class NavStatus(NamedTuple):
     """Where the vehicle is navigating and how far the mission is (NAV_CONTROLLER_OUTPUT,
     MISSION_CURRENT, POSITION_TARGET_*); positions local ENU.
 
-    mission_state is MAVLink's MISSION_STATE number (1 no mission ... 5 complete).
+    mission_state is MAVLink's MISSION_STATE number (1 no mission ... 5 complete). A NamedTuple:
+    the endpoint asks for one every pass.
     """
 
     target_enu_m: Vec3 | None
