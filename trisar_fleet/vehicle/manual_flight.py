@@ -106,9 +106,9 @@ class ManualFlight:
             v = params.values
             fault = TransmitterFault(int(v["SIM_RC_FAIL"]))
             now, timeout = self.nav.sim_time_s, self.rc_timeout_s()
-            channels = rc.channels(now, timeout, fault, int(v["RCMAP_THROTTLE"]))
-            throttle_pwm = channels[self.stick_channel("throttle") - 1]
-            self._rc_now = (channels, sticks_from_channels(channels, v), throttle_pwm)
+            throttle = self.stick_channel("throttle")
+            channels = rc.channels(now, timeout, fault, throttle)
+            self._rc_now = (channels, sticks_from_channels(channels, v), channels[throttle - 1])
             self._rc_key = (rc.version, params.version, now if rc.active else None)
         return self._rc_now
 
