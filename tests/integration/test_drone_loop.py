@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import queue
 import socket
 import threading
@@ -155,32 +156,44 @@ def test_reset_and_wind_are_applied_by_the_loop(drone: DroneProcess) -> None:
     assert drone.drones[0].vehicle.sim_time_s == 0.0
 
 
-def test_command_right_after_a_lockstep_step_is_answered_without_another_tick(
-    drone: DroneProcess,
-) -> None:
-    """After a step the drone waits for the next tick alone (TICK_ONLY_WAIT_S); a command sent
-    then must still be answered promptly, with no tick to wake the drone."""
+@contextlib.contextmanager
+def _lockstep_loop(drone: DroneProcess, timeout_s: float) -> Iterator[socket.socket]:
+    """Run the drone's lockstep loop on a thread; yield a GCS socket bound to its address."""
     stop = threading.Event()
     loop = threading.Thread(target=drone._run_lockstep, args=(stop,), daemon=True)
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as gcs:
         gcs.bind(drone.drones[0].endpoint.config.gcs_address)
-        # Generous: a drone that answers only on its next tick never answers here (no tick
-        # comes); how soon it answers is a latency figure, not a pass/fail line.
-        gcs.settimeout(10.0)
+        gcs.settimeout(timeout_s)
         loop.start()
         try:
-            drone.bus.ticks.put(ClockTick(0, 0.1, {}))
-            drone.bus.wakeup.poke()
-            deadline = time.monotonic() + 5.0
-            while not drone.bus.states and time.monotonic() < deadline:
-                time.sleep(0.001)
-            assert drone.bus.states and drone.bus.states[-1].tick == 0
-            _send_unknown_command(gcs, 1, drone.drones[0].endpoint.local_port)
-            ack = _unknown_command_acks(gcs)[0]
+            yield gcs
         finally:
             stop.set()
             drone.bus.wakeup.poke()
             loop.join(timeout=5.0)
+
+
+def _tick(drone: DroneProcess, k: int) -> None:
+    """Hand the loop tick k (naming no setpoint) and wait (bounded) for its state."""
+    drone.bus.ticks.put(ClockTick(k, 0.1 * (k + 1), {}))
+    drone.bus.wakeup.poke()
+    deadline = time.monotonic() + 5.0
+    while (not drone.bus.states or drone.bus.states[-1].tick < k) and (time.monotonic() < deadline):
+        time.sleep(0.001)
+
+
+def test_command_right_after_a_lockstep_step_is_answered_without_another_tick(
+    drone: DroneProcess,
+) -> None:
+    """After a step the drone waits for the next tick alone (tick_only_window); a command sent
+    then must still be answered promptly, with no tick to wake the drone."""
+    # Generous: a drone that answers only on its next tick never answers here (no tick
+    # comes); how soon it answers is a latency figure, not a pass/fail line.
+    with _lockstep_loop(drone, timeout_s=10.0) as gcs:
+        _tick(drone, 0)
+        assert drone.bus.states and drone.bus.states[-1].tick == 0
+        _send_unknown_command(gcs, 1, drone.drones[0].endpoint.local_port)
+        ack = _unknown_command_acks(gcs)[0]
     assert ack.result == mavlink2.MAV_RESULT_UNSUPPORTED
     assert drone.drones[0].vehicle.sim_time_s == pytest.approx(0.1)  # no tick: time stood still
 
@@ -191,32 +204,13 @@ def test_command_is_read_while_ticks_keep_the_drone_in_its_tick_only_wait(
     """Ticks that name no setpoint (take-off) and come faster than the tick-only window must
     not leave the socket unread: the command (or a GCS heartbeat) is read on the next tick."""
     monkeypatch.setattr(drone_module, "TICK_ONLY_WAIT_S", 30.0)  # the window never runs out
-    stop = threading.Event()
-    loop = threading.Thread(target=drone._run_lockstep, args=(stop,), daemon=True)
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as gcs:
-        gcs.bind(drone.drones[0].endpoint.config.gcs_address)
-        gcs.settimeout(5.0)
-        loop.start()
-
-        def tick(k: int) -> None:
-            drone.bus.ticks.put(ClockTick(k, 0.1 * (k + 1), {}))
-            drone.bus.wakeup.poke()
-            deadline = time.monotonic() + 5.0
-            while (not drone.bus.states or drone.bus.states[-1].tick < k) and (
-                time.monotonic() < deadline
-            ):
-                time.sleep(0.001)
-
-        try:
-            tick(0)
-            _send_unknown_command(gcs, 1, drone.drones[0].endpoint.local_port)
-            time.sleep(0.05)  # in the socket before the tick comes
-            tick(1)
-            acks = _unknown_command_acks(gcs)  # a socket.timeout (5 s, no tick) fails the test
-        finally:
-            stop.set()
-            drone.bus.wakeup.poke()
-            loop.join(timeout=5.0)
+    monkeypatch.setattr(drone_module, "TICK_ONLY_MAX_S", 30.0)
+    with _lockstep_loop(drone, timeout_s=5.0) as gcs:
+        _tick(drone, 0)
+        _send_unknown_command(gcs, 1, drone.drones[0].endpoint.local_port)
+        time.sleep(0.05)  # in the socket before the tick comes
+        _tick(drone, 1)
+        acks = _unknown_command_acks(gcs)  # a socket.timeout (5 s, no tick) fails the test
     assert [a.result for a in acks] == [mavlink2.MAV_RESULT_UNSUPPORTED]
 
 
