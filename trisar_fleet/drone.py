@@ -131,8 +131,8 @@ def pin_process(cpu: int | None) -> None:
         os.sched_setaffinity(0, {cpu})
 
 
-def batch_schedule_other_threads() -> int:
-    """Put every thread of this process but the caller under SCHED_BATCH; return how many.
+def batch_schedule_other_threads() -> None:
+    """Put every thread of this process but the caller under SCHED_BATCH.
 
     Zenoh's threads wake on every state put; under the normal policy each wake-up preempted
     the vehicle loop on its CPU, two context switches per state. Batch threads get the same
@@ -141,14 +141,12 @@ def batch_schedule_other_threads() -> int:
     """
     setscheduler = getattr(os, "sched_setscheduler", None)
     if setscheduler is None or not os.path.isdir("/proc/self/task"):
-        return 0
-    me, done = threading.get_native_id(), 0
+        return
+    me = threading.get_native_id()
     for tid in map(int, os.listdir("/proc/self/task")):
         if tid != me:
             with contextlib.suppress(OSError):  # a thread that has just ended
                 setscheduler(tid, os.SCHED_BATCH, os.sched_param(0))
-                done += 1
-    return done
 
 
 def default_vehicle_factory(config: DroneConfig) -> Any:
@@ -531,7 +529,8 @@ class DroneProcess:
                     next_warn = now + CLOCK_WARN_PERIOD_S
                 continue
             self._step(tick)
-            gap_s, last_tick_wall = time.monotonic() - last_tick_wall, time.monotonic()
+            now = time.monotonic()
+            gap_s, last_tick_wall = now - last_tick_wall, now
             next_floor, unserved = last_tick_wall + floor_period, False
             next_warn = last_tick_wall + CLOCK_WARN_PERIOD_S
             tick_only_until = last_tick_wall + tick_only_window(gap_s)
