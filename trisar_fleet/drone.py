@@ -299,12 +299,12 @@ class Drone:
         """
         return tick.t_next_s <= self.vehicle.sim_time_s + TIME_EPS_S
 
-    def advance(self, tick: ClockTick) -> None:
-        """Step to the tick's time (unless repeated) and publish the state stamped with it."""
+    def advance(self, tick: ClockTick) -> VehicleState:
+        """Step to the tick's time (unless repeated); return the state to emit for it."""
         if not self.repeated(tick):
             self.vehicle.advance_to(tick.t_next_s)
             self._setpoints_at_step = self.endpoint.setpoints_received  # next step's count
-        self.emit(self.vehicle.state(), tick.tick)
+        return self.vehicle.state()
 
     def holds_setpoint(self, seq: int) -> bool:
         """Return True when the vehicle holds setpoint `seq` (header seq) or a newer one.
@@ -486,7 +486,7 @@ class DroneProcess:
             for d in self.drones:
                 wall0, sim0 = d.anchor
                 d.vehicle.advance_to(sim0 + (now - wall0) * speedup)
-                d.emit(d.vehicle.state(), -1)
+            self._emit_all([d.vehicle.state() for d in self.drones], -1)
             next_wall += period
             if next_wall < now:
                 next_wall = now + period
@@ -553,9 +553,18 @@ class DroneProcess:
         }
         if wants:
             self._await_setpoints(tick.tick, wants)
-        for d in self.drones:
-            d.advance(tick)
+        self._emit_all([d.advance(tick) for d in self.drones], tick.tick)
         self._last_tick = tick.tick
+
+    def _emit_all(self, states: list[VehicleState], tick: int) -> None:
+        """Send every vehicle's MAVLink and state once all have stepped.
+
+        Stepping all first puts the process's states to Zenoh in one burst, which its tx thread
+        sends in one batch: interleaved with the physics, each put woke it (a put cost 26-29 us
+        of the loop's CPU at 200 vehicles, 20 per process; in a burst 10-11 us).
+        """
+        for d, state in zip(self.drones, states, strict=True):
+            d.emit(state, tick)
 
     def _await_setpoints(self, tick: int, wants: dict[Drone, int]) -> None:
         deadline = time.monotonic() + SETPOINT_WAIT_S
