@@ -483,10 +483,10 @@ class DroneProcess:
             now = time.monotonic()
             if now < next_wall:
                 continue
-            for d in self.drones:
+            for d in self.drones:  # a state every 5th period: vehicle by vehicle, warm caches
                 wall0, sim0 = d.anchor
                 d.vehicle.advance_to(sim0 + (now - wall0) * speedup)
-            self._emit_all([d.vehicle.state() for d in self.drones], -1)
+                d.emit(d.vehicle.state(), -1)
             next_wall += period
             if next_wall < now:
                 next_wall = now + period
