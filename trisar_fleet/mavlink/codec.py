@@ -156,9 +156,11 @@ class FrameParser:
     def _whole_frame(self, datagram: bytes) -> list[Message] | None:
         """Decode a datagram that is exactly one unsigned frame on an unsigned link; else None.
 
-        The common datagram (a setpoint, a heartbeat) goes straight to pymavlink's decode, the
-        step its byte-wise parser ends in, with the bookkeeping that parser does: about 40% of
-        a parse is that parser's own machinery. Anything else goes the whole way.
+        The common datagram (a setpoint, a heartbeat) skips pymavlink's byte-wise parser, with
+        the bookkeeping that parser does: about 40% of a parse is that parser's own machinery.
+        A MAVLink 2 frame without arrays or strings is decoded by its layout (layouts.py), the
+        same message without pymavlink's per-field loops; other frames by pymavlink's decode.
+        Anything else goes the whole way.
         """
         mav = self._mav
         if self._stream or mav.signing.secret_key is not None or len(datagram) < 3:
@@ -174,6 +176,11 @@ class FrameParser:
         mav.total_bytes_received += len(datagram)
         mav.total_packets_received += 1
         frame = bytearray(datagram)
+        if header_len == mavlink2.HEADER_LEN_V2:
+            msg_id = frame[7] | frame[8] << 8 | frame[9] << 16
+            msg = LAYOUTS[msg_id].decode(frame) if msg_id in mavlink2.mavlink_map else None
+            if msg is not None:
+                return [msg]
         try:
             return [mav.decode(frame)]
         except mavlink2.MAVError as reason:

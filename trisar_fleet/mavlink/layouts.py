@@ -9,6 +9,10 @@ CRC-16/MCRF4XX over header, payload and CRC_EXTRA (fastcrc, as pymavlink itself 
 are exactly what pymavlink packs for the same fields and sequence number
 (tests/unit/fleet/test_mavlink_layouts.py). Unsigned frames only: FrameWriter packs signed ones
 through pymavlink, which signs them.
+
+The other way, `decode` builds the message of an unsigned MAVLink 2 frame of a message without
+arrays or strings (setpoints, heartbeats, commands) as pymavlink's decode does, without its
+per-field loops; anything else (a bad CRC included) is left to pymavlink, which reports it.
 """
 
 from __future__ import annotations
@@ -50,6 +54,11 @@ class FrameLayout:
         self._arrays = any(
             cls.array_lengths[i] and cls.fieldtypes[order[i]] != "char" for i in range(len(order))
         )
+        self._cls = cls
+        self._flat = not any(cls.array_lengths)  # unpacked values are the fields, reordered
+        self._fields_of: Callable[[Sequence[Any]], Sequence[Any]] = (
+            itemgetter(*cls.orders) if len(cls.orders) > 1 else lambda values: (values[0],)
+        )
 
     def payload(self, args: Sequence[Any]) -> bytes:
         """Return the untruncated payload of these fields."""
@@ -72,6 +81,31 @@ class FrameLayout:
         )
         crc = crc16.mcrf4xx(body + self._crc_extra, _CRC_INIT)
         return _MAGIC_V2 + body + _CRC.pack(crc)
+
+    def decode(self, frame: bytearray) -> mavlink2.MAVLink_message | None:
+        """Return the message of one whole unsigned MAVLink 2 frame of this id, as pymavlink's
+        decode builds it; None when pymavlink must decode it (arrays, strings, a bad CRC).
+        """
+        if not self._flat:
+            return None
+        crc = frame[-2] | frame[-1] << 8
+        checked = frame[1:-2]
+        checked += self._crc_extra
+        if crc16.mcrf4xx(checked, _CRC_INIT) != crc:
+            return None
+        size = self._struct.size
+        payload = frame[mavlink2.HEADER_LEN_V2 : -2]
+        if len(payload) < size:  # MAVLink 2 truncated the trailing zeros
+            payload.extend(bytes(size - len(payload)))
+        msg = self._cls(*self._fields_of(self._struct.unpack(payload[:size])))
+        msg._signed = False
+        msg._msgbuf = frame
+        msg._payload = frame[6:-2]  # pymavlink's own slice, for MAVLink 1 and 2 alike
+        msg._crc = crc
+        msg._header = mavlink2.MAVLink_header(
+            self.msg_id, frame[2], frame[3], frame[1], frame[4], frame[5], frame[6]
+        )
+        return msg
 
 
 class FrameLayouts(dict[int, FrameLayout]):

@@ -80,3 +80,49 @@ def test_writer_sends_the_same_stream_as_pymavlink_signed_or_not(signed: bool) -
     assert streams[0] == streams[1]
     assert [f[4] for f in streams[0]] == [(250 + k) % 256 for k in range(12)]
     assert all(bool(f[2] & mavlink2.MAVLINK_IFLAG_SIGNED) == signed for f in streams[0])
+
+
+def _messages() -> list[mavlink2.MAVLink_message]:
+    """Messages a ground station sends, flat ones and some with arrays or strings."""
+    return [
+        mavlink2.MAVLink_heartbeat_message(6, 8, 0, 0, 0, 3),
+        mavlink2.MAVLink_set_position_target_local_ned_message(
+            17, 1, 1, 1, 3527, 0.0, 0.0, 0.0, 1.5, -0.25, 0.125, 0.0, 0.0, 0.0, 0.0, 0.0
+        ),
+        mavlink2.MAVLink_set_position_target_global_int_message(
+            9, 2, 1, 6, 3576, -353632610, 1491652300, 15.5, 0, 0, 0, 0, 0, 0, 0.7, 0
+        ),
+        mavlink2.MAVLink_command_long_message(1, 1, 400, 0, 1.0, 0, 0, 0, 0, 0, float("nan")),
+        mavlink2.MAVLink_command_int_message(1, 1, 6, 192, 0, 0, -1, 1, 0, 0, 5, -7, 14.0),
+        mavlink2.MAVLink_set_mode_message(1, 1, 4),
+        mavlink2.MAVLink_rc_channels_override_message(1, 1, 1500, 1600, 1000, 0, 0, 0, 0, 0),
+        mavlink2.MAVLink_manual_control_message(1, 100, -200, 500, 50, 0),
+        mavlink2.MAVLink_param_set_message(1, 1, b"ATT_P", 6.5, 9),
+        mavlink2.MAVLink_setup_signing_message(1, 1, bytes(range(32)), 5),
+    ]
+
+
+def _header(msg: mavlink2.MAVLink_message) -> dict[str, object]:
+    fields = {k: v for k, v in vars(msg).items() if k != "_header"}
+    return {**fields, "_header": vars(msg._header)}
+
+
+@pytest.mark.parametrize("msg", _messages(), ids=lambda m: m.get_type())
+def test_layout_decodes_what_pymavlink_decodes_or_leaves_it_to_pymavlink(msg) -> None:
+    sender = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
+    sender.seq = 200
+    frame = bytearray(msg.pack(sender))
+    want = mavlink2.MAVLink(None).decode(bytearray(frame))
+    got = LAYOUTS[msg.get_msgId()].decode(bytearray(frame))
+    if any(type(msg).array_lengths):
+        assert got is None
+        return
+    assert got is not None and type(got) is type(want)
+    assert repr(_header(got)) == repr(_header(want))  # repr: NaN fields compare equal
+
+
+def test_layout_leaves_a_bad_crc_to_pymavlink() -> None:
+    msg = _messages()[1]
+    frame = bytearray(msg.pack(mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)))
+    frame[-1] ^= 0xFF
+    assert LAYOUTS[msg.get_msgId()].decode(frame) is None
