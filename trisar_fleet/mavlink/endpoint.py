@@ -639,17 +639,15 @@ class MavlinkEndpoint(Closing):
         is_global = msg.get_type() == "SET_POSITION_TARGET_GLOBAL_INT"
         state = self._state
         decoded = decode_target(
-            SetpointMessage(
-                frame=msg.coordinate_frame,
-                type_mask=msg.type_mask,
-                position=(msg.lat_int, msg.lon_int, msg.alt)
-                if is_global
-                else (msg.x, msg.y, msg.z),
-                vel=(msg.vx, msg.vy, msg.vz),
-                accel=(msg.afx, msg.afy, msg.afz),
-                yaw_rad=msg.yaw,
-                yaw_rate_rad_s=msg.yaw_rate,
-                is_global=is_global,
+            SetpointMessage(  # positional, in field order: keywords cost a dict per setpoint
+                msg.coordinate_frame,
+                msg.type_mask,
+                (msg.lat_int, msg.lon_int, msg.alt) if is_global else (msg.x, msg.y, msg.z),
+                (msg.vx, msg.vy, msg.vz),
+                (msg.afx, msg.afy, msg.afz),
+                msg.yaw,
+                msg.yaw_rate,
+                is_global,
             ),
             VehicleFrame(
                 state.pos_enu_m, state.attitude_rpy_rad[2], state.home_enu_m, self.config.origin

@@ -117,9 +117,7 @@ def decode_velocity(  # noqa: PLR0917  (one positional per message field)
         if not math.isfinite(yaw_rate_rad_s):
             return NotFlown(f"yaw rate {yaw_rate_rad_s} is not finite", invalid=True)
         yaw_rate_enu = -yaw_rate_rad_s  # NED yaw is clockwise, ENU counter-clockwise
-    setpoint = VelocitySetpoint(
-        vel_enu_m_s=ned_to_enu(vel_ned), yaw_enu_rad=yaw_enu, yaw_rate_rad_s=yaw_rate_enu
-    )
+    setpoint = VelocitySetpoint(ned_to_enu(vel_ned), yaw_enu, yaw_rate_enu)  # velocity, yaw, rate
     return DecodedSetpoint(setpoint, vel_ned, yaw_ned)
 
 

@@ -176,13 +176,13 @@ class QuadFdm(Closing):
         """
         t, lat, lon, h, ve, vn, vd, phi, theta, psi, p, q, r, agl = map(call, self._get)
         e, n, u = geodetic_to_enu(lat, lon, h, FDM_ORIGIN)
-        return FdmSample(
-            sim_time_s=t if sim_time_s is None else sim_time_s,
-            pos_enu_m=(e, n, u - REST_HEIGHT_M),
-            vel_enu_m_s=(ve * FT_M, vn * FT_M, -vd * FT_M),
-            attitude_rpy_rad=(phi, theta, psi),
-            body_rates_rad_s=(p, q, r),
-            height_agl_m=agl * FT_M - REST_HEIGHT_M,
+        return FdmSample(  # positional: keywords cost a dict per sample
+            t if sim_time_s is None else sim_time_s,
+            (e, n, u - REST_HEIGHT_M),
+            (ve * FT_M, vn * FT_M, -vd * FT_M),
+            (phi, theta, psi),
+            (p, q, r),
+            agl * FT_M - REST_HEIGHT_M,
         )
 
     def motor_thrusts_n(self) -> tuple[float, ...]:

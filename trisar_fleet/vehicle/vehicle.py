@@ -138,19 +138,19 @@ class Vehicle(Closing):
     def state(self) -> VehicleState:
         """Return the vehicle's state now; accel is the FDM velocity's last-period difference."""
         s, ap = self._sample, self.autopilot
-        return VehicleState(
-            sim_time_s=s.sim_time_s,
-            pos_enu_m=s.pos_enu_m,
-            vel_enu_m_s=s.vel_enu_m_s,
-            accel_enu_m_s2=self._accel,
-            attitude_rpy_rad=s.attitude_rpy_rad,
-            body_rates_rad_s=s.body_rates_rad_s,
-            battery_pct=self.battery.pct,
-            mode=ap.mode,
-            armed=ap.armed,
-            landed=ap.landed,
-            ready_to_arm=not ap.armed and commands.prearm_failure(ap, self.battery.pct) is None,
-            home_enu_m=ap.home_enu_m,
+        return VehicleState(  # positional, in field order: keywords cost a dict per state
+            s.sim_time_s,
+            s.pos_enu_m,
+            s.vel_enu_m_s,
+            self._accel,
+            s.attitude_rpy_rad,
+            s.body_rates_rad_s,
+            self.battery.pct,
+            ap.mode,
+            ap.armed,
+            ap.landed,
+            not ap.armed and commands.prearm_failure(ap, self.battery.pct) is None,
+            ap.home_enu_m,
         )
 
     def fdm_sample(self) -> FdmSample:
