@@ -79,8 +79,11 @@ class FrameLayout:
             _HEADER.pack(len(payload), 0, 0, seq, sysid, compid, msg_id & 0xFFFF, msg_id >> 16)
             + payload
         )
-        crc = crc16.mcrf4xx(body + self._crc_extra, _CRC_INIT)
-        return _MAGIC_V2 + body + _CRC.pack(crc)
+        return _MAGIC_V2 + body + _CRC.pack(self._checksum(body))
+
+    def _checksum(self, body: bytes | bytearray) -> int:
+        """Return MAVLink's CRC of a frame's header and payload (the magic byte excluded)."""
+        return crc16.mcrf4xx(body + self._crc_extra, _CRC_INIT)
 
     def decode(self, frame: bytearray) -> mavlink2.MAVLink_message | None:
         """Return the message of one whole unsigned MAVLink 2 frame of this id, as pymavlink's
@@ -89,9 +92,7 @@ class FrameLayout:
         if not self._flat:
             return None
         crc = frame[-2] | frame[-1] << 8
-        checked = frame[1:-2]
-        checked += self._crc_extra
-        if crc16.mcrf4xx(checked, _CRC_INIT) != crc:
+        if self._checksum(frame[1:-2]) != crc:
             return None
         size = self._struct.size
         payload = frame[mavlink2.HEADER_LEN_V2 : -2]
