@@ -1,15 +1,19 @@
 """Episodes on the JSBSim fleet: lockstep real-time factor beside the kinematic backend, scaling
 with fleet size in both process layouts, and realtime setpoint latency and control-period jitter.
 
-1. The default mission (metropolis, variant full) in lockstep with 5 drone processes, repeated on
-   one fleet reset between episodes: wall time of the measured episode against its sim time (the
-   real-time factor), the take-off phase and the process start-up apart; beside it, the
-   kinematic backend flying the same episodes in the same run.
+1. The default mission (metropolis, variant full) in lockstep, repeated on one fleet reset
+   between episodes, in two layouts: one process per drone (the design's default) and one
+   process per core (--vehicles-per-process ceil(5 / cores)). Wall time of the measured episode
+   against its sim time (the real-time factor), the take-off phase and the process start-up
+   apart; beside it, the kinematic backend flying the same episodes in the same run.
 2. The scaling table, lockstep, for each fleet size (the metropolis for 5, then `scenario_gen`
    ring scenarios with 8 targets per 5 agents; episodes cut at --max-steps) and each layout:
    one process per vehicle, and K vehicles per process (--vehicles-per-process). Per row: the
    processes, start-up (launch to every vehicle heard), the measured episode's real-time
-   factor, the ground station's CPU per control step, the drones' CPU per vehicle (% of one
+   factor, the task allocation's wall time at its start (the GA: sim time stands still while
+   it runs, and on an episode cut at 60 steps of 200 vehicles it is a tenth of the wall time)
+   and the real-time factor of the flight alone (the episode without the allocation), the
+   ground station's CPU per control step, the drones' CPU per vehicle (% of one
    core over the episode's wall time) and memory per vehicle (proportional set size, so shared
    libraries are counted once, summed over the drone processes).
 3. Realtime mode (vehicles on the wall clock, GCS at 10 Hz wall): the control period's jitter
@@ -104,6 +108,7 @@ def lockstep_episodes(scenario: Scenario, repeats: int, per_process: int = 1) ->
             gcs_s, drones_s = _own_cpu_s() - marks["gcs"], _drones_cpu_s(pids) - marks["drones"]
             timing = fleet.record_info()["timing"]
             steps = result.record.steps
+            alloc_s = result.record.timing.allocation_ms / 1e3
             rows.append(
                 {
                     "steps": steps,
@@ -111,6 +116,8 @@ def lockstep_episodes(scenario: Scenario, repeats: int, per_process: int = 1) ->
                     "episode_sim_s": timing["episode_sim_s"],
                     "episode_wall_s": timing["episode_wall_s"],
                     "rtf": timing["real_time_factor"],
+                    "allocation_ms": 1e3 * alloc_s,
+                    "flight_rtf": timing["episode_sim_s"] / (timing["episode_wall_s"] - alloc_s),
                     "takeoff_sim_s": result.record.start_phase.sim_time_s,
                     "takeoff_wall_s": timing["start_phase_wall_s"],
                     "step_ms_median": result.record.timing.step_ms_median,
@@ -229,13 +236,14 @@ def _median(rows: list[dict[str, Any]], key: str) -> float:
 
 
 def _show(results: dict[str, Any]) -> None:
-    lock, kin = results["lockstep"], results["kinematic"]
-    eps = lock["episodes"]
+    kin = results["kinematic"]
+    layouts = results["lockstep"]
     print_table(
-        f"Default mission (metropolis, full), {len(eps)} episodes, medians",
+        f"Default mission (metropolis, full), {len(layouts[0]['episodes'])} episodes, medians",
         [
             "backend",
             "drones",
+            "processes",
             "start-up s",
             "take-off sim s",
             "take-off wall s",
@@ -250,19 +258,24 @@ def _show(results: dict[str, Any]) -> None:
             [
                 "jsbsim lockstep",
                 lock["drones"],
+                lock["processes"],
                 lock["startup_wall_s"],
-                _median(eps, "takeoff_sim_s"),
-                _median(eps, "takeoff_wall_s"),
-                _median(eps, "episode_sim_s"),
-                _median(eps, "episode_wall_s"),
-                _median(eps, "rtf"),
-                _median(eps, "step_ms_median"),
-                _median(eps, "gcs_cpu_ms_per_step"),
-                _median(eps, "drone_cpu_pct_per_vehicle"),
-            ],
+                _median(lock["episodes"], "takeoff_sim_s"),
+                _median(lock["episodes"], "takeoff_wall_s"),
+                _median(lock["episodes"], "episode_sim_s"),
+                _median(lock["episodes"], "episode_wall_s"),
+                _median(lock["episodes"], "rtf"),
+                _median(lock["episodes"], "step_ms_median"),
+                _median(lock["episodes"], "gcs_cpu_ms_per_step"),
+                _median(lock["episodes"], "drone_cpu_pct_per_vehicle"),
+            ]
+            for lock in layouts
+        ]
+        + [
             [
                 "kinematic",
-                lock["drones"],
+                layouts[0]["drones"],
+                0,
                 0.0,
                 0.0,
                 0.0,
@@ -275,8 +288,10 @@ def _show(results: dict[str, Any]) -> None:
             ],
         ],
     )
-    each = ", ".join(f"{e['rtf']:.1f}" for e in eps)
-    print(f"target: jsbsim lockstep >= 50x real time; per episode {each}\n")
+    for lock in layouts:
+        each = ", ".join(f"{e['rtf']:.1f}" for e in lock["episodes"])
+        print(f"{lock['processes']} processes: per episode {each}")
+    print("target: jsbsim lockstep >= 50x real time\n")
     print_table(
         "Lockstep scaling (one episode each after take-off, cut at --max-steps)",
         [
@@ -287,6 +302,8 @@ def _show(results: dict[str, Any]) -> None:
             "steps",
             "episode sim s",
             "real-time factor",
+            "allocation ms",
+            "flight alone x",
             "GCS CPU ms/step",
             "drone CPU %/vehicle",
             "memory MB/vehicle",
@@ -300,6 +317,8 @@ def _show(results: dict[str, Any]) -> None:
                 s["episodes"][0]["steps"],
                 s["episodes"][0]["episode_sim_s"],
                 s["episodes"][0]["rtf"],
+                s["episodes"][0]["allocation_ms"],
+                s["episodes"][0]["flight_rtf"],
                 s["episodes"][0]["gcs_cpu_ms_per_step"],
                 s["episodes"][0]["drone_cpu_pct_per_vehicle"],
                 s["memory_mb_per_vehicle"],
@@ -381,7 +400,8 @@ def main() -> None:
     base = load_scenario(default_scenario_path())
     layouts = sorted({1, args.vehicles_per_process})
     before = bare_jsbsim_speedup()
-    lockstep = lockstep_episodes(base, args.repeats)
+    per_core = -(-len(base.agents) // (os.cpu_count() or 1))
+    lockstep = [lockstep_episodes(base, args.repeats, k) for k in sorted({1, per_core})]
     kinematic = kinematic_episodes(base, args.repeats)
     scaling = [  # both layouts of a size back to back: the host drifts less between them
         lockstep_episodes(scaled_scenario(base, n, args.max_steps), 1, k)
