@@ -38,19 +38,24 @@ def decode(
             np.full(n_pop, unassigned_penalty * n_steps),
         )
     by_task = np.ascontiguousarray(costs.T)
-    rows = np.arange(n_pop)
-    agent_of = np.empty((n_pop, n_steps), dtype=np.intp)
+    # Flat cell indices and preallocated buffers: at 200 agents a step's (P, A) arrays are
+    # 60 kB, and a temporary per operation cost a fifth of the decode.
+    row_starts = np.arange(0, n_pop * n_agents, n_agents)
+    chosen_by_step = np.empty((n_steps, n_pop), dtype=np.intp)
     total = np.zeros(n_pop)
     blocked = np.zeros((n_pop, n_agents))
+    masked = np.empty((n_pop, n_agents))
+    blocked_cells, masked_cells = blocked.ravel(), masked.ravel()
     for j in range(n_steps):
         if j % n_agents == 0:
             blocked.fill(0.0)
-        masked = by_task[orders[:, j]] + blocked
+        np.add(by_task[orders[:, j]], blocked, out=masked)
         chosen = masked.argmin(axis=1)
-        total += masked[rows, chosen]
-        blocked[rows, chosen] = np.inf
-        agent_of[:, j] = chosen
-    return agent_of, total
+        cells = row_starts + chosen
+        total += masked_cells[cells]
+        blocked_cells[cells] = np.inf
+        chosen_by_step[j] = chosen
+    return chosen_by_step.T.copy(), total
 
 
 def queues(order: np.ndarray, agent_of: np.ndarray, n_agents: int) -> list[list[int]]:
