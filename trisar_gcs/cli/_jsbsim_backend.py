@@ -84,6 +84,13 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
         "system id and Zenoh keys (default 1: one process per drone)",
     )
     group.add_argument(
+        "--keep-streams",
+        action="store_true",
+        help="leave every vehicle's MAVLink telemetry at its default rates during episodes, for "
+        "another ground station on the same links (default: the streams the episode does not "
+        "read are turned off from take-off to the end; docs/scaling.md#telemetry-streams)",
+    )
+    group.add_argument(
         "--no-tlogs",
         action="store_true",
         help="do not record per-vehicle tlogs under DIR/tlogs (default: record)",
@@ -141,6 +148,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
         link_down=args.link_down,
         link_seed=args.link_seed,
         vehicles_per_process=args.vehicles_per_process,
+        quiet_streams=not args.keep_streams,
     )
 
     def say(text: str) -> None:

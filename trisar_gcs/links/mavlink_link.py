@@ -170,6 +170,11 @@ def message_interval_command(msg_id: int, rate_hz: float) -> CommandSpec:
     return _spec("SET_MESSAGE_INTERVAL", mavlink2.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, interval_us)
 
 
+def default_interval_command(msg_id: int) -> CommandSpec:
+    """MAV_CMD_SET_MESSAGE_INTERVAL with p2 = 0: the vehicle's default rate again."""
+    return _spec("SET_MESSAGE_INTERVAL", mavlink2.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, 0.0)
+
+
 class CommandTransaction:
     """One command in flight: resent on a missing ACK, and on TEMPORARILY_REJECTED, until a bound.
 

@@ -27,6 +27,7 @@ from trisar_gcs.links.bus import FleetView
 from trisar_gcs.links.clock import Clock, StepStates
 from trisar_gcs.links.mavlink_link import MavlinkLink, land_command, poll_links
 from trisar_gcs.stack.bringup import Phase, VehicleBringup
+from trisar_gcs.stack.streams import quiet_streams, restore_streams
 
 logger = logging.getLogger(__name__)
 
@@ -73,7 +74,10 @@ class MavlinkFleet:
         max_start_s: float = DEFAULT_MAX_START_S,
         max_land_s: float = DEFAULT_MAX_LAND_S,
         on_phase: Callable[[str], None] | None = None,
+        quiet: bool = False,
     ) -> None:
+        """`quiet`: the vehicles publish their states over Zenoh, so from take-off to the end of
+        the episode they are asked to stop the MAVLink streams it does not read (streams.py)."""
         if len(agent_ids) != len(links):
             raise ValueError(f"{len(agent_ids)} agents but {len(links)} links")
         for i, link in enumerate(links):
@@ -84,6 +88,8 @@ class MavlinkFleet:
         self._view = view
         self._clock = clock
         self._land = land_at_finish
+        self._quiet = quiet
+        self._quieted = False
         self._max_start_s = max_start_s
         self._max_land_s = max_land_s
         n = len(links)
@@ -117,6 +123,9 @@ class MavlinkFleet:
     def alive_system_ids(self) -> tuple[int, ...]:
         """System ids of the vehicles not lost."""
         return tuple(s for s, ok in zip(self._sysids, self._alive, strict=True) if ok)
+
+    def _live_links(self) -> list[MavlinkLink]:
+        return [link for link, ok in zip(self._links, self._alive, strict=True) if ok]
 
     def _snap(self) -> FleetSnapshot:
         return FleetSnapshot(
@@ -230,6 +239,9 @@ class MavlinkFleet:
         """Arm every vehicle, take it off and steer it to its start row; raise if one cannot."""
         self._phase("take-off")
         wall0 = time.perf_counter()
+        if self._quiet and not self._quieted:
+            quiet_streams(self._live_links())
+            self._quieted = True
         self.snapshot()
         t0 = self._clock.sim_time_s
         plans = [
@@ -276,6 +288,9 @@ class MavlinkFleet:
         if self._episode_t0 is not None and self._episode_span is None:
             sim0, wall0 = self._episode_t0
             self._episode_span = (self._clock.sim_time_s - sim0, time.perf_counter() - wall0)
+        if self._quieted:
+            restore_streams(self._live_links())
+            self._quieted = False
         if not self._land:
             return
         self._phase("landing")

@@ -62,6 +62,9 @@ class StackConfig:
             turn (launcher.spread_cpus); parallel fleets take different offsets.
         vehicles_per_process: launched vehicles per drone process (K; default 1, one process per
             drone); each vehicle keeps its own MAVLink port, system id and Zenoh keys.
+        quiet_streams: from take-off to the end of an episode, ask launched drones to stop the
+            MAVLink streams the episode does not read (`stack.streams`); False keeps every
+            stream at its rate, for another ground station watching the same links.
 
     `for_scenario` fills spawns (on the ground below the ring), origin and dt from a scenario.
     """
@@ -87,6 +90,7 @@ class StackConfig:
     link_down: LinkImpairment | None = None
     link_seed: int = 0
     vehicles_per_process: int = 1
+    quiet_streams: bool = True
 
     @classmethod
     def for_scenario(cls, scenario: Scenario, fleet: str, **settings: Any) -> StackConfig:
@@ -247,6 +251,7 @@ class FleetStack:
             self.clock,
             land_at_finish=land_at_finish,
             on_phase=on_phase,
+            quiet=self.config.quiet_streams and self.launcher is not None,
         )
         fleet.startup_wall_s = self.startup_wall_s
         fleet.wind_enu_m_s = self.wind_enu_m_s
