@@ -13,6 +13,8 @@ import numpy as np
 
 # Up to this many agents all N (N - 1) / 2 pairs are measured at once (fewest numpy calls).
 DENSE_PAIRS_MAX = 32
+# Up to this many (point, box) pairs inside_boxes compares all three axes in one array.
+SMALL_BOX_CELLS = 256
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,10 +45,16 @@ class BoxArrays:
 def inside_boxes(points_enu_m: np.ndarray, boxes: BoxArrays, margin_m: float) -> np.ndarray:
     """Return a bool array (..., M): point inside box m inflated by margin_m on every side.
 
-    One (..., M) comparison per axis and bound, folded in place: a (..., M, 3) array reduced
-    over its short last axis costs four times as much with a few hundred agents and boxes.
+    Up to SMALL_BOX_CELLS (point, box) pairs, one (..., M, 3) comparison per bound reduced over
+    the axes (fewest numpy calls: 5 agents and 4 boxes take half the time); beyond, one (..., M)
+    comparison per axis and bound, folded in place, since a (..., M, 3) array reduced over its
+    short last axis costs four times as much with a few hundred agents and boxes. Both compare
+    the same floats, so they agree exactly.
     """
     lo, hi = boxes.min_enu_m - margin_m, boxes.max_enu_m + margin_m
+    if points_enu_m.size // 3 * lo.shape[0] <= SMALL_BOX_CELLS:
+        p = points_enu_m[..., None, :]
+        return ((p >= lo) & (p <= hi)).all(axis=-1)
     x = points_enu_m[..., 0, None]
     inside = (x >= lo[:, 0]) & (x <= hi[:, 0])
     for axis in (1, 2):

@@ -30,7 +30,14 @@ def test_a_box_of_no_thickness_is_a_box_and_an_inverted_one_is_refused() -> None
         BoxArrays.from_corners([((0.0, 0.0, 0.0), (10.0, -1.0, 5.0))])
 
 
-def test_a_point_on_an_inflated_face_is_inside() -> None:
+@pytest.fixture(params=["whole", "per-axis"])
+def box_path(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Run inside_boxes on all axes at once (small inputs), or axis by axis (large ones)."""
+    monkeypatch.setattr(geometry, "SMALL_BOX_CELLS", 10**6 if request.param == "whole" else 0)
+    return str(request.param)
+
+
+def test_a_point_on_an_inflated_face_is_inside(box_path: str) -> None:
     boxes = BoxArrays.from_corners([((0.0, 0.0, 0.0), (10.0, 10.0, 10.0))])
     on_faces = [[-1.0, 5, 5], [11.0, 5, 5], [5, -1.0, 5], [5, 11.0, 5], [5, 5, -1.0], [5, 5, 11.0]]
     beyond = [[-1.25, 5, 5], [11.5, 5, 5], [5, -1.5, 5], [5, 11.25, 5], [5, 5, -2.0], [5, 5, 11.5]]
@@ -43,6 +50,19 @@ def test_a_point_on_an_inflated_face_is_inside() -> None:
         [[True, False], [False, True]],
         [[False] * 2, [False, True]],
     ]
+
+
+def test_both_box_paths_agree_on_random_points(monkeypatch: pytest.MonkeyPatch) -> None:
+    rng = np.random.default_rng(4)
+    low = rng.uniform(0.0, 90.0, (30, 3))
+    boxes = BoxArrays(low, low + rng.uniform(0.0, 15.0, (30, 3)))
+    points = rng.uniform(-5.0, 110.0, (3, 40, 3))
+    monkeypatch.setattr(geometry, "SMALL_BOX_CELLS", 10**6)
+    whole = inside_boxes(points, boxes, 2.5)
+    monkeypatch.setattr(geometry, "SMALL_BOX_CELLS", 0)
+    per_axis = inside_boxes(points, boxes, 2.5)
+    assert whole.shape == (3, 40, 30) and whole.any() and not whole.all()
+    assert np.array_equal(whole, per_axis)
 
 
 @pytest.fixture(params=["dense", "sweep"])
