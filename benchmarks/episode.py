@@ -7,7 +7,8 @@ with fleet size in both process layouts, and realtime setpoint latency and contr
    against its sim time (the real-time factor), the take-off phase and the process start-up
    apart; beside it, the kinematic backend flying the same episodes in the same run.
 2. The scaling table, lockstep, for each fleet size (the metropolis for 5, then `scenario_gen`
-   ring scenarios with 8 targets per 5 agents; episodes cut at --max-steps) and each layout:
+   ring scenarios with 8 targets per 5 agents; episodes cut at --max-steps, medians of
+   --scaling-repeats episodes on one fleet) and each layout:
    one process per vehicle, and K vehicles per process (--vehicles-per-process). Per row: the
    processes, start-up (launch to every vehicle heard), the measured episode's real-time
    factor, the task allocation's wall time at its start (the GA: sim time stands still while
@@ -25,6 +26,7 @@ The host's speed, bare JSBSim on the same model, is measured before and after th
 episodes: on a shared machine it drifts by tens of percent within minutes.
 
     python -m benchmarks.episode [--repeats 3] [--sizes 5 10 25 50 100 200] [--max-steps 60]
+                                 [--scaling-repeats 3]
                                  [--vehicles-per-process 20] [--no-realtime] [--json]
 """
 
@@ -293,7 +295,8 @@ def _show(results: dict[str, Any]) -> None:
         print(f"{lock['processes']} processes: per episode {each}")
     print("target: jsbsim lockstep >= 50x real time\n")
     print_table(
-        "Lockstep scaling (one episode each after take-off, cut at --max-steps)",
+        "Lockstep scaling (medians of --scaling-repeats episodes on one fleet, cut at "
+        "--max-steps after take-off)",
         [
             "vehicles",
             "per process",
@@ -314,13 +317,13 @@ def _show(results: dict[str, Any]) -> None:
                 s["vehicles_per_process"],
                 s["processes"],
                 s["startup_wall_s"],
-                s["episodes"][0]["steps"],
-                s["episodes"][0]["episode_sim_s"],
-                s["episodes"][0]["rtf"],
-                s["episodes"][0]["allocation_ms"],
-                s["episodes"][0]["flight_rtf"],
-                s["episodes"][0]["gcs_cpu_ms_per_step"],
-                s["episodes"][0]["drone_cpu_pct_per_vehicle"],
+                _median(s["episodes"], "steps"),
+                _median(s["episodes"], "episode_sim_s"),
+                _median(s["episodes"], "rtf"),
+                _median(s["episodes"], "allocation_ms"),
+                _median(s["episodes"], "flight_rtf"),
+                _median(s["episodes"], "gcs_cpu_ms_per_step"),
+                _median(s["episodes"], "drone_cpu_pct_per_vehicle"),
                 s["memory_mb_per_vehicle"],
             ]
             for s in results["scaling"]
@@ -384,6 +387,12 @@ def main() -> None:
         "process (20; 1 gives only the one-per-process layout)",
     )
     p.add_argument(
+        "--scaling-repeats",
+        type=int,
+        default=3,
+        help="episodes per row of the scaling table, reset between them (3; medians shown)",
+    )
+    p.add_argument(
         "--max-steps",
         type=int,
         default=60,
@@ -404,7 +413,7 @@ def main() -> None:
     lockstep = [lockstep_episodes(base, args.repeats, k) for k in sorted({1, per_core})]
     kinematic = kinematic_episodes(base, args.repeats)
     scaling = [  # both layouts of a size back to back: the host drifts less between them
-        lockstep_episodes(scaled_scenario(base, n, args.max_steps), 1, k)
+        lockstep_episodes(scaled_scenario(base, n, args.max_steps), args.scaling_repeats, k)
         for n in args.sizes
         for k in layouts
     ]
