@@ -11,7 +11,6 @@ import socket
 import threading
 import time
 from collections.abc import Iterator
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -40,7 +39,7 @@ class LoopVehicle(FakeVehicle):
 
     def advance_to(self, t: float) -> None:
         self.sim_time_s = t
-        self._state = replace(self._state, sim_time_s=t)
+        self._state = self._state._replace(sim_time_s=t)
 
     def reset(self, pos: Vec3, yaw: float = 0.0, battery_pct: float = 100.0) -> None:
         self.calls.append(("reset", pos))

@@ -12,7 +12,6 @@ signing key stay, as in ArduPilot's storage (docs/vehicle-mavlink.md#reboot).
 
 from __future__ import annotations
 
-import dataclasses
 import enum
 import math
 
@@ -98,7 +97,7 @@ class RebootCycle:
         """Return the state as the rebooted autopilot reports it (its clock from the cycle)."""
         if self.boot_s == 0.0:
             return state
-        return dataclasses.replace(state, sim_time_s=state.sim_time_s - self.boot_s)
+        return state._replace(sim_time_s=state.sim_time_s - self.boot_s)
 
     def reset(self) -> None:
         """Forget any cycle (a sim reset starts the clock, and the autopilot, over)."""

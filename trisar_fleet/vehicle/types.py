@@ -39,9 +39,12 @@ class PositionTarget:
 GuidedSetpoint = VelocitySetpoint | PositionTarget
 
 
-@dataclass(frozen=True, slots=True)
-class VehicleState:
-    """Everything the vehicle knows of itself at one sim time (local ENU, SI units)."""
+class VehicleState(NamedTuple):
+    """Everything the vehicle knows of itself at one sim time (local ENU, SI units).
+
+    A NamedTuple, not a frozen dataclass: one is built every control period, and a frozen
+    dataclass sets each of its twelve fields through object.__setattr__.
+    """
 
     sim_time_s: float
     pos_enu_m: Vec3

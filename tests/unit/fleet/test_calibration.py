@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from trisar_fleet.contract.personality import FlightMode, Personality
@@ -68,7 +66,7 @@ def test_px4_runs_one_calibration_at_a_time_with_its_cal_messages() -> None:
     assert rig.run(cal, 0, 0, 0, 0, 2) == ACCEPTED and "level" in rig.texts[-1][1]
     assert rig.run(cal) == UNSUPPORTED
     assert mavlink2.MAV_CMD_DO_START_MAG_CAL not in rig.cal.handlers
-    rig.state = replace(STATE, armed=True)
+    rig.state = STATE._replace(armed=True)
     assert rig.run(cal, 1) == DENIED
 
 
@@ -77,7 +75,7 @@ def test_arducopter_level_reports_the_airframes_tilt_and_refuses_past_10_degrees
     cal = mavlink2.MAV_CMD_PREFLIGHT_CALIBRATION
     assert rig.run(cal, 0, 0, 0, 0, 2) == ACCEPTED
     assert rig.texts[-1][1] == "Trim OK: roll=1.15 pitch=-0.57 yaw=0.00"
-    rig.state = replace(STATE, attitude_rpy_rad=(0.2, 0.0, 0.0))
+    rig.state = STATE._replace(attitude_rpy_rad=(0.2, 0.0, 0.0))
     assert rig.run(cal, 0, 0, 0, 0, 2) == FAILED
     assert rig.texts[-1][1] == "trim over maximum of 10 degrees"
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import pytest
 
@@ -44,7 +43,7 @@ class FakeVehicle:
 
     def _do(self, name: str, arg: object = None, **changes: object) -> CommandOutcome:
         self.calls.append((name, arg))
-        self._state = replace(self._state, **changes)
+        self._state = self._state._replace(**changes)
         return Accepted()
 
     def arm(self, force: bool = False) -> CommandOutcome:

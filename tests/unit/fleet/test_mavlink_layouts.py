@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
@@ -71,7 +69,7 @@ def test_writer_sends_the_same_stream_as_pymavlink_signed_or_not(signed: bool) -
         writer.mav.seq = 250
         for k in range(12):
             msg_id = BUILT_IDS[k % len(BUILT_IDS)]
-            state = replace(STATES[0], sim_time_s=k * 0.1)
+            state = STATES[0]._replace(sim_time_s=k * 0.1)
             if use_fields:
                 writer.send_fields(msg_id, b.fields(msg_id, state))
             else:
