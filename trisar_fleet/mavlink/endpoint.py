@@ -151,6 +151,7 @@ class NavigatingVehicle(EndpointVehicle, MissionVehicle, Protocol):
 
     def set_target(self, target: PositionTarget) -> CommandOutcome: ...
     def nav_status(self) -> NavStatus: ...
+    def mission_seq(self) -> int: ...
     def mission_reached(self) -> list[int]: ...
     def configure_missions(self, first_seq: int, end_in_hold: bool) -> None: ...
 
@@ -389,6 +390,7 @@ class MavlinkEndpoint(Closing):
     def _take(self, data: bytes) -> None:
         if self.reboot.silent:
             return  # nor hears anything
+        self._builder.fix_nav()  # the last pass's, before a handler changes what it describes
         for msg in self._parser.parse(data):
             self._handle(msg)
 
@@ -460,12 +462,12 @@ class MavlinkEndpoint(Closing):
 
     def _mission_progress(self, vehicle: NavigatingVehicle, state: VehicleState) -> None:
         """Hand the nav status to the builder; report reached items and a new current item."""
-        nav = vehicle.nav_status()
-        self._builder.nav = nav
+        self._builder.nav_from(vehicle.nav_status)  # built only if a message of this pass shows it
         for seq in vehicle.mission_reached():
             self._writer.send(self._mav.mission_item_reached_encode(seq))
-        if nav.mission_seq != self._mission_seq:
-            self._mission_seq = nav.mission_seq
+        mission_seq = vehicle.mission_seq()
+        if mission_seq != self._mission_seq:
+            self._mission_seq = mission_seq
             shown = self.reboot.since_boot(state)
             self._writer.send_fields(ids.MISSION_CURRENT, self._builder.mission_current(shown))
 

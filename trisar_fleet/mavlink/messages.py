@@ -7,7 +7,7 @@ simulated settling time after boot or reset) and stay so; MAV_SYS_STATUS_PREARM_
 while it is ready to arm. EKF_STATUS_REPORT (ArduCopter) follows the same latch: attitude and
 constant-position mode before, every velocity and position flag (DroneKit's EKF_PRED_POS_HORIZ_ABS
 for is_armable) after. Navigation messages (NAV_CONTROLLER_OUTPUT, POSITION_TARGET_*,
-MISSION_CURRENT) read the NavStatus the endpoint hands over each pass.
+MISSION_CURRENT) read the NavStatus of the endpoint's last pass, taken when one first needs it.
 
 Each builder returns the message's fields in pymavlink's constructor order (`Fields`): the
 endpoint packs streamed telemetry from them with pre-built layouts (layouts.py), and `build`
@@ -17,6 +17,7 @@ makes the pymavlink message where one is wanted.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -131,7 +132,8 @@ class MessageBuilder:
     def __init__(self, identity: Identity) -> None:
         self._id = identity
         self.target_ned: tuple[Vec3, float] = NO_TARGET_NED
-        self.nav = NO_NAV
+        self._nav = NO_NAV
+        self._nav_source: Callable[[], NavStatus] | None = None
         self.rc = rc.NO_RC  # the endpoint hands the channels over when they are due
         self.settled = False  # GPS fix and attitude estimate converged (latched; reset clears)
         self._builders = {
@@ -159,6 +161,34 @@ class MessageBuilder:
     def can_build(self, msg_id: int) -> bool:
         """Return whether REQUEST_MESSAGE for this id can be answered."""
         return msg_id in self._builders
+
+    @property
+    def nav(self) -> NavStatus:
+        """Return the nav status of the last pass (asked of its source when first needed)."""
+        source = self._nav_source
+        if source is not None:
+            self._nav_source = None
+            self._nav = source()
+        return self._nav
+
+    @nav.setter
+    def nav(self, nav: NavStatus) -> None:
+        self._nav, self._nav_source = nav, None
+
+    def nav_from(self, source: Callable[[], NavStatus]) -> None:
+        """Take the pass's nav status from `source` the first time a message needs it.
+
+        Most passes send nothing that shows it (MISSION_CURRENT, NAV_CONTROLLER_OUTPUT and the
+        POSITION_TARGETs are due a few times a second), so most never build one. The source
+        must not change before that first use or `fix_nav`.
+        """
+        self._nav_source = source
+
+    def fix_nav(self) -> None:
+        """Take a deferred nav status now, before anything can change what it describes."""
+        if self._nav_source is not None:
+            self._nav = self._nav_source()
+            self._nav_source = None
 
     def restart(self) -> None:
         """Forget what the last episode latched (sensor settling, the flown target)."""

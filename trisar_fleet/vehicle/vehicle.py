@@ -265,6 +265,10 @@ class Vehicle(Closing):
         """Drain the mission items reached since the last call."""
         return self.autopilot.cursor.drain_reached()
 
+    def mission_seq(self) -> int:
+        """Return the current mission item (nav_status's mission_seq, without building one)."""
+        return self.autopilot.cursor.current
+
     def nav_status(self) -> NavStatus:
         """Return the navigation target and the mission's progress."""
         ap = self.autopilot

@@ -12,7 +12,7 @@ from trisar_fleet.contract.frames import GeodeticOrigin
 from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
 from trisar_fleet.mavlink import schedule as ids
 from trisar_fleet.mavlink.messages import Identity, MessageBuilder, quaternion_from_rpy
-from trisar_fleet.vehicle.types import VehicleState
+from trisar_fleet.vehicle.types import NavStatus, VehicleState
 
 ORIGIN = GeodeticOrigin(47.0, 8.0, 400.0)
 
@@ -114,3 +114,23 @@ def test_sensor_health_latches_once_settled() -> None:
     later = b.build(ids.SYS_STATUS, _state(armed=False, ready_to_arm=False, battery_pct=5.0))
     assert later.onboard_control_sensors_health & gps  # a low battery is no GPS problem
     assert b.build(ids.GPS_RAW_INT, _state(armed=False, ready_to_arm=False)).fix_type == 3
+
+
+def test_a_deferred_nav_status_is_asked_for_once_and_a_set_one_replaces_it() -> None:
+    b = _builder(Personality.ARDUCOPTER)
+    asked: list[NavStatus] = []
+    nav = NavStatus((1.0, 2.0, 3.0), None, 2, 4, 3)
+
+    def source() -> NavStatus:
+        asked.append(nav)
+        return nav
+
+    b.nav_from(source)
+    assert asked == []  # nothing shown yet: nothing built
+    assert b.nav is nav and b.nav is nav and len(asked) == 1
+    b.nav_from(source)
+    b.fix_nav()
+    assert len(asked) == 2
+    b.nav_from(source)
+    b.restart()
+    assert b.nav.target_enu_m is None and len(asked) == 2
