@@ -15,7 +15,7 @@ from __future__ import annotations
 import logging
 import struct
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
@@ -98,7 +98,7 @@ class LinkCounters:
 
     def as_dict(self) -> dict[str, int]:
         """Return the counters (plus `dropped`) as a plain mapping for logs and the stats key."""
-        out = asdict(self)
+        out = {name: getattr(self, name) for name in self.__slots__}  # asdict deep-copies
         out["dropped"] = self.dropped
         return out
 
