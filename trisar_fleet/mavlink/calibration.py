@@ -257,6 +257,8 @@ class Calibrations:
 
     def service(self, now_s: float) -> None:
         """Finish samples, re-send the position asked for, run the compass and PX4 jobs."""
+        if not (self.accel_step or self.mag or self._px4_job):
+            return  # none runs (a sample is only ever taken during a six-point calibration)
         if self._sample_until is not None and now_s >= self._sample_until:
             self._sampled(now_s)
         elif self._waiting() and now_s >= self._next_request_s:

@@ -432,12 +432,13 @@ class MavlinkEndpoint(Closing):
 
     def _service(self, state: VehicleState, wall_s: float) -> None:
         phase = self.reboot.step(state.sim_time_s, wall_s)
-        if phase is Phase.POWER_OFF:
-            self._power_off(state)
-        if self.reboot.silent:
-            return
-        if phase is Phase.BOOTED:
-            state = self._booted(state)
+        if phase is not Phase.RUNNING:  # a running autopilot is never silent
+            if phase is Phase.POWER_OFF:
+                self._power_off(state)
+            if self.reboot.silent:
+                return
+            if phase is Phase.BOOTED:
+                state = self._booted(state)
         self._state = state
         self.calibrations.service(state.sim_time_s)
         self.signing.catch_up()
@@ -451,8 +452,11 @@ class MavlinkEndpoint(Closing):
             self._builder.rc = rc.snapshot(self._rc)
         wall_due = wall_s - self._last_heartbeat_wall_s >= HEARTBEAT_WALL_PERIOD_S
         changed = (state.mode, state.armed) != self._beat_status  # mode changes show at once
+        beat = wall_due or changed or ids.HEARTBEAT in due
+        if not (beat or due):
+            return  # most passes send nothing
         shown = self.reboot.since_boot(state)  # time_boot_ms counts from the last power cycle
-        if ids.HEARTBEAT in due or wall_due or changed:
+        if beat:
             self._beat_status = (state.mode, state.armed)
             self._last_heartbeat_wall_s = wall_s
             self._writer.send_fields(ids.HEARTBEAT, self._builder.heartbeat(shown))
