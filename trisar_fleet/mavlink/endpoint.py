@@ -96,6 +96,9 @@ HEARTBEAT_WALL_PERIOD_S = 1.0
 MAX_DATAGRAMS_PER_DRAIN = 256
 RECV_BUFFER_BYTES = 1 << 21  # bursts (MAVProxy param fetches, fuzzing) wait here, not dropped
 BATCH_MAX_BYTES = 1200  # a telemetry batch stays within one Ethernet frame on a real link
+# Read every pass, bound once: on Python 3.11 a member read off its Enum class goes through
+# EnumType's __getattr__ hook, as dear as a call.
+_RUNNING, _GUIDED = Phase.RUNNING, FlightMode.GUIDED
 _GCS_TYPES = frozenset({mavlink2.MAV_TYPE_GCS})
 _AMSL_FRAMES = frozenset({mavlink2.MAV_FRAME_GLOBAL, mavlink2.MAV_FRAME_GLOBAL_INT})
 _SEVERITY_BY_NAME = {
@@ -432,7 +435,7 @@ class MavlinkEndpoint(Closing):
 
     def _service(self, state: VehicleState, wall_s: float) -> None:
         phase = self.reboot.step(state.sim_time_s, wall_s)
-        if phase is not Phase.RUNNING:  # a running autopilot is never silent
+        if phase is not _RUNNING:  # a running autopilot is never silent
             if phase is Phase.POWER_OFF:
                 self._power_off(state)
             if self.reboot.silent:
@@ -496,7 +499,7 @@ class MavlinkEndpoint(Closing):
             self.radio.restart()
 
     def _offboard_loss(self, state: VehicleState) -> None:
-        if state.mode is not FlightMode.GUIDED:
+        if state.mode is not _GUIDED:
             return
         if not self.offboard.lost(state.sim_time_s, self._local.get("COM_OF_LOSS_T")):
             return

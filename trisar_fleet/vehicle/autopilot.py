@@ -38,7 +38,7 @@ from trisar_fleet.vehicle.control import (
 )
 from trisar_fleet.vehicle.failsafe import FailsafeMonitor, FailsafeTrigger, Fence
 from trisar_fleet.vehicle.fence import CombinedFence, FenceZone, zones_of
-from trisar_fleet.vehicle.manual_flight import ManualFlight
+from trisar_fleet.vehicle.manual_flight import STICK_MODE_TUPLE, ManualFlight
 from trisar_fleet.vehicle.mission import MissionType
 from trisar_fleet.vehicle.params import FailsafeAction, ParamTable
 from trisar_fleet.vehicle.position import ApproachLimits
@@ -67,6 +67,15 @@ _ACTION_MODE = {
     FailsafeAction.LAND: FlightMode.LAND,
 }
 _MODE_RANK = {FlightMode.HOLD: 1, FlightMode.RTL: 2, FlightMode.LAND: 3}
+# What the control period tests its mode against, bound once: on Python 3.11 a member read off
+# its class (FlightMode.GUIDED) goes through EnumType's __getattr__ hook, as dear as a call.
+_AUTO, _TAKEOFF, _GUIDED, _HOLD, _LAND = (
+    FlightMode.AUTO,
+    FlightMode.TAKEOFF,
+    FlightMode.GUIDED,
+    FlightMode.HOLD,
+    FlightMode.LAND,
+)
 
 
 class RtlPhase(enum.Enum):
@@ -313,7 +322,7 @@ class Autopilot(AutoFlight, ManualFlight):
         if not self.armed:
             return None
         self._accel_ff = None
-        if self.mode in STICK_MODES:
+        if self.mode in STICK_MODE_TUPLE:
             return self._stick_command(dt_s)
         demand = self._mode_velocity(dt_s)
         if demand is None:
@@ -415,17 +424,17 @@ class Autopilot(AutoFlight, ManualFlight):
     def _mode_velocity(self, dt_s: float) -> tuple[Vec3, float] | None:
         """Return (velocity setpoint ENU, yaw rate NED) for the mode, None to idle on ground."""
         mode = self.mode
-        if mode is FlightMode.AUTO:
+        if mode is _AUTO:
             return self._auto_velocity(dt_s)  # takes off from the ground itself
-        if self.landed and mode is not FlightMode.TAKEOFF:
+        if self.landed and mode is not _TAKEOFF:
             return None
-        if mode is FlightMode.TAKEOFF:
+        if mode is _TAKEOFF:
             return self._takeoff_velocity()
-        if mode is FlightMode.GUIDED:
+        if mode is _GUIDED:
             return self._guided_velocity(dt_s)
-        if mode is FlightMode.HOLD and self._goto is not None:
+        if mode is _HOLD and self._goto is not None:
             return self._fly_to(self._goto, dt_s, self.guided_speed)
-        if mode is FlightMode.LAND:
+        if mode is _LAND:
             return self._land_velocity()
         if mode is FlightMode.RTL:
             return self._rtl_velocity()

@@ -42,6 +42,12 @@ if TYPE_CHECKING:
 
 GESTURE_YAW = 0.9  # yaw stick beyond this (ArduPilot: 4000 of 4500 centidegrees)
 GESTURE_HOLD_S = {RcStyle.ARDUPILOT: 2.0, RcStyle.PX4: 1.0}  # ArduCopter 2 s, PX4 COM_RC_ARM_HYST
+_PX4_STYLE = RcStyle.PX4
+"""Bound once: on Python 3.11 a member read off its class (RcStyle.PX4) goes through EnumType's
+__getattr__ hook, as dear as a call, and the control period reads it every time."""
+STICK_MODE_TUPLE = tuple(STICK_MODES)
+"""STICK_MODES for the tests made every control period: `in` a tuple compares identities, `in`
+a frozenset hashes the mode in Python (Enum.__hash__)."""
 MANUAL_IDLE_THROTTLE = 0.05
 _FS_THR_ACTION = {
     0: FailsafeAction.NONE,
@@ -142,7 +148,7 @@ class ManualFlight:
     def _watch_sticks(self: Autopilot, dt_s: float) -> None:
         """Run the radio failsafe and the arming gesture (every period, armed or not)."""
         text = self._rc_lost()
-        px4_elsewhere = self.rc.style is RcStyle.PX4 and self.mode not in STICK_MODES
+        px4_elsewhere = self.rc.style is _PX4_STYLE and self.mode not in STICK_MODE_TUPLE
         if text is not None and not self._rc_failsafe and not px4_elsewhere:
             self._rc_failsafe = True
             if self.armed:
@@ -156,7 +162,7 @@ class ManualFlight:
     def _rc_lost(self: Autopilot) -> str | None:
         """Return the failsafe's text when the radio input is lost now, else None."""
         v = self.params.values
-        if self.rc.style is RcStyle.PX4:
+        if self.rc.style is _PX4_STYLE:
             lost = self.rc.input_lost(self.nav.sim_time_s, v["COM_RC_LOSS_T"])
             return "Failsafe: manual control lost" if lost else None
         throttle_pwm = self._read_rc()[2]
@@ -176,7 +182,7 @@ class ManualFlight:
         """Throttle down and yaw right held (ARMING_RUDDER): arm; yaw left: disarm (stick modes)."""
         option = int(self.params.values["ARMING_RUDDER"])
         wanted: Gesture | None = None
-        sticks = self.sticks() if option and self.landed and self.mode in STICK_MODES else None
+        sticks = self.sticks() if option and self.landed and self.mode in STICK_MODE_TUPLE else None
         if sticks is not None and sticks.throttle == 0.0:  # not in GUIDED, not in AUTO
             if not self.armed and sticks.yaw > GESTURE_YAW:
                 wanted = Gesture.ARM
