@@ -160,18 +160,18 @@ def default_vehicle_factory(config: DroneConfig) -> Any:
 
 def telemetry_of(vehicle_id: int, state: VehicleState, tick: int = -1) -> VehicleTelemetry:
     """Return the fleet-bus sample of a vehicle state."""
-    return VehicleTelemetry(
-        vehicle_id=vehicle_id,
-        sim_time_s=state.sim_time_s,
-        pos_enu_m=state.pos_enu_m,
-        vel_enu_m_s=state.vel_enu_m_s,
-        accel_enu_m_s2=state.accel_enu_m_s2,
-        attitude_rpy_rad=state.attitude_rpy_rad,
-        battery_pct=state.battery_pct,
-        mode=state.mode.value,
-        armed=state.armed,
-        landed=state.landed,
-        tick=tick,
+    return VehicleTelemetry(  # positional, in field order: keywords cost a dict per state
+        vehicle_id,
+        state.sim_time_s,
+        state.pos_enu_m,
+        state.vel_enu_m_s,
+        state.accel_enu_m_s2,
+        state.attitude_rpy_rad,
+        state.battery_pct,
+        state.mode._value_,  # the member's value; `.value` is a Python-level property
+        state.armed,
+        state.landed,
+        tick,
     )
 
 
@@ -252,7 +252,7 @@ class Drone:
         """
         now = time.monotonic()
         self.endpoint.service(state, now)
-        for event in self._drain_events():
+        for event in getattr(self.vehicle, "events", ()):  # the Vehicle drains on read
             self.endpoint.statustext(int(event.severity), event.text)
         if self.bus is None:
             return
@@ -266,9 +266,6 @@ class Drone:
         if self.bus is not None and now >= self._next_stats_wall_s:
             self._next_stats_wall_s = now + STATS_PERIOD_S
             self.bus.publish_stats(self.stats(sim_time_s))
-
-    def _drain_events(self) -> list[Any]:
-        return list(getattr(self.vehicle, "events", ()))  # the Vehicle drains on read
 
     def stats(self, sim_time_s: float) -> LinkStats:
         """Return the link counters (and lockstep's missed setpoints) as published."""
