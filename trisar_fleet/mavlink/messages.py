@@ -28,6 +28,7 @@ from trisar_fleet.contract.personality import FlightMode, ModeTable, Personality
 from trisar_fleet.mavlink import rc
 from trisar_fleet.mavlink import schedule as ids
 from trisar_fleet.mavlink.capabilities import autopilot_version
+from trisar_fleet.vehicle.control import clip
 from trisar_fleet.vehicle.position import cross_track_m
 from trisar_fleet.vehicle.types import NavStatus, VehicleState
 
@@ -95,7 +96,7 @@ def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, .
 
 def battery_voltage_v(battery_pct: float) -> float:
     """Return the pack voltage the percentage stands for (linear between empty and full)."""
-    frac = min(max(battery_pct, 0.0), 100.0) / 100.0
+    frac = clip(battery_pct, 0.0, 100.0) / 100.0
     return BATTERY_EMPTY_V + frac * (BATTERY_FULL_V - BATTERY_EMPTY_V)
 
 
@@ -421,11 +422,12 @@ def _us(state: VehicleState) -> int:
 
 
 def _cm(v_m_s: float) -> int:
-    return max(-32768, min(32767, round(v_m_s * 100)))
+    cm = round(v_m_s * 100)
+    return -32768 if cm < -32768 else 32767 if cm > 32767 else cm  # clipped without min / max
 
 
 def _pct(battery_pct: float) -> int:
-    return round(min(max(battery_pct, 0.0), 100.0))
+    return round(clip(battery_pct, 0.0, 100.0))
 
 
 def _heading_deg(state: VehicleState) -> float:

@@ -28,5 +28,6 @@ class Battery:
 
     def drain(self, speed_m_s: float, accel_m_s2: float, dt_s: float) -> float:
         """Drain one period at this speed and acceleration; return the new charge."""
-        self.pct = max(0.0, self.pct - self.model.drain_pct(speed_m_s, accel_m_s2, dt_s))
+        pct = self.pct - self.model.drain_pct(speed_m_s, accel_m_s2, dt_s)
+        self.pct = pct if pct > 0.0 else 0.0  # max(0.0, pct), without the builtin's call
         return self.pct

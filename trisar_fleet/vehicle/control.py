@@ -44,7 +44,11 @@ class Gains:
 
 
 def clip(value: float, lo: float, hi: float) -> float:
-    """Return value limited to [lo, hi]."""
+    """Return value limited to [lo, hi] (as min(max(value, lo), hi) picks it, NaN included).
+
+    The control period's limits are compared inline or here, not with the builtins: on Python
+    3.11 a two-argument min() or max() costs about ten comparisons (argument parsing, iteration).
+    """
     return lo if value < lo else hi if value > hi else value
 
 
@@ -66,7 +70,9 @@ def accel_to_attitude(
     tilt_max_rad, and the thrust within [0, thrust_max_n].
     """
     ae, an, au = acc_enu_m_s2
-    lift = max(GRAVITY_M_S2 + au, 0.1 * GRAVITY_M_S2)
+    lift = GRAVITY_M_S2 + au
+    floor = 0.1 * GRAVITY_M_S2
+    lift = floor if floor > lift else lift  # max(lift, floor) (see clip)
     ae, an = limit_norm2(ae, an, lift * math.tan(tilt_max_rad))
     c, s = math.cos(yaw_ned_rad), math.sin(yaw_ned_rad)
     a_fwd = an * c + ae * s
@@ -74,7 +80,7 @@ def accel_to_attitude(
     pitch = math.atan2(-a_fwd, lift)
     roll = math.atan2(a_right * math.cos(pitch), lift)
     thrust = mass_kg * math.sqrt(a_fwd * a_fwd + a_right * a_right + lift * lift)
-    return roll, pitch, min(thrust, thrust_max_n)
+    return roll, pitch, thrust_max_n if thrust_max_n < thrust else thrust  # min (see clip)
 
 
 class VelocityController:
@@ -118,7 +124,7 @@ def sqrt_speed(distance_m: float, speed_max_m_s: float, accel_m_s2: float, p_gai
         v = p_gain * distance_m
     else:
         v = math.sqrt(2.0 * accel_m_s2 * (distance_m - 0.5 * d_lin))
-    return min(v, speed_max_m_s)
+    return speed_max_m_s if speed_max_m_s < v else v  # min (see clip)
 
 
 def yaw_rate_to_hold(yaw_sp_ned_rad: float, yaw_ned_rad: float, g: Gains) -> float:

@@ -20,6 +20,7 @@ from trisar_fleet.contract.personality import FlightMode, Personality, boot_mode
 from trisar_fleet.vehicle import commands
 from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.battery import Battery
+from trisar_fleet.vehicle.control import clip
 from trisar_fleet.vehicle.fdm import DEFAULT_PHYSICS_HZ, QuadFdm
 from trisar_fleet.vehicle.manual_flight import Gesture
 from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionStore, MissionType
@@ -309,7 +310,7 @@ class Vehicle(Closing):
         if not self.autopilot.armed:
             return [PWM_MIN] * 4
         motor_max = self._fdm.motor_max_n
-        fracs = (min(max(t / motor_max, 0.0), 1.0) for t in self._fdm.motor_thrusts_n())
+        fracs = (clip(t / motor_max, 0.0, 1.0) for t in self._fdm.motor_thrusts_n())
         return [round(PWM_MIN + math.sqrt(f) * (PWM_MAX - PWM_MIN)) for f in fracs]
 
     def gcs_heartbeat(self) -> None:
