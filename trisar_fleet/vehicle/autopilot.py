@@ -340,7 +340,7 @@ class Autopilot(AutoFlight, ManualFlight):
         roll, pitch, thrust = accel_to_attitude(
             acc, self.yaw_ned_rad, self.mass_kg, self.gains.tilt_max_rad, self.thrust_max_n
         )
-        return AttitudeCommand(roll, pitch, yaw_rate, thrust)
+        return tuple.__new__(AttitudeCommand, (roll, pitch, yaw_rate, thrust))  # see VehicleState
 
     def _read_gains(self) -> Gains:
         v = self.params.values

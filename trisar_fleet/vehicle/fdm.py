@@ -176,7 +176,7 @@ class QuadFdm(Closing):
         """
         t, lat, lon, h, ve, vn, vd, phi, theta, psi, p, q, r, agl = map(call, self._get)
         e, n, u = geodetic_to_enu(lat, lon, h, FDM_ORIGIN)
-        return FdmSample(  # positional: keywords cost a dict per sample
+        fields = (  # in field order (as VehicleState, built with tuple.__new__)
             t if sim_time_s is None else sim_time_s,
             (e, n, u - REST_HEIGHT_M),
             (ve * FT_M, vn * FT_M, -vd * FT_M),
@@ -184,6 +184,7 @@ class QuadFdm(Closing):
             (p, q, r),
             agl * FT_M - REST_HEIGHT_M,
         )
+        return tuple.__new__(FdmSample, fields)
 
     def motor_thrusts_n(self) -> tuple[float, ...]:
         """Return each motor's thrust now, newtons, in ArduCopter's motor order."""

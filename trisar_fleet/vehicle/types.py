@@ -43,7 +43,9 @@ class VehicleState(NamedTuple):
     """Everything the vehicle knows of itself at one sim time (local ENU, SI units).
 
     A NamedTuple, not a frozen dataclass: one is built every control period, and a frozen
-    dataclass sets each of its twelve fields through object.__setattr__.
+    dataclass sets each of its twelve fields through object.__setattr__. Built every period with
+    tuple.__new__(VehicleState, fields), in field order: a NamedTuple's own __new__ is a Python
+    function that only forwards its arguments there (as FdmSample and AttitudeCommand).
     """
 
     sim_time_s: float

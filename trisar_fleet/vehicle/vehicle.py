@@ -139,7 +139,7 @@ class Vehicle(Closing):
     def state(self) -> VehicleState:
         """Return the vehicle's state now; accel is the FDM velocity's last-period difference."""
         s, ap = self._sample, self.autopilot
-        return VehicleState(  # positional, in field order: keywords cost a dict per state
+        fields = (  # in field order (VehicleState: built with tuple.__new__)
             s.sim_time_s,
             s.pos_enu_m,
             s.vel_enu_m_s,
@@ -153,6 +153,7 @@ class Vehicle(Closing):
             not ap.armed and commands.prearm_failure(ap, self.battery.pct) is None,
             ap.home_enu_m,
         )
+        return tuple.__new__(VehicleState, fields)
 
     def fdm_sample(self) -> FdmSample:
         """Return the FDM's truth at the current time (height above ground included)."""
