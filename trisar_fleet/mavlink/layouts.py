@@ -51,8 +51,10 @@ class FrameLayout:
         self._wire_order: Callable[[Sequence[Any]], Sequence[Any]] = (
             itemgetter(*order) if len(order) > 1 else lambda args: (args[order[0]],)
         )
-        self._arrays = any(
-            cls.array_lengths[i] and cls.fieldtypes[order[i]] != "char" for i in range(len(order))
+        self._arrays = tuple(  # wire positions of the numeric arrays, which pack element-wise
+            i
+            for i in reversed(range(len(order)))
+            if cls.array_lengths[i] and cls.fieldtypes[order[i]] != "char"
         )
         self._cls = cls
         self._flat = not any(cls.array_lengths)  # unpacked values are the fields, reordered
@@ -68,7 +70,9 @@ class FrameLayout:
             args = (*args, *self._defaults[len(args) :])
         values = self._wire_order(args)
         if self._arrays:
-            values = [x for v in values for x in (v if isinstance(v, list | tuple) else (v,))]
+            values = list(values)
+            for i in self._arrays:  # last first: splicing one leaves the earlier positions
+                values[i : i + 1] = values[i]
         return self._struct.pack(*values)
 
     def frame(self, args: Sequence[Any], seq: int, sysid: int, compid: int) -> bytes:
