@@ -96,6 +96,9 @@ HEARTBEAT_WALL_PERIOD_S = 1.0
 MAX_DATAGRAMS_PER_DRAIN = 256
 RECV_BUFFER_BYTES = 1 << 21  # bursts (MAVProxy param fetches, fuzzing) wait here, not dropped
 BATCH_MAX_BYTES = 1200  # a telemetry batch stays within one Ethernet frame on a real link
+# Read every pass, bound once: on Python 3.11 a member read off its Enum class goes through
+# EnumType's __getattr__ hook, as dear as a call.
+_RUNNING, _GUIDED = Phase.RUNNING, FlightMode.GUIDED
 _GCS_TYPES = frozenset({mavlink2.MAV_TYPE_GCS})
 _AMSL_FRAMES = frozenset({mavlink2.MAV_FRAME_GLOBAL, mavlink2.MAV_FRAME_GLOBAL_INT})
 _SEVERITY_BY_NAME = {
@@ -151,6 +154,7 @@ class NavigatingVehicle(EndpointVehicle, MissionVehicle, Protocol):
 
     def set_target(self, target: PositionTarget) -> CommandOutcome: ...
     def nav_status(self) -> NavStatus: ...
+    def mission_seq(self) -> int: ...
     def mission_reached(self) -> list[int]: ...
     def configure_missions(self, first_seq: int, end_in_hold: bool) -> None: ...
 
@@ -389,6 +393,7 @@ class MavlinkEndpoint(Closing):
     def _take(self, data: bytes) -> None:
         if self.reboot.silent:
             return  # nor hears anything
+        self._builder.fix_nav()  # the last pass's, before a handler changes what it describes
         for msg in self._parser.parse(data):
             self._handle(msg)
 
@@ -430,12 +435,13 @@ class MavlinkEndpoint(Closing):
 
     def _service(self, state: VehicleState, wall_s: float) -> None:
         phase = self.reboot.step(state.sim_time_s, wall_s)
-        if phase is Phase.POWER_OFF:
-            self._power_off(state)
-        if self.reboot.silent:
-            return
-        if phase is Phase.BOOTED:
-            state = self._booted(state)
+        if phase is not _RUNNING:  # a running autopilot is never silent
+            if phase is Phase.POWER_OFF:
+                self._power_off(state)
+            if self.reboot.silent:
+                return
+            if phase is Phase.BOOTED:
+                state = self._booted(state)
         self._state = state
         self.calibrations.service(state.sim_time_s)
         self.signing.catch_up()
@@ -449,8 +455,11 @@ class MavlinkEndpoint(Closing):
             self._builder.rc = rc.snapshot(self._rc)
         wall_due = wall_s - self._last_heartbeat_wall_s >= HEARTBEAT_WALL_PERIOD_S
         changed = (state.mode, state.armed) != self._beat_status  # mode changes show at once
+        beat = wall_due or changed or ids.HEARTBEAT in due
+        if not (beat or due):
+            return  # most passes send nothing
         shown = self.reboot.since_boot(state)  # time_boot_ms counts from the last power cycle
-        if ids.HEARTBEAT in due or wall_due or changed:
+        if beat:
             self._beat_status = (state.mode, state.armed)
             self._last_heartbeat_wall_s = wall_s
             self._writer.send_fields(ids.HEARTBEAT, self._builder.heartbeat(shown))
@@ -460,12 +469,12 @@ class MavlinkEndpoint(Closing):
 
     def _mission_progress(self, vehicle: NavigatingVehicle, state: VehicleState) -> None:
         """Hand the nav status to the builder; report reached items and a new current item."""
-        nav = vehicle.nav_status()
-        self._builder.nav = nav
+        self._builder.nav_from(vehicle.nav_status)  # built only if a message of this pass shows it
         for seq in vehicle.mission_reached():
             self._writer.send(self._mav.mission_item_reached_encode(seq))
-        if nav.mission_seq != self._mission_seq:
-            self._mission_seq = nav.mission_seq
+        mission_seq = vehicle.mission_seq()
+        if mission_seq != self._mission_seq:
+            self._mission_seq = mission_seq
             shown = self.reboot.since_boot(state)
             self._writer.send_fields(ids.MISSION_CURRENT, self._builder.mission_current(shown))
 
@@ -490,7 +499,7 @@ class MavlinkEndpoint(Closing):
             self.radio.restart()
 
     def _offboard_loss(self, state: VehicleState) -> None:
-        if state.mode is not FlightMode.GUIDED:
+        if state.mode is not _GUIDED:
             return
         if not self.offboard.lost(state.sim_time_s, self._local.get("COM_OF_LOSS_T")):
             return

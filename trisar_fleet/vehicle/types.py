@@ -39,9 +39,14 @@ class PositionTarget:
 GuidedSetpoint = VelocitySetpoint | PositionTarget
 
 
-@dataclass(frozen=True, slots=True)
-class VehicleState:
-    """Everything the vehicle knows of itself at one sim time (local ENU, SI units)."""
+class VehicleState(NamedTuple):
+    """Everything the vehicle knows of itself at one sim time (local ENU, SI units).
+
+    A NamedTuple, not a frozen dataclass: one is built every control period, and a frozen
+    dataclass sets each of its twelve fields through object.__setattr__. Built every period with
+    tuple.__new__(VehicleState, fields), in field order: a NamedTuple's own __new__ is a Python
+    function that only forwards its arguments there (as FdmSample and AttitudeCommand).
+    """
 
     sim_time_s: float
     pos_enu_m: Vec3

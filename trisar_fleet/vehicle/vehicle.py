@@ -20,6 +20,7 @@ from trisar_fleet.contract.personality import FlightMode, Personality, boot_mode
 from trisar_fleet.vehicle import commands
 from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.battery import Battery
+from trisar_fleet.vehicle.control import clip
 from trisar_fleet.vehicle.fdm import DEFAULT_PHYSICS_HZ, QuadFdm
 from trisar_fleet.vehicle.manual_flight import Gesture
 from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionStore, MissionType
@@ -138,7 +139,7 @@ class Vehicle(Closing):
     def state(self) -> VehicleState:
         """Return the vehicle's state now; accel is the FDM velocity's last-period difference."""
         s, ap = self._sample, self.autopilot
-        return VehicleState(  # positional, in field order: keywords cost a dict per state
+        fields = (  # in field order (VehicleState: built with tuple.__new__)
             s.sim_time_s,
             s.pos_enu_m,
             s.vel_enu_m_s,
@@ -152,6 +153,7 @@ class Vehicle(Closing):
             not ap.armed and commands.prearm_failure(ap, self.battery.pct) is None,
             ap.home_enu_m,
         )
+        return tuple.__new__(VehicleState, fields)
 
     def fdm_sample(self) -> FdmSample:
         """Return the FDM's truth at the current time (height above ground included)."""
@@ -265,6 +267,10 @@ class Vehicle(Closing):
         """Drain the mission items reached since the last call."""
         return self.autopilot.cursor.drain_reached()
 
+    def mission_seq(self) -> int:
+        """Return the current mission item (nav_status's mission_seq, without building one)."""
+        return self.autopilot.cursor.current
+
     def nav_status(self) -> NavStatus:
         """Return the navigation target and the mission's progress."""
         ap = self.autopilot
@@ -305,7 +311,7 @@ class Vehicle(Closing):
         if not self.autopilot.armed:
             return [PWM_MIN] * 4
         motor_max = self._fdm.motor_max_n
-        fracs = (min(max(t / motor_max, 0.0), 1.0) for t in self._fdm.motor_thrusts_n())
+        fracs = (clip(t / motor_max, 0.0, 1.0) for t in self._fdm.motor_thrusts_n())
         return [round(PWM_MIN + math.sqrt(f) * (PWM_MAX - PWM_MIN)) for f in fracs]
 
     def gcs_heartbeat(self) -> None:
