@@ -25,7 +25,6 @@ import sys
 import threading
 import time
 import uuid
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -137,7 +136,7 @@ def measure_packing(sim_s: float = 10.0, rounds: int = 6) -> dict[str, float]:
                 c0 = time.process_time()
                 for _ in range(round(sim_s * LOOP_HZ)):
                     passes[0] += 1
-                    endpoint.service(replace(state, sim_time_s=passes[0] / LOOP_HZ), 0.0)
+                    endpoint.service(state._replace(sim_time_s=passes[0] / LOOP_HZ), 0.0)
                 samples[name].append(1e3 * (time.process_time() - c0) / sim_s)
     finally:
         FrameWriter.send_fields = layouts  # type: ignore[method-assign]
