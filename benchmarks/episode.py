@@ -237,6 +237,10 @@ def _median(rows: list[dict[str, Any]], key: str) -> float:
     return float(np.median([r[key] for r in rows]))
 
 
+def _medians(rows: list[dict[str, Any]], *keys: str) -> list[float]:
+    return [_median(rows, key) for key in keys]
+
+
 def _show(results: dict[str, Any]) -> None:
     kin = results["kinematic"]
     layouts = results["lockstep"]
@@ -262,14 +266,17 @@ def _show(results: dict[str, Any]) -> None:
                 lock["drones"],
                 lock["processes"],
                 lock["startup_wall_s"],
-                _median(lock["episodes"], "takeoff_sim_s"),
-                _median(lock["episodes"], "takeoff_wall_s"),
-                _median(lock["episodes"], "episode_sim_s"),
-                _median(lock["episodes"], "episode_wall_s"),
-                _median(lock["episodes"], "rtf"),
-                _median(lock["episodes"], "step_ms_median"),
-                _median(lock["episodes"], "gcs_cpu_ms_per_step"),
-                _median(lock["episodes"], "drone_cpu_pct_per_vehicle"),
+                *_medians(
+                    lock["episodes"],
+                    "takeoff_sim_s",
+                    "takeoff_wall_s",
+                    "episode_sim_s",
+                    "episode_wall_s",
+                    "rtf",
+                    "step_ms_median",
+                    "gcs_cpu_ms_per_step",
+                    "drone_cpu_pct_per_vehicle",
+                ),
             ]
             for lock in layouts
         ]
@@ -317,13 +324,16 @@ def _show(results: dict[str, Any]) -> None:
                 s["vehicles_per_process"],
                 s["processes"],
                 s["startup_wall_s"],
-                _median(s["episodes"], "steps"),
-                _median(s["episodes"], "episode_sim_s"),
-                _median(s["episodes"], "rtf"),
-                _median(s["episodes"], "allocation_ms"),
-                _median(s["episodes"], "flight_rtf"),
-                _median(s["episodes"], "gcs_cpu_ms_per_step"),
-                _median(s["episodes"], "drone_cpu_pct_per_vehicle"),
+                *_medians(
+                    s["episodes"],
+                    "steps",
+                    "episode_sim_s",
+                    "rtf",
+                    "allocation_ms",
+                    "flight_rtf",
+                    "gcs_cpu_ms_per_step",
+                    "drone_cpu_pct_per_vehicle",
+                ),
                 s["memory_mb_per_vehicle"],
             ]
             for s in results["scaling"]
