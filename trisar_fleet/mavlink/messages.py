@@ -166,10 +166,7 @@ class MessageBuilder:
     @property
     def nav(self) -> NavStatus:
         """Return the nav status of the last pass (asked of its source when first needed)."""
-        source = self._nav_source
-        if source is not None:
-            self._nav_source = None
-            self._nav = source()
+        self.fix_nav()
         return self._nav
 
     @nav.setter
@@ -422,8 +419,7 @@ def _us(state: VehicleState) -> int:
 
 
 def _cm(v_m_s: float) -> int:
-    cm = round(v_m_s * 100)
-    return -32768 if cm < -32768 else 32767 if cm > 32767 else cm  # clipped without min / max
+    return clip(round(v_m_s * 100), -32768, 32767)
 
 
 def _pct(battery_pct: float) -> int:
