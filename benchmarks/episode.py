@@ -419,7 +419,7 @@ def main() -> None:
     base = load_scenario(default_scenario_path())
     layouts = sorted({1, args.vehicles_per_process})
     before = bare_jsbsim_speedup()
-    per_core = -(-len(base.agents) // (os.cpu_count() or 1))
+    per_core = -(-len(base.agents) // len(os.sched_getaffinity(0)))  # the CPUs drones pin to
     lockstep = [lockstep_episodes(base, args.repeats, k) for k in sorted({1, per_core})]
     kinematic = kinematic_episodes(base, args.repeats)
     scaling = [  # both layouts of a size back to back: the host drifts less between them
