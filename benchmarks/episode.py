@@ -3,13 +3,14 @@ with fleet size in both process layouts, and realtime setpoint latency and contr
 
 1. The default mission (metropolis, variant full) in lockstep, repeated on one fleet reset
    between episodes, in two layouts: one process per drone (the design's default) and one
-   process per core (--vehicles-per-process ceil(5 / cores)). Wall time of the measured episode
+   process per core (the second layout of the scaling table: 3 + 2 vehicles on two cores). Wall time of the measured episode
    against its sim time (the real-time factor), the take-off phase and the process start-up
    apart; beside it, the kinematic backend flying the same episodes in the same run.
 2. The scaling table, lockstep, for each fleet size (the metropolis for 5, then `scenario_gen`
    ring scenarios with 8 targets per 5 agents; episodes cut at --max-steps, medians of
    --scaling-repeats episodes on one fleet) and each layout:
-   one process per vehicle, and K vehicles per process (--vehicles-per-process). Per row: the
+   one process per vehicle, and at most K vehicles per process (--vehicles-per-process) in a
+   number of processes the cores divide, so that every core steps as many. Per row: the
    processes, start-up (launch to every vehicle heard), the measured episode's real-time
    factor, the task allocation's wall time at its start (the GA: sim time stands still while
    it runs, and on an episode cut at 60 steps of 200 vehicles it is a tenth of the wall time)
@@ -60,6 +61,17 @@ ECHO_RATE_HZ = 50.0
 ECHO_TOL_M_S = 1e-4
 PROBE_SPEED_M_S = 0.2
 REALTIME_STEPS = 150  # 15 s of wall time at 10 Hz for the jitter figures
+
+
+def even_per_process(vehicles: int, most: int, cpus: int) -> int:
+    """Return K <= most that puts the vehicles in a number of processes the CPUs divide.
+
+    The launcher pins process p to CPU p mod cpus and a lockstep step waits for the slowest
+    CPU: 50 vehicles at 20 per process (20, 20, 10) load one CPU with 30 and the other with 20,
+    at 13 per process (4 processes) with 26 and 24.
+    """
+    processes = cpus * -(-vehicles // (cpus * most))
+    return -(-vehicles // processes)
 
 
 def _config(scenario: Scenario, lockstep: bool = True, per_process: int = 1) -> StackConfig:
@@ -393,8 +405,9 @@ def main() -> None:
         type=int,
         default=20,
         metavar="K",
-        help="the second layout of the scaling table: K vehicles per process, beside one per "
-        "process (20; 1 gives only the one-per-process layout)",
+        help="the second layout of the scaling table: at most K vehicles per process, in a "
+        "number of processes the cores divide, beside one per process (20; 1 gives only the "
+        "one-per-process layout)",
     )
     p.add_argument(
         "--scaling-repeats",
@@ -417,15 +430,15 @@ def main() -> None:
     p.add_argument("--no-realtime", action="store_true", help="skip the realtime section")
     args = p.parse_args()
     base = load_scenario(default_scenario_path())
-    layouts = sorted({1, args.vehicles_per_process})
+    cpus = len(os.sched_getaffinity(0))  # the CPUs the launcher pins drones to
     before = bare_jsbsim_speedup()
-    per_core = -(-len(base.agents) // len(os.sched_getaffinity(0)))  # the CPUs drones pin to
+    per_core = even_per_process(len(base.agents), args.vehicles_per_process, cpus)
     lockstep = [lockstep_episodes(base, args.repeats, k) for k in sorted({1, per_core})]
     kinematic = kinematic_episodes(base, args.repeats)
     scaling = [  # both layouts of a size back to back: the host drifts less between them
         lockstep_episodes(scaled_scenario(base, n, args.max_steps), args.scaling_repeats, k)
         for n in args.sizes
-        for k in layouts
+        for k in sorted({1, even_per_process(n, args.vehicles_per_process, cpus)})
     ]
     results: dict[str, Any] = {
         "host_reference": {"before": before, "after": bare_jsbsim_speedup()},
