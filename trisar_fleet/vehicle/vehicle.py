@@ -32,6 +32,7 @@ from trisar_fleet.vehicle.types import (
     Geofence,
     NavStatus,
     PositionTarget,
+    Refused,
     Severity,
     Vec3,
     VehicleEvent,
@@ -193,22 +194,25 @@ class Vehicle(Closing):
 
     def set_velocity(self, sp: VelocitySetpoint) -> CommandOutcome:
         """Take a GUIDED velocity setpoint; a bad one is refused, reported and ignored."""
-        outcome = commands.set_velocity(self.autopilot, sp)
         bad = commands.setpoint_failure(sp, self.params.values["SP_ABSURD"])
-        # SET_POSITION_TARGET has no ACK: a bad value is reported here, at most once a second.
-        if bad is not None and self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
-            self._last_sp_event_s = self.sim_time_s
-            self.autopilot.emit(Severity.WARNING, bad.reason)
-        return outcome
+        if bad is not None:
+            self._report_bad_setpoint(bad)
+            return bad
+        return commands.fly_velocity(self.autopilot, sp)
 
     def set_target(self, target: PositionTarget) -> CommandOutcome:
         """Take a GUIDED position / velocity / acceleration target (reported like set_velocity)."""
-        outcome = commands.set_target(self.autopilot, target)
         bad = commands.target_failure(target, self.params.values["SP_ABSURD"])
-        if bad is not None and self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
+        if bad is not None:
+            self._report_bad_setpoint(bad)
+            return bad
+        return commands.fly_target(self.autopilot, target)
+
+    def _report_bad_setpoint(self, bad: Refused) -> None:
+        """SET_POSITION_TARGET has no ACK: a bad value is reported here, at most once a second."""
+        if self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
             self._last_sp_event_s = self.sim_time_s
             self.autopilot.emit(Severity.WARNING, bad.reason)
-        return outcome
 
     def goto(self, pos_enu_m: Vec3, yaw_ned_rad: float | None = None) -> CommandOutcome:
         """Fly to a position in GUIDED and hold it there (ArduCopter's guided goto)."""
