@@ -119,9 +119,12 @@ class Vehicle(Closing):
         new = fdm.sample(self._k * self.period_s)
         v0, v1 = s.vel_enu_m_s, new.vel_enu_m_s
         k = 1.0 / self.period_s
-        self._accel = ((v1[0] - v0[0]) * k, (v1[1] - v0[1]) * k, (v1[2] - v0[2]) * k)
-        if ap.armed:
-            self.battery.drain(_norm(v1), _norm(self._accel), self.period_s)
+        ax, ay, az = (v1[0] - v0[0]) * k, (v1[1] - v0[1]) * k, (v1[2] - v0[2]) * k
+        self._accel = (ax, ay, az)
+        if ap.armed:  # |v| and |a| written out: a norm function cost two calls every period
+            ve, vn, vu = v1
+            speed = math.sqrt(ve * ve + vn * vn + vu * vu)
+            self.battery.drain(speed, math.sqrt(ax * ax + ay * ay + az * az), self.period_s)
         self._sample = new
         ap.nav = new  # commands between periods see the state at the current time
 
@@ -361,7 +364,3 @@ class Vehicle(Closing):
     def close(self) -> None:
         """Release the FDM."""
         self._fdm.close()
-
-
-def _norm(v: Vec3) -> float:
-    return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
