@@ -67,8 +67,9 @@ _ACTION_MODE = {
     FailsafeAction.LAND: FlightMode.LAND,
 }
 _MODE_RANK = {FlightMode.HOLD: 1, FlightMode.RTL: 2, FlightMode.LAND: 3}
-# What the control period tests its mode against, bound once: on Python 3.11 a member read off
-# its class (FlightMode.GUIDED) goes through EnumType's __getattr__ hook, as dear as a call.
+# What the control period and nav_target test the mode against, bound once: on Python 3.11 a
+# member read off its class (FlightMode.GUIDED) goes through EnumType's __getattr__ hook, as
+# dear as a call.
 _AUTO, _TAKEOFF, _GUIDED, _HOLD, _LAND = (
     FlightMode.AUTO,
     FlightMode.TAKEOFF,
@@ -260,12 +261,13 @@ class Autopilot(AutoFlight, ManualFlight):
 
     def nav_target(self) -> Vec3 | None:
         """Return the position the vehicle flies to now, if it flies to one."""
-        if self.mode is FlightMode.AUTO:
+        mode = self.mode
+        if mode is _AUTO:
             return self.auto_target
-        if self.mode is FlightMode.HOLD:
+        if mode is _HOLD:
             return self._goto
         sp = self._sp
-        if self.mode is FlightMode.GUIDED and isinstance(sp, PositionTarget):
+        if mode is _GUIDED and isinstance(sp, PositionTarget):
             return sp.pos_enu_m
         return None
 

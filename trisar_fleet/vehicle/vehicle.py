@@ -48,6 +48,7 @@ PWM_MAX = 2000
 THRUST_HEADROOM = 0.85
 """Collective thrust is capped below full so the mixer keeps roll and pitch authority."""
 _EPS_S = 1e-9
+_AUTO = FlightMode.AUTO  # bound once: nav_status reads it every step (see autopilot._AUTO)
 _SETPOINT_EVENT_GAP_S = 1.0
 
 
@@ -282,8 +283,9 @@ class Vehicle(Closing):
         """Return the navigation target and the mission's progress."""
         ap = self.autopilot
         cur = ap.cursor
-        leg = ap.auto_leg_from if ap.mode is FlightMode.AUTO else None
-        return NavStatus(ap.nav_target(), leg, cur.current, len(cur.items), int(cur.state))
+        leg = ap.auto_leg_from if ap.mode is _AUTO else None
+        fields = (ap.nav_target(), leg, cur.current, len(cur.items), int(cur.state))
+        return tuple.__new__(NavStatus, fields)  # built every lockstep step: see VehicleState
 
     def set_geofence(self, geofence: Geofence | None) -> None:
         """Replace the geofence (the mission's bounds and ceiling); None removes it."""
