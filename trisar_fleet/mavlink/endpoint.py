@@ -671,7 +671,7 @@ class MavlinkEndpoint(Closing):
             return
         self._latest = decoded
         self.offboard.setpoint(self._state.sim_time_s)
-        if self._state.mode is FlightMode.GUIDED:
+        if self._state.mode is _GUIDED:
             outcome = self._fly_setpoint(decoded)
             if isinstance(outcome, Accepted):
                 self._builder.target_ned = (decoded.vel_ned_m_s, decoded.yaw_ned_rad)

@@ -33,6 +33,9 @@ class Phase(enum.Enum):
     BOOTED = "booted"  # this pass: the autopilot is up again
 
 
+_RUNNING = Phase.RUNNING  # every pass's answer, bound once (see autopilot._AUTO)
+
+
 def reboot_reply(personality: Personality, params: tuple[float, ...], armed: bool) -> Reply:
     """Return the answer to a reboot command (ACCEPTED: reboot after this ACK)."""
     action = int(params[0]) if math.isfinite(params[0]) else -1
@@ -85,7 +88,7 @@ class RebootCycle:
             self.boot_s = sim_s
             return Phase.POWER_OFF
         if self._until is None:
-            return Phase.RUNNING
+            return _RUNNING
         stood_still = wall_s - self._sim_moved_wall_s >= self.silent_s
         if sim_s < self._until and not stood_still:
             return Phase.SILENT

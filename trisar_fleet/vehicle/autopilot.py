@@ -70,12 +70,13 @@ _MODE_RANK = {FlightMode.HOLD: 1, FlightMode.RTL: 2, FlightMode.LAND: 3}
 # What the control period and nav_target test the mode against, bound once: on Python 3.11 a
 # member read off its class (FlightMode.GUIDED) goes through EnumType's __getattr__ hook, as
 # dear as a call.
-_AUTO, _TAKEOFF, _GUIDED, _HOLD, _LAND = (
+_AUTO, _TAKEOFF, _GUIDED, _HOLD, _LAND, _RTL = (
     FlightMode.AUTO,
     FlightMode.TAKEOFF,
     FlightMode.GUIDED,
     FlightMode.HOLD,
     FlightMode.LAND,
+    FlightMode.RTL,
 )
 
 
@@ -438,7 +439,7 @@ class Autopilot(AutoFlight, ManualFlight):
             return self._fly_to(self._goto, dt_s, self.guided_speed)
         if mode is _LAND:
             return self._land_velocity()
-        if mode is FlightMode.RTL:
+        if mode is _RTL:
             return self._rtl_velocity()
         return self._hold_velocity(0.0, dt_s)  # HOLD
 

@@ -35,6 +35,7 @@ ARMABLE_MODES = (
     FlightMode.TAKEOFF,
     FlightMode.AUTO,
 )
+_GUIDED = FlightMode.GUIDED  # every setpoint asks, bound once (see autopilot._AUTO)
 
 
 def arm(ap: Autopilot, battery_pct: float, force: bool) -> CommandOutcome:
@@ -121,7 +122,7 @@ def set_velocity(ap: Autopilot, sp: VelocitySetpoint) -> CommandOutcome:
 
 def fly_velocity(ap: Autopilot, sp: VelocitySetpoint) -> CommandOutcome:
     """Take a velocity setpoint setpoint_failure has passed, in GUIDED only."""
-    if ap.mode is not FlightMode.GUIDED:
+    if ap.mode is not _GUIDED:
         return Refused(f"Setpoint: not in GUIDED (mode {ap.mode.name})", temporary=True)
     ap.accept_setpoint(sp)
     return ACCEPTED
