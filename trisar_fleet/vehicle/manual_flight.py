@@ -180,10 +180,11 @@ class ManualFlight:
 
     def _watch_gesture(self: Autopilot, dt_s: float) -> None:
         """Throttle down and yaw right held (ARMING_RUDDER): arm; yaw left: disarm (stick modes)."""
-        option = int(self.params.values["ARMING_RUDDER"])
         wanted: Gesture | None = None
-        sticks = self.sticks() if option and self.landed and self.mode in STICK_MODE_TUPLE else None
-        if sticks is not None and sticks.throttle == 0.0:  # not in GUIDED, not in AUTO
+        on_ground = self.landed and self.mode in STICK_MODE_TUPLE  # not in GUIDED, not in AUTO
+        option = int(self.params.values["ARMING_RUDDER"]) if on_ground else 0
+        sticks = self.sticks() if option else None
+        if sticks is not None and sticks.throttle == 0.0:
             if not self.armed and sticks.yaw > GESTURE_YAW:
                 wanted = Gesture.ARM
             elif self.armed and option == 2 and sticks.yaw < -GESTURE_YAW:
