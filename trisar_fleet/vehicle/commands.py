@@ -35,6 +35,7 @@ ARMABLE_MODES = (
     FlightMode.TAKEOFF,
     FlightMode.AUTO,
 )
+_GUIDED = FlightMode.GUIDED  # every setpoint asks, bound once (see autopilot._AUTO)
 
 
 def arm(ap: Autopilot, battery_pct: float, force: bool) -> CommandOutcome:
@@ -116,9 +117,12 @@ def takeoff(ap: Autopilot, alt_m: float) -> CommandOutcome:
 def set_velocity(ap: Autopilot, sp: VelocitySetpoint) -> CommandOutcome:
     """Take a GUIDED velocity setpoint after checking it is finite and plausible."""
     bad = setpoint_failure(sp, ap.params.values["SP_ABSURD"])
-    if bad is not None:
-        return bad
-    if ap.mode is not FlightMode.GUIDED:
+    return bad if bad is not None else fly_velocity(ap, sp)
+
+
+def fly_velocity(ap: Autopilot, sp: VelocitySetpoint) -> CommandOutcome:
+    """Take a velocity setpoint setpoint_failure has passed, in GUIDED only."""
+    if ap.mode is not _GUIDED:
         return Refused(f"Setpoint: not in GUIDED (mode {ap.mode.name})", temporary=True)
     ap.accept_setpoint(sp)
     return ACCEPTED
@@ -143,8 +147,11 @@ def setpoint_failure(sp: VelocitySetpoint, absurd_m_s: float) -> Refused | None:
 def set_target(ap: Autopilot, target: PositionTarget) -> CommandOutcome:
     """Take a GUIDED position / velocity / acceleration target after checking it is usable."""
     bad = target_failure(target, ap.params.values["SP_ABSURD"])
-    if bad is not None:
-        return bad
+    return bad if bad is not None else fly_target(ap, target)
+
+
+def fly_target(ap: Autopilot, target: PositionTarget) -> CommandOutcome:
+    """Take a target target_failure has passed, in GUIDED only (it may end a guided take-off)."""
     _end_guided_takeoff(ap)
     if ap.mode is not FlightMode.GUIDED:
         return Refused(f"Setpoint: not in GUIDED (mode {ap.mode.name})", temporary=True)

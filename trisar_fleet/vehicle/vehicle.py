@@ -32,6 +32,7 @@ from trisar_fleet.vehicle.types import (
     Geofence,
     NavStatus,
     PositionTarget,
+    Refused,
     Severity,
     Vec3,
     VehicleEvent,
@@ -47,6 +48,7 @@ PWM_MAX = 2000
 THRUST_HEADROOM = 0.85
 """Collective thrust is capped below full so the mixer keeps roll and pitch authority."""
 _EPS_S = 1e-9
+_AUTO = FlightMode.AUTO  # bound once: nav_status reads it every step (see autopilot._AUTO)
 _SETPOINT_EVENT_GAP_S = 1.0
 
 
@@ -118,9 +120,12 @@ class Vehicle(Closing):
         new = fdm.sample(self._k * self.period_s)
         v0, v1 = s.vel_enu_m_s, new.vel_enu_m_s
         k = 1.0 / self.period_s
-        self._accel = ((v1[0] - v0[0]) * k, (v1[1] - v0[1]) * k, (v1[2] - v0[2]) * k)
-        if ap.armed:
-            self.battery.drain(_norm(v1), _norm(self._accel), self.period_s)
+        ax, ay, az = (v1[0] - v0[0]) * k, (v1[1] - v0[1]) * k, (v1[2] - v0[2]) * k
+        self._accel = (ax, ay, az)
+        if ap.armed:  # |v| and |a| written out: a norm function cost two calls every period
+            ve, vn, vu = v1
+            speed = math.sqrt(ve * ve + vn * vn + vu * vu)
+            self.battery.drain(speed, math.sqrt(ax * ax + ay * ay + az * az), self.period_s)
         self._sample = new
         ap.nav = new  # commands between periods see the state at the current time
 
@@ -193,22 +198,25 @@ class Vehicle(Closing):
 
     def set_velocity(self, sp: VelocitySetpoint) -> CommandOutcome:
         """Take a GUIDED velocity setpoint; a bad one is refused, reported and ignored."""
-        outcome = commands.set_velocity(self.autopilot, sp)
         bad = commands.setpoint_failure(sp, self.params.values["SP_ABSURD"])
-        # SET_POSITION_TARGET has no ACK: a bad value is reported here, at most once a second.
-        if bad is not None and self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
-            self._last_sp_event_s = self.sim_time_s
-            self.autopilot.emit(Severity.WARNING, bad.reason)
-        return outcome
+        if bad is not None:
+            self._report_bad_setpoint(bad)
+            return bad
+        return commands.fly_velocity(self.autopilot, sp)
 
     def set_target(self, target: PositionTarget) -> CommandOutcome:
         """Take a GUIDED position / velocity / acceleration target (reported like set_velocity)."""
-        outcome = commands.set_target(self.autopilot, target)
         bad = commands.target_failure(target, self.params.values["SP_ABSURD"])
-        if bad is not None and self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
+        if bad is not None:
+            self._report_bad_setpoint(bad)
+            return bad
+        return commands.fly_target(self.autopilot, target)
+
+    def _report_bad_setpoint(self, bad: Refused) -> None:
+        """SET_POSITION_TARGET has no ACK: a bad value is reported here, at most once a second."""
+        if self.sim_time_s - self._last_sp_event_s >= _SETPOINT_EVENT_GAP_S:
             self._last_sp_event_s = self.sim_time_s
             self.autopilot.emit(Severity.WARNING, bad.reason)
-        return outcome
 
     def goto(self, pos_enu_m: Vec3, yaw_ned_rad: float | None = None) -> CommandOutcome:
         """Fly to a position in GUIDED and hold it there (ArduCopter's guided goto)."""
@@ -275,8 +283,9 @@ class Vehicle(Closing):
         """Return the navigation target and the mission's progress."""
         ap = self.autopilot
         cur = ap.cursor
-        leg = ap.auto_leg_from if ap.mode is FlightMode.AUTO else None
-        return NavStatus(ap.nav_target(), leg, cur.current, len(cur.items), int(cur.state))
+        leg = ap.auto_leg_from if ap.mode is _AUTO else None
+        fields = (ap.nav_target(), leg, cur.current, len(cur.items), int(cur.state))
+        return tuple.__new__(NavStatus, fields)  # built every lockstep step: see VehicleState
 
     def set_geofence(self, geofence: Geofence | None) -> None:
         """Replace the geofence (the mission's bounds and ceiling); None removes it."""
@@ -357,7 +366,3 @@ class Vehicle(Closing):
     def close(self) -> None:
         """Release the FDM."""
         self._fdm.close()
-
-
-def _norm(v: Vec3) -> float:
-    return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
