@@ -2,10 +2,10 @@
 with fleet size in both process layouts, and realtime setpoint latency and control-period jitter.
 
 1. The default mission (metropolis, variant full) in lockstep, repeated on one fleet reset
-   between episodes, in two layouts: one process per drone (the design's default) and one
-   process per core (the second layout of the scaling table: 3 + 2 vehicles on two cores). Wall time of the measured episode
-   against its sim time (the real-time factor), the take-off phase and the process start-up
-   apart; beside it, the kinematic backend flying the same episodes in the same run.
+   between episodes, in two layouts: one process per drone (the design's default) and the
+   scaling table's second layout (3 + 2 vehicles on two cores). Wall time of the measured
+   episode against its sim time (the real-time factor), the take-off phase and the process
+   start-up apart; beside it, the kinematic backend flying the same episodes in the same run.
 2. The scaling table, lockstep, for each fleet size (the metropolis for 5, then `scenario_gen`
    ring scenarios with 8 targets per 5 agents; episodes cut at --max-steps, medians of
    --scaling-repeats episodes on one fleet) and each layout:
