@@ -64,6 +64,27 @@ def inside_boxes(points_enu_m: np.ndarray, boxes: BoxArrays, margin_m: float) ->
     return inside
 
 
+def box_pairs(
+    points_enu_m: np.ndarray, boxes: BoxArrays, margin_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return (point, box) index arrays of every point (N, 3) inside a box inflated by margin_m.
+
+    The pairs of np.nonzero(inside_boxes(...)), in its order. Beyond SMALL_BOX_CELLS only x is
+    compared over all (N, M) cells and y, z over the pairs x lets through, and the cells are
+    found by flatnonzero: a 2-D np.nonzero costs ten times as much, and with it the full test
+    was most of the box work of a control step at 200 agents and 160 boxes. The same floats are
+    compared, so both paths agree exactly.
+    """
+    if points_enu_m.shape[0] * boxes.count <= SMALL_BOX_CELLS:
+        return np.nonzero(inside_boxes(points_enu_m, boxes, margin_m))
+    lo, hi = boxes.min_enu_m - margin_m, boxes.max_enu_m + margin_m
+    x = points_enu_m[:, 0, None]
+    rows, idx = np.divmod(np.flatnonzero((x >= lo[:, 0]) & (x <= hi[:, 0])), boxes.count)
+    p = points_enu_m[rows]
+    keep = ((p >= lo[idx]) & (p <= hi[idx])).all(axis=-1)
+    return rows[keep], idx[keep]
+
+
 def nearest_box_points(points_enu_m: np.ndarray, boxes: BoxArrays) -> np.ndarray:
     """Return the nearest point of every box to every point, shape (N, M, 3)."""
     return np.clip(points_enu_m[:, None, :], boxes.min_enu_m, boxes.max_enu_m)

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trisar_gcs.control.config import ControlConfig
-from trisar_gcs.control.geometry import clamp_speed, close_pairs, inside_boxes, norms
+from trisar_gcs.control.geometry import box_pairs, clamp_speed, close_pairs, norms
 
 
 def target_heading(pos_enu_m: np.ndarray, target_enu_m: np.ndarray, v_max_m_s: float) -> np.ndarray:
@@ -62,26 +62,38 @@ class PenaltyPairs:
         owner: np.ndarray,
         config: ControlConfig,
         near: tuple[np.ndarray, np.ndarray] | None = None,
+        near_boxes: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> PenaltyPairs:
         """Return the pairs within penalty_reach_m of the owners' positions.
 
-        `near` may pass close_pairs(pos_enu_m, r) for any r >= penalty_reach_m (a superset).
+        `near` may pass close_pairs(pos_enu_m, r) and `near_boxes` box_pairs(pos_enu_m, boxes,
+        r) for any r >= penalty_reach_m (supersets: a pair out of reach is never hit).
         """
         d_safe, reach = config.avoidance.d_safe_m, penalty_reach_m(config)
         size = config.pso.particles
         empty = np.empty(0, dtype=np.intp)
         rows, rel = empty, np.empty((0, 3))
+        box_rows = box_idx = empty
         i, j = near if near is not None else close_pairs(pos_enu_m, reach)
-        if i.size:
+        if config.boxes.count:
+            box_of, box_idx = (
+                near_boxes if near_boxes is not None else box_pairs(pos_enu_m, config.boxes, reach)
+            )
+        else:
+            box_of = empty
+        if i.size or box_of.size:
+            # rows are owners' indices; owner is ascending, so keeping pairs keeps their order
             row_of = np.full(pos_enu_m.shape[0], -1)
             row_of[owner] = np.arange(owner.size)
+        if i.size:
             rows = np.concatenate([row_of[i], row_of[j]])
             me, other = np.concatenate([i, j]), np.concatenate([j, i])
             keep = rows >= 0
             rows, rel = rows[keep], pos_enu_m[me[keep]] - pos_enu_m[other[keep]]
-        box_rows = box_idx = empty
-        if config.boxes.count:
-            box_rows, box_idx = np.nonzero(inside_boxes(pos_enu_m[owner], config.boxes, reach))
+        if box_of.size:
+            box_rows = row_of[box_of]
+            keep = box_rows >= 0
+            box_rows, box_idx = box_rows[keep], box_idx[keep]
         lo, hi = config.boxes.min_enu_m[box_idx], config.boxes.max_enu_m[box_idx]
         all_rows = np.concatenate([rows, box_rows]) if rows.size else box_rows
         return cls(
@@ -142,6 +154,7 @@ def pso_velocities(
     rng: np.random.Generator,
     *,
     near: tuple[np.ndarray, np.ndarray] | None = None,
+    near_boxes: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Return the PSO's velocity (N, 3) for every agent; agents without a target get zero.
 
@@ -152,6 +165,7 @@ def pso_velocities(
         config: speed limit, period, PSO and avoidance parameters, obstacles.
         rng: the episode's generator.
         near: optional close_pairs(pos_enu_m, r), r >= penalty_reach_m, to reuse.
+        near_boxes: optional box_pairs(pos_enu_m, config.boxes, r), r >= penalty_reach_m.
     """
     out = np.zeros((pos_enu_m.shape[0], 3))
     owner = np.flatnonzero(has_target)
@@ -162,7 +176,7 @@ def pso_velocities(
     rows, size = owner.size, pso.particles
     pairs = None
     if config.avoidance.pso_penalties:
-        pairs = PenaltyPairs.find(pos_enu_m, owner, config, near)
+        pairs = PenaltyPairs.find(pos_enu_m, owner, config, near, near_boxes)
     offset = (p - tgt)[:, None, :]
     base = target_heading(p, tgt, v_max)
     vel = clamp_speed(base[:, None, :] + rng.normal(0.0, pso.noise_std_m_s, (rows, size, 3)), v_max)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trisar_gcs.control.geometry import BoxArrays, close_pairs, inside_boxes, norms
+from trisar_gcs.control.geometry import BoxArrays, box_pairs, close_pairs, norms
 from trisar_gcs.control.params import AvoidanceParams
 
 
@@ -29,11 +29,13 @@ def repulsion_velocities(
     boxes: BoxArrays,
     avoidance: AvoidanceParams,
     near: tuple[np.ndarray, np.ndarray] | None = None,
+    near_boxes: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Return the repulsion velocity (N, 3) in m/s of every agent from neighbours and boxes.
 
-    `near` may pass close_pairs(pos_enu_m, r) for any r >= d_safe to reuse (pairs beyond d_safe
-    contribute nothing).
+    `near` may pass close_pairs(pos_enu_m, r) and `near_boxes` box_pairs(pos_enu_m, boxes, r)
+    for any r >= d_safe to reuse (pairs beyond d_safe push by exactly zero, which leaves every
+    sum as it is).
     """
     out = np.zeros_like(pos_enu_m, dtype=float)
     i, j = near if near is not None else close_pairs(pos_enu_m, avoidance.d_safe_m)
@@ -45,7 +47,11 @@ def repulsion_velocities(
             out[:, axis] -= np.bincount(j, push[:, axis], minlength=out.shape[0])
     if boxes.count:
         # Only boxes within d_safe on every axis can push (a superset of those within d_safe).
-        rows, idx = np.nonzero(inside_boxes(pos_enu_m, boxes, avoidance.d_safe_m))
+        rows, idx = (
+            near_boxes
+            if near_boxes is not None
+            else box_pairs(pos_enu_m, boxes, avoidance.d_safe_m)
+        )
         if rows.size:
             p = pos_enu_m[rows]
             away = p - np.clip(p, boxes.min_enu_m[idx], boxes.max_enu_m[idx])

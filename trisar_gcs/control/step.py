@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from trisar_gcs.control.config import ControlConfig, ControlInput
-from trisar_gcs.control.geometry import clamp_speed, close_pairs
+from trisar_gcs.control.geometry import box_pairs, clamp_speed, close_pairs
 from trisar_gcs.control.pso import penalty_reach_m, pso_velocities
 from trisar_gcs.control.repulsion import repulsion_velocities
 
@@ -31,12 +31,17 @@ def control_step(
     on. Pass only live agents: every row is a neighbour of every other.
     """
     avoid = config.avoidance
-    near = None
-    if avoid.pso_penalties or avoid.repulsion:  # one pair search serves both
-        near = close_pairs(pos_enu_m, max(penalty_reach_m(config), avoid.d_safe_m))
-    vel = pso_velocities(pos_enu_m, target_enu_m, has_target, config, rng, near=near)
+    near = near_boxes = None
+    if avoid.pso_penalties or avoid.repulsion:  # one pair search of each kind serves both
+        reach = max(penalty_reach_m(config), avoid.d_safe_m)
+        near = close_pairs(pos_enu_m, reach)
+        if config.boxes.count:
+            near_boxes = box_pairs(pos_enu_m, config.boxes, reach)
+    vel = pso_velocities(
+        pos_enu_m, target_enu_m, has_target, config, rng, near=near, near_boxes=near_boxes
+    )
     if avoid.repulsion:
-        push = repulsion_velocities(pos_enu_m, config.boxes, avoid, near)
+        push = repulsion_velocities(pos_enu_m, config.boxes, avoid, near, near_boxes)
         vel = clamp_speed(vel + push, config.v_max_m_s)
     return vel
 

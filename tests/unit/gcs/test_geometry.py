@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from trisar_gcs.control import geometry
-from trisar_gcs.control.geometry import BoxArrays, close_pairs, inside_boxes
+from trisar_gcs.control.geometry import BoxArrays, box_pairs, close_pairs, inside_boxes
 
 
 def test_boxes_are_read_only_float_arrays_even_from_integer_corners() -> None:
@@ -63,6 +63,18 @@ def test_both_box_paths_agree_on_random_points(monkeypatch: pytest.MonkeyPatch) 
     per_axis = inside_boxes(points, boxes, 2.5)
     assert whole.shape == (3, 40, 30) and whole.any() and not whole.all()
     assert np.array_equal(whole, per_axis)
+
+
+def test_box_pairs_are_the_cells_inside_boxes_marks_in_its_order(box_path: str) -> None:
+    rng = np.random.default_rng(5)
+    low = rng.uniform(0.0, 90.0, (30, 3))
+    boxes = BoxArrays(low, low + rng.uniform(0.0, 15.0, (30, 3)))
+    points = rng.uniform(-5.0, 110.0, (40, 3))
+    points[0] = low[3] - 2.5  # on the inflated corner: inside
+    rows, idx = box_pairs(points, boxes, 2.5)
+    want = np.nonzero(inside_boxes(points, boxes, 2.5))
+    assert rows.size > 1 and (rows[0], idx[0]) == (0, 3)
+    assert np.array_equal(rows, want[0]) and np.array_equal(idx, want[1])
 
 
 @pytest.fixture(params=["dense", "sweep"])
