@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trisar_gcs.control.geometry import BoxArrays, close_pairs, inside_boxes, norms
+from trisar_gcs.control.geometry import BoxArrays, box_pairs, close_pairs, norms
 from trisar_gcs.episode.fleet import FleetSnapshot
 
 
@@ -80,7 +80,7 @@ class MetricsAccumulator:
         self._path += np.where(moved, norms(snap.pos_enu_m - self._last.pos_enu_m), 0.0)
         live = snap.pos_enu_m[snap.alive] if not snap.alive.all() else snap.pos_enu_m
         dd = int(close_pairs(live, self._d_safe)[0].size)
-        do = int(inside_boxes(live, self._boxes, self._d_safe).sum()) if self._boxes.count else 0
+        do = int(box_pairs(live, self._boxes, self._d_safe)[0].size) if self._boxes.count else 0
         self._dd += dd
         self._do += do
         self._steps += 1
