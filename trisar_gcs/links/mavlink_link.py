@@ -28,8 +28,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO
 
+from fastcrc.crc16 import mcrf4xx
 from pymavlink.dialects.v20 import common as mavlink2
-from pymavlink.generator.mavcrc import x25crc
 
 from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.errors import ContractError
@@ -720,10 +720,13 @@ class MavlinkLink(Closing):
 
 _SETPOINT_ID = mavlink2.MAVLINK_MSG_ID_SET_POSITION_TARGET_LOCAL_NED
 _SETPOINT_CRC_EXTRA = bytes([mavlink2.MAVLink_set_position_target_local_ned_message.crc_extra])
-_SETPOINT_HEADER = struct.Struct("<BBBBBBBHB")
-# time_boot_ms, x, y, z, vx, vy, vz, afx, afy, afz, yaw, yaw_rate, type_mask, target system,
-# target component, frame: pymavlink's wire order (largest fields first)
-_SETPOINT_PAYLOAD = struct.Struct("<IfffffffffffHBBB")
+# The header (magic, len, incompat 0, compat 0, seq, sysid, compid, msgid low 16 and high 8 bits),
+# then time_boot_ms, x, y, z (0), vx, vy, vz, afx, afy, afz, yaw, yaw_rate (0), type_mask,
+# target system, target component, frame: pymavlink's wire order (largest fields first). The
+# zeros are pad bytes ("x"), the bytes of 0.0: fewer arguments make the pack cheaper.
+_SETPOINT_FRAME = struct.Struct("<BBxxBBBHBI12xfff20xHBBB")
+_SETPOINT_PAYLOAD_LEN = _SETPOINT_FRAME.size - 10
+_LOCAL_NED = mavlink2.MAV_FRAME_LOCAL_NED
 
 
 def velocity_setpoint_frame(
@@ -732,38 +735,27 @@ def velocity_setpoint_frame(
     """Return the unsigned MAVLink 2 frame of a velocity-only SET_POSITION_TARGET_LOCAL_NED
     from the ground station (the bytes pymavlink would pack; its last payload byte, the frame
     LOCAL_NED = 1, is never zero, so the payload is never truncated); target is (system,
-    component)."""
+    component). One struct pack and fastcrc's CRC called directly (pymavlink's x25crc wraps the
+    same function in an object): a fleet sends one of these per vehicle every step."""
     vn, ve, vd = vel_ned_m_s
-    payload = _SETPOINT_PAYLOAD.pack(
-        time_boot_ms & 0xFFFFFFFF,
-        0.0,
-        0.0,
-        0.0,
-        vn,
-        ve,
-        vd,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        VELOCITY_ONLY_TYPE_MASK,
-        *target,
-        mavlink2.MAV_FRAME_LOCAL_NED,
-    )
-    header = _SETPOINT_HEADER.pack(
+    body = _SETPOINT_FRAME.pack(
         0xFD,
-        len(payload),
-        0,
-        0,
+        _SETPOINT_PAYLOAD_LEN,
         seq,
         GCS_SYSTEM_ID,
         GCS_COMPONENT_ID,
         _SETPOINT_ID & 0xFFFF,
         _SETPOINT_ID >> 16,
+        time_boot_ms & 0xFFFFFFFF,
+        vn,
+        ve,
+        vd,
+        VELOCITY_ONLY_TYPE_MASK,
+        *target,
+        _LOCAL_NED,
     )
-    crc = x25crc(header[1:] + payload + _SETPOINT_CRC_EXTRA).crc
-    return header + payload + struct.pack("<H", crc)
+    crc = mcrf4xx(body[1:] + _SETPOINT_CRC_EXTRA)  # from len to the payload's end, then extra
+    return body + crc.to_bytes(2, "little")
 
 
 def poll_links(links: Sequence[MavlinkLink], *, liveness_only: bool = False) -> None:
