@@ -156,12 +156,11 @@ class MavlinkFleet:
     def send_setpoints(self, vel_enu_m_s: np.ndarray) -> None:
         """Send each live vehicle its velocity (row i, ENU m/s) for the coming step."""
         time_ms = int(self._clock.sim_time_s * 1000.0)
-        for i, link in enumerate(self._links):
-            if self._alive[i]:
-                row = vel_enu_m_s[i]
-                self._seqs[i + 1] = link.send_velocity(
-                    (float(row[0]), float(row[1]), float(row[2])), time_ms
-                )
+        # Python floats and bools in one go each: indexing the arrays per vehicle costs more
+        rows = zip(self._links, self._alive.tolist(), vel_enu_m_s.tolist(), strict=True)
+        for sysid, (link, alive, (ve, vn, vu)) in enumerate(rows, start=1):
+            if alive:
+                self._seqs[sysid] = link.send_velocity((ve, vn, vu), time_ms)
 
     def step(self) -> FleetSnapshot:
         """Advance one control step naming the setpoints sent; return the states at its end."""
