@@ -36,6 +36,8 @@ class Blackboard:
         self._queues: dict[str, list[str]] = {a: [] for a in self._agent_ids}
         self._owner: dict[str, str] = {}
         self.reached: dict[str, Reached] = {}
+        # heads() of the last agent ids asked, kept until a queue changes (most steps none does)
+        self._heads: tuple[tuple[str, ...], np.ndarray, np.ndarray] | None = None
 
     @property
     def all_reached(self) -> bool:
@@ -57,6 +59,7 @@ class Blackboard:
                 if self._open[self._index[task]]:
                     queue.append(task)
                     self._owner[task] = agent
+                    self._heads = None
 
     def queue(self, agent_id: str) -> tuple[str, ...]:
         """Return the agent's queue of unreached tasks, in order."""
@@ -66,20 +69,28 @@ class Blackboard:
         """Empty the agent's queue (it was lost) and return the unreached tasks it held."""
         tasks = tuple(self._queues[agent_id])
         self._queues[agent_id] = []
+        self._heads = None
         for task in tasks:
             del self._owner[task]
         return tasks
 
     def heads(self, agent_ids: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
-        """Return (target_enu_m (N, 3), has_target (N,)) of each agent's first queued task."""
-        pos = np.zeros((len(agent_ids), 3))
-        has = np.zeros(len(agent_ids), dtype=bool)
-        for row, agent in enumerate(agent_ids):
-            queue = self._queues.get(agent)
-            if queue:
-                pos[row] = self._pos[self._index[queue[0]]]
-                has[row] = True
-        return pos, has
+        """Return (target_enu_m (N, 3), has_target (N,)) of each agent's first queued task.
+
+        Fresh arrays every call; they are built once per change of the queues, since the episode
+        asks every control step and a fleet of hundreds made the per-agent walk a cost.
+        """
+        ids = tuple(agent_ids)
+        if self._heads is None or self._heads[0] != ids:
+            pos = np.zeros((len(ids), 3))
+            has = np.zeros(len(ids), dtype=bool)
+            for row, agent in enumerate(ids):
+                queue = self._queues.get(agent)
+                if queue:
+                    pos[row] = self._pos[self._index[queue[0]]]
+                    has[row] = True
+            self._heads = (ids, pos, has)
+        return self._heads[1].copy(), self._heads[2].copy()
 
     def mark_reached(
         self,
@@ -113,5 +124,6 @@ class Blackboard:
             owner = self._owner.pop(task, None)
             if owner is not None:
                 self._queues[owner].remove(task)
+                self._heads = None
             newly.append(task)
         return tuple(newly)

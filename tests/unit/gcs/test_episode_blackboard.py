@@ -71,3 +71,19 @@ def test_take_queue_hands_back_unreached_tasks_for_re_allocation() -> None:
     assert board.queue("B") == ("T3", "T2")
     with pytest.raises(KeyError):
         board.assign({"B": ("T9",)})
+
+
+def test_heads_follow_every_queue_change_and_are_fresh_arrays() -> None:
+    board = _board()
+    heads, has = board.heads(("A", "B"))
+    heads[0], has[1] = 99.0, False  # the caller's to change
+    heads, has = board.heads(("A", "B"))
+    np.testing.assert_array_equal(heads, [[0.0, 0.0, 30.0], [-50.0, 0.0, 3.0]])
+    assert has.tolist() == [True, True]
+    _reach(board, (0.0, 0.0, 30.0), (100.0, 100.0, 0.0))
+    np.testing.assert_array_equal(board.heads(("A", "B"))[0][0], [50.0, 0.0, 3.0])
+    assert board.heads(("B", "A"))[1].tolist() == [True, True]
+    board.take_queue("A")
+    assert board.heads(("A", "B"))[1].tolist() == [False, True]
+    board.assign({"A": ("T2",)})
+    assert board.heads(("A", "B"))[1].tolist() == [True, True]
