@@ -108,17 +108,29 @@ class Blackboard:
         open_idx = np.flatnonzero(self._open)
         if open_idx.size == 0 or not alive.any():
             return ()
-        # (targets, agents) per axis: no (T, N, 3) temporary, a few hundred of each stay cheap
+        # x over all (target, agent) cells, y and z only where x is close enough: dx^2 <= d2_h
+        # <= d2 holds in floats too, so no pair that reaches either way is left out, and each
+        # distance is computed as over the whole array (same values, same nearest agent)
+        r2_3d, r2_h = reach_3d_m**2, reach_horizontal_m**2
         tgt = self._pos[open_idx]
-        dx, dy, dz = (tgt[:, axis, None] - pos_enu_m[:, axis] for axis in range(3))
-        d2_h = dx * dx + dy * dy
+        dx = tgt[:, 0, None] - pos_enu_m[:, 0]
+        dx2 = dx * dx
+        cells = np.flatnonzero((dx2 <= max(r2_3d, r2_h)) & alive)
+        rows, agents = np.divmod(cells, pos_enu_m.shape[0])
+        dy = tgt[rows, 1] - pos_enu_m[agents, 1]
+        dz = tgt[rows, 2] - pos_enu_m[agents, 2]
+        d2_h = dx2.ravel()[cells] + dy * dy
         d2 = d2_h + dz * dz
-        hit = ((d2 <= reach_3d_m**2) | (d2_h <= reach_horizontal_m**2)) & alive[None, :]
+        hit = (d2 <= r2_3d) | (d2_h <= r2_h)
+        if not hit.any():
+            return ()
+        rows, agents, d2 = rows[hit], agents[hit], d2[hit]
         newly = []
-        for row in np.flatnonzero(hit.any(axis=1)):
+        for row in np.unique(rows):
             t = open_idx[row]
             task = self.targets[t].target_id
-            agent = self._agent_ids[int(np.argmin(np.where(hit[row], d2[row], np.inf)))]
+            mine = rows == row  # ascending agents: argmin credits the first of equals, as ever
+            agent = self._agent_ids[int(agents[mine][np.argmin(d2[mine])])]
             self._open[t] = False
             self.reached[task] = Reached(step, agent)
             owner = self._owner.pop(task, None)

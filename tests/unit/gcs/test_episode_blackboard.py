@@ -87,3 +87,29 @@ def test_heads_follow_every_queue_change_and_are_fresh_arrays() -> None:
     assert board.heads(("A", "B"))[1].tolist() == [False, True]
     board.assign({"A": ("T2",)})
     assert board.heads(("A", "B"))[1].tolist() == [True, True]
+
+
+def test_a_crowd_credits_the_nearest_live_agent_as_a_full_distance_table_does() -> None:
+    rng = np.random.default_rng(3)
+    targets = [
+        TargetSpec(f"T{k}", tuple(rng.uniform(0.0, 60.0, 3)), TargetType.GROUND, 5.0, 0.0)
+        for k in range(80)
+    ]
+    agents = tuple(f"A{k}" for k in range(50))
+    pos = rng.uniform(0.0, 60.0, (50, 3))
+    pos[7] = pos[8] = targets[0].pos_enu_m  # two agents on one target: the first is credited
+    alive = rng.random(50) > 0.2
+    alive[7] = alive[8] = True
+    board = Blackboard(targets, agents)
+    newly = board.mark_reached(pos, alive, 1, 5.0, 4.0)
+    tgt = np.array([t.pos_enu_m for t in targets])
+    d2_h = ((tgt[:, None, :2] - pos[None, :, :2]) ** 2).sum(-1)
+    d2 = d2_h + (tgt[:, None, 2] - pos[None, :, 2]) ** 2
+    hit = ((d2 <= 25.0) | (d2_h <= 16.0)) & alive
+    want = {
+        f"T{t}": f"A{np.argmin(np.where(hit[t], d2[t], np.inf))}"
+        for t in np.flatnonzero(hit.any(1))
+    }
+    assert len(want) > 5 and newly == tuple(want)
+    assert {t: board.reached[t].agent_id for t in newly} == want
+    assert board.reached["T0"].agent_id == "A7"
