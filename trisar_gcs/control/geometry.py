@@ -15,6 +15,8 @@ import numpy as np
 DENSE_PAIRS_MAX = 32
 # Up to this many (point, box) pairs inside_boxes compares all three axes in one array.
 SMALL_BOX_CELLS = 256
+# Up to this many 3-vectors squared_norms takes np.vecdot (one call beats three below it).
+SMALL_VECTORS = 100
 
 
 @dataclass(frozen=True, slots=True)
@@ -131,17 +133,26 @@ def _upper_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     return i, j
 
 
-def norms(vectors: np.ndarray) -> np.ndarray:
-    """Return the Euclidean norm over the last axis.
+def squared_norms(vectors: np.ndarray) -> np.ndarray:
+    """Return |v|^2 of every 3-vector (..., 3): the floats np.vecdot(v, v) gives, (x^2 + y^2) + z^2.
 
-    np.vecdot, not np.einsum or np.linalg.norm: on the controller's small arrays the call
-    overhead dominates, and vecdot's is a third of einsum's.
+    Beyond SMALL_VECTORS vectors, squared in one pass and the components added as strided views:
+    vecdot runs its inner loop of length 3 once per vector, which cost three times as much on the
+    controller's (200 agents, particles, 3) arrays; below, the one vecdot call is the cheaper.
     """
-    return np.sqrt(np.vecdot(vectors, vectors))
+    if vectors.size <= 3 * SMALL_VECTORS:
+        return np.vecdot(vectors, vectors)
+    sq = vectors * vectors
+    return sq[..., 0] + sq[..., 1] + sq[..., 2]
+
+
+def norms(vectors: np.ndarray) -> np.ndarray:
+    """Return the Euclidean norm of every 3-vector (..., 3)."""
+    return np.sqrt(squared_norms(vectors))
 
 
 def clamp_speed(vel_m_s: np.ndarray, v_max_m_s: float) -> np.ndarray:
     """Scale every vector (..., 3) longer than v_max_m_s back to that length, keeping direction."""
-    speed2 = np.vecdot(vel_m_s, vel_m_s)
+    speed2 = squared_norms(vel_m_s)
     # v_max / max(|v|, v_max) is 1 inside the limit and v_max / |v| beyond it.
     return vel_m_s * (v_max_m_s / np.sqrt(np.maximum(speed2, v_max_m_s * v_max_m_s)))[..., None]

@@ -112,3 +112,10 @@ def test_the_nearest_point_of_a_box_is_the_point_clipped_to_it_on_every_axis() -
     got = geometry.nearest_box_points(points, boxes)
     assert got.shape == (3, 1, 3)
     assert got[:, 0].tolist() == [[0.0, 5.0, 10.0], [4.0, 6.0, 7.0], [10.0, 0.0, 0.0]]
+
+
+@pytest.mark.parametrize("shape", [(7, 3), (200, 10, 3)])
+def test_squared_norms_are_the_floats_of_vecdot_on_both_paths(shape: tuple[int, ...]) -> None:
+    rng = np.random.default_rng(6)
+    vectors = rng.normal(0.0, 15.0, shape) * rng.choice([1e-6, 1.0, 1e6], shape)
+    assert np.array_equal(geometry.squared_norms(vectors), np.vecdot(vectors, vectors))
