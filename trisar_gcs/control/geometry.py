@@ -79,11 +79,24 @@ def box_pairs(
     """
     if points_enu_m.shape[0] * boxes.count <= SMALL_BOX_CELLS:
         return np.nonzero(inside_boxes(points_enu_m, boxes, margin_m))
-    lo, hi = boxes.min_enu_m - margin_m, boxes.max_enu_m + margin_m
     x = points_enu_m[:, 0, None]
-    rows, idx = np.divmod(np.flatnonzero((x >= lo[:, 0]) & (x <= hi[:, 0])), boxes.count)
+    lo_x, hi_x = boxes.min_enu_m[:, 0] - margin_m, boxes.max_enu_m[:, 0] + margin_m
+    rows, idx = np.divmod(np.flatnonzero((x >= lo_x) & (x <= hi_x)), boxes.count)
+    return keep_box_pairs(points_enu_m, boxes, rows, idx, margin_m)
+
+
+def keep_box_pairs(
+    points_enu_m: np.ndarray, boxes: BoxArrays, rows: np.ndarray, idx: np.ndarray, margin_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Keep the (point, box) pairs whose point is inside its box inflated by margin_m, in order.
+
+    The test inside_boxes makes, pair by pair: narrows box_pairs found with a wider margin.
+    """
+    if rows.size == 0:
+        return rows, idx
     p = points_enu_m[rows]
-    keep = ((p >= lo[idx]) & (p <= hi[idx])).all(axis=-1)
+    lo, hi = boxes.min_enu_m[idx] - margin_m, boxes.max_enu_m[idx] + margin_m
+    keep = ((p >= lo) & (p <= hi)).all(axis=-1)
     return rows[keep], idx[keep]
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trisar_gcs.control.geometry import BoxArrays, box_pairs, close_pairs, norms
+from trisar_gcs.control.geometry import BoxArrays, box_pairs, close_pairs, keep_box_pairs, norms
 from trisar_gcs.control.params import AvoidanceParams
 
 
@@ -33,9 +33,8 @@ def repulsion_velocities(
 ) -> np.ndarray:
     """Return the repulsion velocity (N, 3) in m/s of every agent from neighbours and boxes.
 
-    `near` may pass close_pairs(pos_enu_m, r) and `near_boxes` box_pairs(pos_enu_m, boxes, r)
-    for any r >= d_safe to reuse (pairs beyond d_safe push by exactly zero, which leaves every
-    sum as it is).
+    `near` may pass close_pairs(pos_enu_m, r) for any r >= d_safe to reuse (pairs beyond d_safe
+    contribute nothing), `near_boxes` box_pairs(pos_enu_m, boxes, r), narrowed here to d_safe.
     """
     out = np.zeros_like(pos_enu_m, dtype=float)
     i, j = near if near is not None else close_pairs(pos_enu_m, avoidance.d_safe_m)
@@ -47,11 +46,11 @@ def repulsion_velocities(
             out[:, axis] -= np.bincount(j, push[:, axis], minlength=out.shape[0])
     if boxes.count:
         # Only boxes within d_safe on every axis can push (a superset of those within d_safe).
-        rows, idx = (
-            near_boxes
-            if near_boxes is not None
-            else box_pairs(pos_enu_m, boxes, avoidance.d_safe_m)
-        )
+        d_safe = avoidance.d_safe_m
+        if near_boxes is None:
+            rows, idx = box_pairs(pos_enu_m, boxes, d_safe)
+        else:  # few pairs: narrowing them is cheap, pushing by zero from the rest is not
+            rows, idx = keep_box_pairs(pos_enu_m, boxes, *near_boxes, d_safe)
         if rows.size:
             p = pos_enu_m[rows]
             away = p - np.clip(p, boxes.min_enu_m[idx], boxes.max_enu_m[idx])

@@ -75,6 +75,8 @@ def test_box_pairs_are_the_cells_inside_boxes_marks_in_its_order(box_path: str) 
     want = np.nonzero(inside_boxes(points, boxes, 2.5))
     assert rows.size > 1 and (rows[0], idx[0]) == (0, 3)
     assert np.array_equal(rows, want[0]) and np.array_equal(idx, want[1])
+    narrowed = geometry.keep_box_pairs(points, boxes, *box_pairs(points, boxes, 6.0), 2.5)
+    assert all(np.array_equal(got, w) for got, w in zip(narrowed, want, strict=True))
 
 
 @pytest.fixture(params=["dense", "sweep"])
