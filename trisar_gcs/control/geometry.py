@@ -15,6 +15,8 @@ import numpy as np
 DENSE_PAIRS_MAX = 32
 # Up to this many (point, box) pairs inside_boxes compares all three axes in one array.
 SMALL_BOX_CELLS = 256
+# Up to this many 3-vectors squared_norms takes np.vecdot (one call beats three below it).
+SMALL_VECTORS = 100
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,6 +66,40 @@ def inside_boxes(points_enu_m: np.ndarray, boxes: BoxArrays, margin_m: float) ->
     return inside
 
 
+def box_pairs(
+    points_enu_m: np.ndarray, boxes: BoxArrays, margin_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return (point, box) index arrays of every point (N, 3) inside a box inflated by margin_m.
+
+    The pairs of np.nonzero(inside_boxes(...)), in its order. Beyond SMALL_BOX_CELLS only x is
+    compared over all (N, M) cells and y, z over the pairs x lets through, and the cells are
+    found by flatnonzero: a 2-D np.nonzero costs ten times as much, and with it the full test
+    was most of the box work of a control step at 200 agents and 160 boxes. The same floats are
+    compared, so both paths agree exactly.
+    """
+    if points_enu_m.shape[0] * boxes.count <= SMALL_BOX_CELLS:
+        return np.nonzero(inside_boxes(points_enu_m, boxes, margin_m))
+    x = points_enu_m[:, 0, None]
+    lo_x, hi_x = boxes.min_enu_m[:, 0] - margin_m, boxes.max_enu_m[:, 0] + margin_m
+    rows, idx = np.divmod(np.flatnonzero((x >= lo_x) & (x <= hi_x)), boxes.count)
+    return keep_box_pairs(points_enu_m, boxes, rows, idx, margin_m)
+
+
+def keep_box_pairs(
+    points_enu_m: np.ndarray, boxes: BoxArrays, rows: np.ndarray, idx: np.ndarray, margin_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Keep the (point, box) pairs whose point is inside its box inflated by margin_m, in order.
+
+    The test inside_boxes makes, pair by pair: narrows box_pairs found with a wider margin.
+    """
+    if rows.size == 0:
+        return rows, idx
+    p = points_enu_m[rows]
+    lo, hi = boxes.min_enu_m[idx] - margin_m, boxes.max_enu_m[idx] + margin_m
+    keep = ((p >= lo) & (p <= hi)).all(axis=-1)
+    return rows[keep], idx[keep]
+
+
 def nearest_box_points(points_enu_m: np.ndarray, boxes: BoxArrays) -> np.ndarray:
     """Return the nearest point of every box to every point, shape (N, M, 3)."""
     return np.clip(points_enu_m[:, None, :], boxes.min_enu_m, boxes.max_enu_m)
@@ -110,17 +146,26 @@ def _upper_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     return i, j
 
 
-def norms(vectors: np.ndarray) -> np.ndarray:
-    """Return the Euclidean norm over the last axis.
+def squared_norms(vectors: np.ndarray) -> np.ndarray:
+    """Return |v|^2 of every 3-vector (..., 3): the floats np.vecdot(v, v) gives, (x^2 + y^2) + z^2.
 
-    np.vecdot, not np.einsum or np.linalg.norm: on the controller's small arrays the call
-    overhead dominates, and vecdot's is a third of einsum's.
+    Beyond SMALL_VECTORS vectors, squared in one pass and the components added as strided views:
+    vecdot runs its inner loop of length 3 once per vector, which cost three times as much on the
+    controller's (200 agents, particles, 3) arrays; below, the one vecdot call is the cheaper.
     """
-    return np.sqrt(np.vecdot(vectors, vectors))
+    if vectors.size <= 3 * SMALL_VECTORS:
+        return np.vecdot(vectors, vectors)
+    sq = vectors * vectors
+    return sq[..., 0] + sq[..., 1] + sq[..., 2]
+
+
+def norms(vectors: np.ndarray) -> np.ndarray:
+    """Return the Euclidean norm of every 3-vector (..., 3)."""
+    return np.sqrt(squared_norms(vectors))
 
 
 def clamp_speed(vel_m_s: np.ndarray, v_max_m_s: float) -> np.ndarray:
     """Scale every vector (..., 3) longer than v_max_m_s back to that length, keeping direction."""
-    speed2 = np.vecdot(vel_m_s, vel_m_s)
+    speed2 = squared_norms(vel_m_s)
     # v_max / max(|v|, v_max) is 1 inside the limit and v_max / |v| beyond it.
     return vel_m_s * (v_max_m_s / np.sqrt(np.maximum(speed2, v_max_m_s * v_max_m_s)))[..., None]

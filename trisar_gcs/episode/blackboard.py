@@ -36,6 +36,8 @@ class Blackboard:
         self._queues: dict[str, list[str]] = {a: [] for a in self._agent_ids}
         self._owner: dict[str, str] = {}
         self.reached: dict[str, Reached] = {}
+        # heads() of the last agent ids asked, kept until a queue changes (most steps none does)
+        self._heads: tuple[tuple[str, ...], np.ndarray, np.ndarray] | None = None
 
     @property
     def all_reached(self) -> bool:
@@ -57,6 +59,7 @@ class Blackboard:
                 if self._open[self._index[task]]:
                     queue.append(task)
                     self._owner[task] = agent
+                    self._heads = None
 
     def queue(self, agent_id: str) -> tuple[str, ...]:
         """Return the agent's queue of unreached tasks, in order."""
@@ -66,20 +69,28 @@ class Blackboard:
         """Empty the agent's queue (it was lost) and return the unreached tasks it held."""
         tasks = tuple(self._queues[agent_id])
         self._queues[agent_id] = []
+        self._heads = None
         for task in tasks:
             del self._owner[task]
         return tasks
 
     def heads(self, agent_ids: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
-        """Return (target_enu_m (N, 3), has_target (N,)) of each agent's first queued task."""
-        pos = np.zeros((len(agent_ids), 3))
-        has = np.zeros(len(agent_ids), dtype=bool)
-        for row, agent in enumerate(agent_ids):
-            queue = self._queues.get(agent)
-            if queue:
-                pos[row] = self._pos[self._index[queue[0]]]
-                has[row] = True
-        return pos, has
+        """Return (target_enu_m (N, 3), has_target (N,)) of each agent's first queued task.
+
+        Fresh arrays every call; they are built once per change of the queues, since the episode
+        asks every control step and a fleet of hundreds made the per-agent walk a cost.
+        """
+        ids = tuple(agent_ids)
+        if self._heads is None or self._heads[0] != ids:
+            pos = np.zeros((len(ids), 3))
+            has = np.zeros(len(ids), dtype=bool)
+            for row, agent in enumerate(ids):
+                queue = self._queues.get(agent)
+                if queue:
+                    pos[row] = self._pos[self._index[queue[0]]]
+                    has[row] = True
+            self._heads = (ids, pos, has)
+        return self._heads[1].copy(), self._heads[2].copy()
 
     def mark_reached(
         self,
@@ -97,21 +108,34 @@ class Blackboard:
         open_idx = np.flatnonzero(self._open)
         if open_idx.size == 0 or not alive.any():
             return ()
-        # (targets, agents) per axis: no (T, N, 3) temporary, a few hundred of each stay cheap
+        # x over all (target, agent) cells, y and z only where x is close enough: dx^2 <= d2_h
+        # <= d2 holds in floats too, so no pair that reaches either way is left out, and each
+        # distance is computed as over the whole array (same values, same nearest agent)
+        r2_3d, r2_h = reach_3d_m**2, reach_horizontal_m**2
         tgt = self._pos[open_idx]
-        dx, dy, dz = (tgt[:, axis, None] - pos_enu_m[:, axis] for axis in range(3))
-        d2_h = dx * dx + dy * dy
+        dx = tgt[:, 0, None] - pos_enu_m[:, 0]
+        dx2 = dx * dx
+        cells = np.flatnonzero((dx2 <= max(r2_3d, r2_h)) & alive)
+        rows, agents = np.divmod(cells, pos_enu_m.shape[0])
+        dy = tgt[rows, 1] - pos_enu_m[agents, 1]
+        dz = tgt[rows, 2] - pos_enu_m[agents, 2]
+        d2_h = dx2.ravel()[cells] + dy * dy
         d2 = d2_h + dz * dz
-        hit = ((d2 <= reach_3d_m**2) | (d2_h <= reach_horizontal_m**2)) & alive[None, :]
+        hit = (d2 <= r2_3d) | (d2_h <= r2_h)
+        if not hit.any():
+            return ()
+        rows, agents, d2 = rows[hit], agents[hit], d2[hit]
         newly = []
-        for row in np.flatnonzero(hit.any(axis=1)):
+        for row in np.unique(rows):
             t = open_idx[row]
             task = self.targets[t].target_id
-            agent = self._agent_ids[int(np.argmin(np.where(hit[row], d2[row], np.inf)))]
+            mine = rows == row  # ascending agents: argmin credits the first of equals, as ever
+            agent = self._agent_ids[int(agents[mine][np.argmin(d2[mine])])]
             self._open[t] = False
             self.reached[task] = Reached(step, agent)
             owner = self._owner.pop(task, None)
             if owner is not None:
                 self._queues[owner].remove(task)
+                self._heads = None
             newly.append(task)
         return tuple(newly)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from trisar_gcs.control import geometry
-from trisar_gcs.control.geometry import BoxArrays, close_pairs, inside_boxes
+from trisar_gcs.control.geometry import BoxArrays, box_pairs, close_pairs, inside_boxes
 
 
 def test_boxes_are_read_only_float_arrays_even_from_integer_corners() -> None:
@@ -65,6 +65,20 @@ def test_both_box_paths_agree_on_random_points(monkeypatch: pytest.MonkeyPatch) 
     assert np.array_equal(whole, per_axis)
 
 
+def test_box_pairs_are_the_cells_inside_boxes_marks_in_its_order(box_path: str) -> None:
+    rng = np.random.default_rng(5)
+    low = rng.uniform(0.0, 90.0, (30, 3))
+    boxes = BoxArrays(low, low + rng.uniform(0.0, 15.0, (30, 3)))
+    points = rng.uniform(-5.0, 110.0, (40, 3))
+    points[0] = low[3] - 2.5  # on the inflated corner: inside
+    rows, idx = box_pairs(points, boxes, 2.5)
+    want = np.nonzero(inside_boxes(points, boxes, 2.5))
+    assert rows.size > 1 and (rows[0], idx[0]) == (0, 3)
+    assert np.array_equal(rows, want[0]) and np.array_equal(idx, want[1])
+    narrowed = geometry.keep_box_pairs(points, boxes, *box_pairs(points, boxes, 6.0), 2.5)
+    assert all(np.array_equal(got, w) for got, w in zip(narrowed, want, strict=True))
+
+
 @pytest.fixture(params=["dense", "sweep"])
 def path(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
     """Run close_pairs on all pairs at once, or on its sort-and-sweep path."""
@@ -100,3 +114,10 @@ def test_the_nearest_point_of_a_box_is_the_point_clipped_to_it_on_every_axis() -
     got = geometry.nearest_box_points(points, boxes)
     assert got.shape == (3, 1, 3)
     assert got[:, 0].tolist() == [[0.0, 5.0, 10.0], [4.0, 6.0, 7.0], [10.0, 0.0, 0.0]]
+
+
+@pytest.mark.parametrize("shape", [(7, 3), (200, 10, 3)])
+def test_squared_norms_are_the_floats_of_vecdot_on_both_paths(shape: tuple[int, ...]) -> None:
+    rng = np.random.default_rng(6)
+    vectors = rng.normal(0.0, 15.0, shape) * rng.choice([1e-6, 1.0, 1e6], shape)
+    assert np.array_equal(geometry.squared_norms(vectors), np.vecdot(vectors, vectors))
