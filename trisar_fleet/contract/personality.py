@@ -156,10 +156,10 @@ PX4_MODES = ModeTable(
 )
 
 
-STICK_MODES = frozenset(
-    {FlightMode.MANUAL, FlightMode.ALT_HOLD, FlightMode.POSCTL, FlightMode.POSHOLD}
-)
-"""The modes flown from the sticks (docs/manual-flight.md)."""
+STICK_MODES = (FlightMode.MANUAL, FlightMode.ALT_HOLD, FlightMode.POSCTL, FlightMode.POSHOLD)
+"""The modes flown from the sticks (docs/manual-flight.md). A tuple: the control period tests
+`in` it every time, and `in` a tuple compares identities where a frozenset hashes the mode in
+Python (Enum.__hash__)."""
 
 
 def boot_mode(personality: Personality) -> FlightMode:

@@ -38,7 +38,7 @@ from trisar_fleet.vehicle.control import (
 )
 from trisar_fleet.vehicle.failsafe import FailsafeMonitor, FailsafeTrigger, Fence
 from trisar_fleet.vehicle.fence import CombinedFence, FenceZone, zones_of
-from trisar_fleet.vehicle.manual_flight import STICK_MODE_TUPLE, ManualFlight
+from trisar_fleet.vehicle.manual_flight import ManualFlight
 from trisar_fleet.vehicle.mission import MissionType
 from trisar_fleet.vehicle.params import FailsafeAction, ParamTable
 from trisar_fleet.vehicle.position import ApproachLimits
@@ -325,7 +325,7 @@ class Autopilot(AutoFlight, ManualFlight):
         if not self.armed:
             return None
         self._accel_ff = None
-        if self.mode in STICK_MODE_TUPLE:
+        if self.mode in STICK_MODES:
             return self._stick_command(dt_s)
         demand = self._mode_velocity(dt_s)
         if demand is None:

@@ -42,12 +42,7 @@ if TYPE_CHECKING:
 
 GESTURE_YAW = 0.9  # yaw stick beyond this (ArduPilot: 4000 of 4500 centidegrees)
 GESTURE_HOLD_S = {RcStyle.ARDUPILOT: 2.0, RcStyle.PX4: 1.0}  # ArduCopter 2 s, PX4 COM_RC_ARM_HYST
-_PX4_STYLE = RcStyle.PX4
-"""Bound once: on Python 3.11 a member read off its class (RcStyle.PX4) goes through EnumType's
-__getattr__ hook, as dear as a call, and the control period reads it every time."""
-STICK_MODE_TUPLE = tuple(STICK_MODES)
-"""STICK_MODES for the tests made every control period: `in` a tuple compares identities, `in`
-a frozenset hashes the mode in Python (Enum.__hash__)."""
+_PX4_STYLE = RcStyle.PX4  # every control period reads it, bound once (see autopilot._AUTO)
 MANUAL_IDLE_THROTTLE = 0.05
 _FS_THR_ACTION = {
     0: FailsafeAction.NONE,
@@ -148,7 +143,7 @@ class ManualFlight:
     def _watch_sticks(self: Autopilot, dt_s: float) -> None:
         """Run the radio failsafe and the arming gesture (every period, armed or not)."""
         text = self._rc_lost()
-        px4_elsewhere = self.rc.style is _PX4_STYLE and self.mode not in STICK_MODE_TUPLE
+        px4_elsewhere = self.rc.style is _PX4_STYLE and self.mode not in STICK_MODES
         if text is not None and not self._rc_failsafe and not px4_elsewhere:
             self._rc_failsafe = True
             if self.armed:
@@ -181,7 +176,7 @@ class ManualFlight:
     def _watch_gesture(self: Autopilot, dt_s: float) -> None:
         """Throttle down and yaw right held (ARMING_RUDDER): arm; yaw left: disarm (stick modes)."""
         wanted: Gesture | None = None
-        on_ground = self.landed and self.mode in STICK_MODE_TUPLE  # not in GUIDED, not in AUTO
+        on_ground = self.landed and self.mode in STICK_MODES  # not in GUIDED, not in AUTO
         option = int(self.params.values["ARMING_RUDDER"]) if on_ground else 0
         sticks = self.sticks() if option else None
         if sticks is not None and sticks.throttle == 0.0:
