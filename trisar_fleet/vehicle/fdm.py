@@ -19,6 +19,7 @@ from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.frames import (
     GeodeticOrigin,
     enu_to_geodetic,
+    geodetic_to_enu,
     yaw_enu_to_ned,
 )
 from trisar_fleet.vehicle.errors import FdmError
@@ -32,10 +33,6 @@ FDM_ORIGIN = GeodeticOrigin(lat_deg=0.0, lon_deg=0.0, alt_m=0.0)
 # Height of the CG above the terrain when the feet rest on it (0.12 m legs, spring sag).
 REST_HEIGHT_M = 0.116
 DEG = math.pi / 180.0
-# geodetic_to_enu about FDM_ORIGIN, bound once (sample() converts every period): at (0, 0, 0)
-# its subtractions of the origin and its product with cos(0) = 1 change no bit, and are left out.
-_R_MERIDIAN_M, _R_NORMAL_M, _COS_LAT = FDM_ORIGIN._plane()
-assert _COS_LAT == 1.0 and (FDM_ORIGIN.lat_deg, FDM_ORIGIN.lon_deg, FDM_ORIGIN.alt_m) == (0, 0, 0)
 # An IC position no start uses (lat, lon deg, terrain ft), written before every start's own.
 _IC_SENTINEL = (-0.0123456789, 0.0234567891, 1234.5)
 
@@ -179,11 +176,10 @@ class QuadFdm(Closing):
         accumulates rounding over long runs.
         """
         lat, lon, h, ve, vn, vd, phi, theta, psi, p, q, r, agl = map(call, self._get)
-        e = math.radians((lon + 180.0) % 360.0 - 180.0) * _R_NORMAL_M  # geodetic_to_enu (above)
-        n = math.radians(lat) * _R_MERIDIAN_M
+        e, n, u = geodetic_to_enu(lat, lon, h, FDM_ORIGIN)
         fields = (  # in field order (as VehicleState, built with tuple.__new__)
             self._clock() if sim_time_s is None else sim_time_s,
-            (e, n, h - REST_HEIGHT_M),
+            (e, n, u - REST_HEIGHT_M),
             (ve * FT_M, vn * FT_M, -vd * FT_M),
             (phi, theta, psi),
             (p, q, r),

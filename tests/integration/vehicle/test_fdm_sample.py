@@ -1,7 +1,7 @@
-"""The FDM's sample converts JSBSim's geodetic position exactly as contract.frames does.
+"""The FDM's sample places JSBSim's geodetic position in local ENU as contract.frames does.
 
-QuadFdm.sample binds the conversion about its origin (0, 0, 0) once instead of calling
-geodetic_to_enu every control period; the positions must stay the same to the last bit.
+QuadFdm.sample reads its properties through cached nodes in a fixed order; the position must
+be geodetic_to_enu of the latitude, longitude and height JSBSim reports, to the last bit.
 """
 
 from __future__ import annotations
