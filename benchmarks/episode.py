@@ -47,6 +47,7 @@ from benchmarks._common import emit, parser, print_table
 from benchmarks.drone_cpu import cpu_s
 from benchmarks.vehicle import bare_jsbsim_speedup
 from trisar_fleet.contract.clock import ClockMode
+from trisar_fleet.contract.launcher import spread_cpus
 from trisar_gcs.episode.kinematic import KinematicFleet
 from trisar_gcs.episode.loop import run_episode
 from trisar_gcs.episode.variants import Variant
@@ -430,15 +431,18 @@ def main() -> None:
     p.add_argument("--no-realtime", action="store_true", help="skip the realtime section")
     args = p.parse_args()
     base = load_scenario(default_scenario_path())
-    cpus = len(os.sched_getaffinity(0))  # the CPUs the launcher pins drones to
+    cpus = len(spread_cpus()) or 1  # the CPUs the launcher pins drones to in turn
+
+    def layouts(vehicles: int) -> list[int]:  # one per process, then the even split
+        return sorted({1, even_per_process(vehicles, args.vehicles_per_process, cpus)})
+
     before = bare_jsbsim_speedup()
-    per_core = even_per_process(len(base.agents), args.vehicles_per_process, cpus)
-    lockstep = [lockstep_episodes(base, args.repeats, k) for k in sorted({1, per_core})]
+    lockstep = [lockstep_episodes(base, args.repeats, k) for k in layouts(len(base.agents))]
     kinematic = kinematic_episodes(base, args.repeats)
     scaling = [  # both layouts of a size back to back: the host drifts less between them
         lockstep_episodes(scaled_scenario(base, n, args.max_steps), args.scaling_repeats, k)
         for n in args.sizes
-        for k in sorted({1, even_per_process(n, args.vehicles_per_process, cpus)})
+        for k in layouts(n)
     ]
     results: dict[str, Any] = {
         "host_reference": {"before": before, "after": bare_jsbsim_speedup()},
