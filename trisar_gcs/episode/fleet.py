@@ -8,7 +8,8 @@ one episode is::
     fleet.bring_to_start(start)      # kinematic: place; MAVLink: arm, take off to the ring
     loop k = 0..:                    # the measured episode, one control step each
         fleet.send_setpoints(v)      # (N, 3) ENU m/s; rows of dead vehicles are ignored
-        snap = fleet.step()          # advance one control step dt, return states at t(k+1)
+        snap = fleet.step(meanwhile) # advance one control step dt, return states at t(k+1),
+                                     # running meanwhile (the loop's fold of step k - 1) then
     fleet.finish()                   # land / hold; the fleet stays open
     fleet.record_info()              # what the record keeps about the backend (backend_info)
     fleet.close()                    # the owner closes (context manager)
@@ -20,6 +21,7 @@ equal the scenario's agent ids in order. A vehicle that is lost (link or battery
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -92,12 +94,14 @@ class Fleet(Protocol):
         """Command every live vehicle's velocity (N, 3), ENU m/s, for the next control step."""
         ...
 
-    def step(self) -> FleetSnapshot:
+    def step(self, meanwhile: Callable[[], None] | None = None) -> FleetSnapshot:
         """Advance one control step (the scenario's dt) and return the states at its end.
 
         Lockstep backends publish the tick and wait (bounded) for every live vehicle; realtime
         ones wait for the next period. A vehicle that does not answer is marked not alive, or
-        the backend raises ClockStalled if it cannot go on.
+        the backend raises ClockStalled if it cannot go on. `meanwhile`, work that needs none of
+        this step's states, runs once during the step: a lockstep backend runs it while the
+        vehicles compute, so it costs the step no wall time.
         """
         ...
 

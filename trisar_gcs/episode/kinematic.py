@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -111,8 +111,11 @@ class KinematicFleet(Closing):
             )
         self._cmd = np.where(self._alive[:, None], vel_enu_m_s, 0.0)
 
-    def step(self) -> FleetSnapshot:
-        """Apply the commands for one dt: p += v dt, a = dv / dt, drain the battery."""
+    def step(self, meanwhile: Callable[[], None] | None = None) -> FleetSnapshot:
+        """Run `meanwhile`, then apply the commands for one dt: p += v dt, a = dv / dt, drain
+        the battery."""
+        if meanwhile is not None:
+            meanwhile()
         vel = self._cmd
         self._acc = (vel - self._vel) / self._dt
         self._vel = vel

@@ -10,6 +10,7 @@ so the loop knows neither.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import time
@@ -155,20 +156,19 @@ class _Episode:
         control_ns: list[int] = []
         step_ns: list[int] = []
         total = len(self.targets)
-        while (
-            not self.board.all_reached and metrics.steps < th.max_steps and not self.stranded(snap)
-        ):
+        k = 0
+        while not self.board.all_reached and k < th.max_steps and not self.stranded(snap):
             c0 = time.perf_counter_ns()
             vel = self.command(snap)
             c1 = time.perf_counter_ns()
             fleet.send_setpoints(vel)
             alive_before = snap.alive
-            snap = fleet.step()
+            # The last step's metrics need nothing of this one: folded while the vehicles compute
+            snap = fleet.step(functools.partial(metrics.update, history[-1]) if k else None)
             step_ns.append(time.perf_counter_ns() - c1)
             control_ns.append(c1 - c0)
-            metrics.update(snap)
             history.append(snap)
-            k = metrics.steps
+            k += 1
             self.board.mark_reached(
                 snap.pos_enu_m, snap.alive, k, th.reach_3d_m, th.reach_horizontal_m
             )
@@ -176,6 +176,8 @@ class _Episode:
                 self.handle_losses(alive_before, snap, k)
             if progress is not None:
                 progress(k, self.board.reached_count, total)
+        if k:
+            metrics.update(snap)
         return snap, history, control_ns, step_ns
 
     def stranded(self, snap: FleetSnapshot) -> bool:

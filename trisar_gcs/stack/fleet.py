@@ -40,6 +40,20 @@ MISSION_LINK_POLL_STEPS = 5  # telemetry is for liveness there; 0.5 s of fleet t
 MISSION_LINK_POLL_MAX_S = 0.5  # ... and at least every 0.5 s of wall time, when steps are slow
 
 
+def _both(
+    first: Callable[[], None] | None, then: Callable[[], None] | None
+) -> Callable[[], None] | None:
+    """Return one call that runs first and then `then` (either may be None)."""
+    if first is None or then is None:
+        return first or then
+
+    def both() -> None:
+        first()
+        then()
+
+    return both
+
+
 @dataclass(frozen=True, slots=True)
 class VehicleLoss:
     """When (fleet sim time) and why a vehicle was declared lost."""
@@ -162,12 +176,15 @@ class MavlinkFleet:
             if alive:
                 self._seqs[sysid] = link.send_velocity((ve, vn, vu), time_ms)
 
-    def step(self) -> FleetSnapshot:
-        """Advance one control step naming the setpoints sent; return the states at its end."""
-        self._advance()
+    def step(self, meanwhile: Callable[[], None] | None = None) -> FleetSnapshot:
+        """Advance one control step naming the setpoints sent; return the states at its end.
+
+        `meanwhile` runs while the vehicles compute (lockstep) or before the wait (realtime).
+        """
+        self._advance(meanwhile)
         return self._snap()
 
-    def _advance(self) -> None:
+    def _advance(self, meanwhile: Callable[[], None] | None = None) -> None:
         now = self._clock.sim_time_s
         if now - self._last_gcs_heartbeat_s >= GCS_HEARTBEAT_PERIOD_S:
             self._last_gcs_heartbeat_s = now
@@ -179,7 +196,9 @@ class MavlinkFleet:
         overlap = self._episode_t0 is not None
         try:
             result = self._clock.step(
-                self._seqs, self.alive_system_ids, self._check_links if overlap else None
+                self._seqs,
+                self.alive_system_ids,
+                _both(self._check_links if overlap else None, meanwhile),
             )
         except ClockStalled as exc:
             for sysid in exc.missing_ids:

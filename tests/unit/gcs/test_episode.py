@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -190,7 +191,9 @@ class ScriptedFleet:
     def send_setpoints(self, vel_enu_m_s: np.ndarray) -> None:
         pass
 
-    def step(self) -> FleetSnapshot:
+    def step(self, meanwhile: Callable[[], None] | None = None) -> FleetSnapshot:
+        if meanwhile is not None:
+            meanwhile()
         self._k += 1
         self._t_s += self._dt_s
         for i, script in self._scripts.items():
