@@ -8,8 +8,8 @@ one episode is::
     fleet.bring_to_start(start)      # kinematic: place; MAVLink: arm, take off to the ring
     loop k = 0..:                    # the measured episode, one control step each
         fleet.send_setpoints(v)      # (N, 3) ENU m/s; rows of dead vehicles are ignored
-        snap = fleet.step(meanwhile) # advance one control step dt, return states at t(k+1),
-                                     # running meanwhile (the loop's fold of step k - 1) then
+        snap = fleet.step(meanwhile) # advance one control step dt, return states at t(k+1);
+                                     # meanwhile() (the fold of step k - 1) runs on the way
     fleet.finish()                   # land / hold; the fleet stays open
     fleet.record_info()              # what the record keeps about the backend (backend_info)
     fleet.close()                    # the owner closes (context manager)
