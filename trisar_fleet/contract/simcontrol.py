@@ -28,12 +28,11 @@ class ClockTick:
     setpoint_seqs: dict[int, int] = field(default_factory=dict)
 
     def encode(self) -> bytes:
-        """Return the wire payload."""
-        seqs = {str(k): v for k, v in self.setpoint_seqs.items()}
+        """Return the wire payload (JSON writes the int system ids as its string keys)."""
         return wire.dump(
             "clock_tick",
             SIMCONTROL_SCHEMA_VERSION,
-            {"tick": self.tick, "t_next": self.t_next_s, "seqs": seqs},
+            {"tick": self.tick, "t_next": self.t_next_s, "seqs": self.setpoint_seqs},
         )
 
     @classmethod
