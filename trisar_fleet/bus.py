@@ -24,7 +24,6 @@ from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.errors import ContractError, TrisarError
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind
-from trisar_fleet.contract.telemetry import VehicleTelemetry
 from trisar_fleet.contract.zenoh_config import ZenohSettings
 
 logger = logging.getLogger(__name__)
@@ -112,9 +111,9 @@ class DroneBus(Closing):
             self._session.declare_subscriber(keys.sim_wind(fleet), self._on_wind),
         ]
 
-    def publish_state(self, telemetry: VehicleTelemetry) -> None:
-        """Publish one state sample on its vehicle's key."""
-        self._state_pubs[telemetry.vehicle_id].put(telemetry.encode())
+    def publish_state(self, vehicle_id: int, record: bytes) -> None:
+        """Publish one state record (contract/telemetry.py: encode_record) on its vehicle's key."""
+        self._state_pubs[vehicle_id].put(record)
 
     def publish_stats(self, stats: LinkStats) -> None:
         """Publish a vehicle's link counters on its key."""

@@ -40,7 +40,7 @@ from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, VehicleStart
-from trisar_fleet.contract.telemetry import VehicleTelemetry
+from trisar_fleet.contract.telemetry import encode_record
 from trisar_fleet.contract.zenoh_config import ZenohSettings
 from trisar_fleet.mavlink.codec import seq_at_or_after
 from trisar_fleet.mavlink.endpoint import EndpointConfig, MavlinkEndpoint
@@ -158,9 +158,9 @@ def default_vehicle_factory(config: DroneConfig) -> Any:
     )
 
 
-def telemetry_of(vehicle_id: int, state: VehicleState, tick: int = -1) -> VehicleTelemetry:
-    """Return the fleet-bus sample of a vehicle state."""
-    return VehicleTelemetry(  # positional, in field order: keywords cost a dict per state
+def state_record(vehicle_id: int, state: VehicleState, tick: int = -1) -> bytes:
+    """Return the fleet-bus record of a vehicle state (a VehicleTelemetry's encoding)."""
+    return encode_record(  # positional, in field order: keywords cost a dict per state
         vehicle_id,
         state.sim_time_s,
         state.pos_enu_m,
@@ -257,7 +257,7 @@ class Drone:
         if self.bus is None:
             return
         if tick >= 0 or state.sim_time_s + 1e-9 >= self._next_state_s:
-            self.bus.publish_state(telemetry_of(self.sysid, state, tick))
+            self.bus.publish_state(self.sysid, state_record(self.sysid, state, tick))
             self._next_state_s = state.sim_time_s + STATE_PERIOD_S
         self.publish_stats(state.sim_time_s, now)
 

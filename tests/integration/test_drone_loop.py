@@ -70,8 +70,10 @@ class FakeBus:
         wind, self.wind = self.wind, None
         return wind
 
-    def publish_state(self, t: VehicleTelemetry) -> None:
-        self.states.append(t)
+    def publish_state(self, vehicle_id: int, record: bytes) -> None:
+        state = VehicleTelemetry.decode(record)
+        assert state.vehicle_id == vehicle_id
+        self.states.append(state)
 
     def publish_stats(self, s: LinkStats) -> None:
         self.stats.append(s)

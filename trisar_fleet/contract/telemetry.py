@@ -51,25 +51,19 @@ class VehicleTelemetry:
 
     def encode(self) -> bytes:
         """Return the wire payload; raise ContractError for a field the record cannot hold."""
-        flags = (_ARMED if self.armed else 0) | (_LANDED if self.landed else 0)
-        try:
-            return _RECORD.pack(
-                _MAGIC,
-                TELEMETRY_SCHEMA_VERSION,
-                flags,
-                self.vehicle_id,
-                self.tick,
-                self.sim_time_s,
-                *self.pos_enu_m,
-                *self.vel_enu_m_s,
-                *self.accel_enu_m_s2,
-                *self.attitude_rpy_rad,
-                self.battery_pct,
-                _mode_bytes(self.mode),
-            )
-        except struct.error as exc:
-            msg = f"{_KIND} of vehicle {self.vehicle_id!r} cannot be encoded: {exc}"
-            raise ContractError(msg) from exc
+        return encode_record(
+            self.vehicle_id,
+            self.sim_time_s,
+            self.pos_enu_m,
+            self.vel_enu_m_s,
+            self.accel_enu_m_s2,
+            self.attitude_rpy_rad,
+            self.battery_pct,
+            self.mode,
+            self.armed,
+            self.landed,
+            self.tick,
+        )
 
     @classmethod
     def decode(cls, payload: bytes) -> VehicleTelemetry:
@@ -98,6 +92,46 @@ class VehicleTelemetry:
             bool(flags & _LANDED),
             tick,
         )
+
+
+def encode_record(  # noqa: PLR0917  (VehicleTelemetry's fields, in its order)
+    vehicle_id: int,
+    sim_time_s: float,
+    pos_enu_m: Vec3,
+    vel_enu_m_s: Vec3,
+    accel_enu_m_s2: Vec3,
+    attitude_rpy_rad: Vec3,
+    battery_pct: float,
+    mode: str,
+    armed: bool,
+    landed: bool,
+    tick: int = -1,
+) -> bytes:
+    """Return the wire payload of a VehicleTelemetry with these fields, without building one.
+
+    A drone packs its state with this once per tick: a frozen dataclass sets each of its eleven
+    fields through object.__setattr__, three quarters of what building and encoding one cost.
+    Raise ContractError for a field the record cannot hold.
+    """
+    flags = (_ARMED if armed else 0) | (_LANDED if landed else 0)
+    try:
+        return _RECORD.pack(
+            _MAGIC,
+            TELEMETRY_SCHEMA_VERSION,
+            flags,
+            vehicle_id,
+            tick,
+            sim_time_s,
+            *pos_enu_m,
+            *vel_enu_m_s,
+            *accel_enu_m_s2,
+            *attitude_rpy_rad,
+            battery_pct,
+            _mode_bytes(mode),
+        )
+    except struct.error as exc:
+        msg = f"{_KIND} of vehicle {vehicle_id!r} cannot be encoded: {exc}"
+        raise ContractError(msg) from exc
 
 
 @functools.lru_cache(maxsize=64)  # a handful of mode names

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import struct
 from dataclasses import replace
 
@@ -11,11 +12,13 @@ import pytest
 
 from trisar_fleet.contract import keys
 from trisar_fleet.contract.errors import ContractError, SchemaVersionError
-from trisar_fleet.contract.personality import Personality
+from trisar_fleet.contract.personality import FlightMode, Personality
 from trisar_fleet.contract.ports import gcs_port, system_id
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, SimWind, VehicleStart
 from trisar_fleet.contract.telemetry import TELEMETRY_RECORD_BYTES, VehicleTelemetry
 from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
+from trisar_fleet.drone import state_record
+from trisar_fleet.vehicle.types import VehicleState
 
 SAMPLE = VehicleTelemetry(
     vehicle_id=3,
@@ -156,6 +159,73 @@ def test_telemetry_takes_integers_and_numpy_where_floats_are_written() -> None:
     assert decoded == replace(SAMPLE, sim_time_s=12.0, battery_pct=97.0)
     assert all(type(v) is float for v in (*decoded.pos_enu_m, decoded.sim_time_s))
     assert decoded.armed is True
+
+
+STATE = VehicleState(
+    sim_time_s=12.3,
+    pos_enu_m=(1.0, -2.0, 10.5),
+    vel_enu_m_s=(0.1, 0.2, -0.3),
+    accel_enu_m_s2=(0.0, 0.0, 0.01),
+    attitude_rpy_rad=(0.01, -0.02, 1.5),
+    body_rates_rad_s=(0.3, 0.2, 0.1),
+    battery_pct=97.5,
+    mode=FlightMode.GUIDED,
+    armed=True,
+    landed=False,
+    ready_to_arm=False,
+    home_enu_m=(0.0, 0.0, 0.0),
+)
+
+
+def _telemetry_of(vehicle_id: int, state: VehicleState, tick: int) -> VehicleTelemetry:
+    return VehicleTelemetry(
+        vehicle_id=vehicle_id,
+        sim_time_s=state.sim_time_s,
+        pos_enu_m=state.pos_enu_m,
+        vel_enu_m_s=state.vel_enu_m_s,
+        accel_enu_m_s2=state.accel_enu_m_s2,
+        attitude_rpy_rad=state.attitude_rpy_rad,
+        battery_pct=state.battery_pct,
+        mode=state.mode.value,
+        armed=state.armed,
+        landed=state.landed,
+        tick=tick,
+    )
+
+
+@pytest.mark.parametrize(
+    ("change", "vehicle_id", "tick"),
+    [
+        ({}, 3, 123),
+        ({"pos_enu_m": (float("nan"), float("inf"), -0.0)}, 1, -1),  # encoded, refused by decode
+        ({"vel_enu_m_s": (5e-324, -1.7976931348623157e308, 0.1 + 0.2)}, 2**32 - 1, 2**63 - 1),
+        ({"battery_pct": float("nan"), "sim_time_s": -0.0}, 200, 0),
+        ({"mode": FlightMode.POSHOLD, "armed": False, "landed": True}, 7, -(2**63)),
+        ({"accel_enu_m_s2": (1e308, 1e308, 1e308), "attitude_rpy_rad": (-3.2, 0.0, 7.0)}, 5, 9),
+    ],
+)
+def test_a_drone_packs_its_state_as_the_telemetry_dataclass_encodes_it(
+    change: dict, vehicle_id: int, tick: int
+) -> None:
+    state = STATE._replace(**change)
+    record = state_record(vehicle_id, state, tick)
+    assert record == _telemetry_of(vehicle_id, state, tick).encode()
+    if "pos_enu_m" not in change:  # repr: -0.0 and NaN compare as written
+        assert repr(VehicleTelemetry.decode(record)) == repr(_telemetry_of(vehicle_id, state, tick))
+
+
+@pytest.mark.parametrize(
+    ("change", "vehicle_id", "tick"),
+    [({"pos_enu_m": (0.0, 0.0)}, 3, 1), ({}, -1, 1), ({}, 3, 2**63)],
+)
+def test_a_drone_state_the_record_cannot_hold_is_refused_as_the_dataclass_refuses_it(
+    change: dict, vehicle_id: int, tick: int
+) -> None:
+    state = STATE._replace(**change)
+    with pytest.raises(ContractError) as expected:
+        _telemetry_of(vehicle_id, state, tick).encode()
+    with pytest.raises(ContractError, match=re.escape(str(expected.value))):
+        state_record(vehicle_id, state, tick)
 
 
 def test_clock_tick_round_trip() -> None:
