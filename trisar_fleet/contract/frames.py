@@ -11,7 +11,6 @@ Imports nothing but numpy-free standard library, so both sides and every core ca
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
@@ -20,11 +19,20 @@ WGS84_F = 1.0 / 298.257223563
 WGS84_E2 = WGS84_F * (2.0 - WGS84_F)
 
 Vec3 = tuple[float, float, float]
+# math.radians and math.degrees multiply by these same doubles: the products are theirs, bit for
+# bit, without a call each.
+_RAD_PER_DEG = math.pi / 180.0
+_DEG_PER_RAD = 180.0 / math.pi
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class GeodeticOrigin:
-    """The geodetic point that local (0, 0, 0) stands on; alt_m is above mean sea level."""
+    """The geodetic point that local (0, 0, 0) stands on; alt_m is above mean sea level.
+
+    Not slotted: the tangent plane at the origin is computed once, when it is built, and kept in
+    the instance's dict (`_plane`), where copies and pickles carry it and dataclass fields,
+    equality and repr do not see it. The FDM converts every control period.
+    """
 
     lat_deg: float
     lon_deg: float
@@ -37,15 +45,11 @@ class GeodeticOrigin:
             raise ValueError(f"origin lon_deg = {self.lon_deg} is outside [-180, 180]")
         if not math.isfinite(self.alt_m):
             raise ValueError(f"origin alt_m = {self.alt_m} is not finite")
-
-    def _plane(self) -> tuple[float, float, float]:
-        """Return the meridional and prime-vertical radii (m) at the origin, and cos(lat)."""
-        return _plane_at(self.lat_deg)
+        object.__setattr__(self, "_plane", _plane_at(self.lat_deg))
 
 
-@functools.lru_cache(maxsize=64)
 def _plane_at(lat_deg: float) -> tuple[float, float, float]:
-    """Cached: every state and telemetry message converts about the same few origins."""
+    """Return the meridional and prime-vertical radii (m) at a latitude, and its cosine."""
     s = math.sin(math.radians(lat_deg))
     w = math.sqrt(1.0 - WGS84_E2 * s * s)
     return WGS84_A_M * (1.0 - WGS84_E2) / (w**3), WGS84_A_M / w, math.cos(math.radians(lat_deg))
@@ -66,18 +70,18 @@ def ned_to_enu(v: Vec3) -> Vec3:
 
 def enu_to_geodetic(pos_enu_m: Vec3, origin: GeodeticOrigin) -> tuple[float, float, float]:
     """Return (lat_deg, lon_deg, alt_amsl_m) of a local ENU position."""
-    r_meridian, r_normal, cos_lat = origin._plane()
-    lat = origin.lat_deg + math.degrees(pos_enu_m[1] / r_meridian)
-    lon = origin.lon_deg + math.degrees(pos_enu_m[0] / (r_normal * cos_lat))
+    r_meridian, r_normal, cos_lat = origin._plane  # type: ignore[attr-defined]
+    lat = origin.lat_deg + pos_enu_m[1] / r_meridian * _DEG_PER_RAD
+    lon = origin.lon_deg + pos_enu_m[0] / (r_normal * cos_lat) * _DEG_PER_RAD
     return lat, lon, origin.alt_m + pos_enu_m[2]
 
 
 def geodetic_to_enu(lat_deg: float, lon_deg: float, alt_m: float, origin: GeodeticOrigin) -> Vec3:
     """Return the local ENU position of a geodetic point (alt_m above mean sea level)."""
-    r_meridian, r_normal, cos_lat = origin._plane()
+    r_meridian, r_normal, cos_lat = origin._plane  # type: ignore[attr-defined]
     dlon = (lon_deg - origin.lon_deg + 180.0) % 360.0 - 180.0
-    east = math.radians(dlon) * r_normal * cos_lat
-    north = math.radians(lat_deg - origin.lat_deg) * r_meridian
+    east = dlon * _RAD_PER_DEG * r_normal * cos_lat
+    north = (lat_deg - origin.lat_deg) * _RAD_PER_DEG * r_meridian
     return east, north, alt_m - origin.alt_m
 
 

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import math
+import pickle
 
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from trisar_fleet.contract.frames import (
+    WGS84_A_M,
+    WGS84_E2,
     GeodeticOrigin,
     enu_to_geodetic,
     enu_to_ned,
@@ -90,3 +95,42 @@ def test_yaw_facing_north() -> None:
 def test_bad_origin_is_refused(lat: float, lon: float, alt: float) -> None:
     with pytest.raises(ValueError, match="origin"):
         GeodeticOrigin(lat, lon, alt)
+
+
+def _radii(lat_deg: float) -> tuple[float, float, float]:
+    """The tangent plane as the conversions computed it before the origin kept it."""
+    s = math.sin(math.radians(lat_deg))
+    w = math.sqrt(1.0 - WGS84_E2 * s * s)
+    return WGS84_A_M * (1.0 - WGS84_E2) / (w**3), WGS84_A_M / w, math.cos(math.radians(lat_deg))
+
+
+@given(origins, metres, metres, st.floats(-1e-2, 1e-2), st.floats(-1e-2, 1e-2))
+def test_conversions_are_the_radians_formulas_bit_for_bit(
+    origin: GeodeticOrigin, east: float, north: float, dlat: float, dlon: float
+) -> None:
+    r_meridian, r_normal, cos_lat = _radii(origin.lat_deg)
+    lat, lon = origin.lat_deg + dlat, origin.lon_deg + dlon
+    wrapped = (lon - origin.lon_deg + 180.0) % 360.0 - 180.0
+    assert geodetic_to_enu(lat, lon, 10.0, origin) == (
+        math.radians(wrapped) * r_normal * cos_lat,
+        math.radians(lat - origin.lat_deg) * r_meridian,
+        10.0 - origin.alt_m,
+    )
+    assert enu_to_geodetic((east, north, 1.0), origin) == (
+        origin.lat_deg + math.degrees(north / r_meridian),
+        origin.lon_deg + math.degrees(east / (r_normal * cos_lat)),
+        origin.alt_m + 1.0,
+    )
+
+
+def test_an_origin_keeps_its_plane_through_copies_and_replace() -> None:
+    origin = GeodeticOrigin(-35.363261, 149.165230, 584.0)
+    point = (45.0, 30.0, 2.0)
+    twins = [copy.deepcopy(origin), pickle.loads(pickle.dumps(origin))]
+    assert all(enu_to_geodetic(point, t) == enu_to_geodetic(point, origin) for t in twins)
+    moved = dataclasses.replace(origin, lat_deg=47.0)
+    assert enu_to_geodetic(point, moved) == enu_to_geodetic(
+        point, GeodeticOrigin(47.0, 149.165230, 584.0)
+    )
+    assert [f.name for f in dataclasses.fields(origin)] == ["lat_deg", "lon_deg", "alt_m"]
+    assert repr(origin) == "GeodeticOrigin(lat_deg=-35.363261, lon_deg=149.16523, alt_m=584.0)"
