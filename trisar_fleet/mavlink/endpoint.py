@@ -647,20 +647,19 @@ class MavlinkEndpoint(Closing):
             self.setpoints_received += 1
         is_global = msg.get_type() == "SET_POSITION_TARGET_GLOBAL_INT"
         state = self._state
+        fields = (  # in field order: NamedTuples built with tuple.__new__, as VehicleState
+            msg.coordinate_frame,
+            msg.type_mask,
+            (msg.lat_int, msg.lon_int, msg.alt) if is_global else (msg.x, msg.y, msg.z),
+            (msg.vx, msg.vy, msg.vz),
+            (msg.afx, msg.afy, msg.afz),
+            msg.yaw,
+            msg.yaw_rate,
+            is_global,
+        )
+        here = (state.pos_enu_m, state.attitude_rpy_rad[2], state.home_enu_m, self.config.origin)
         decoded = decode_target(
-            SetpointMessage(  # positional, in field order: keywords cost a dict per setpoint
-                msg.coordinate_frame,
-                msg.type_mask,
-                (msg.lat_int, msg.lon_int, msg.alt) if is_global else (msg.x, msg.y, msg.z),
-                (msg.vx, msg.vy, msg.vz),
-                (msg.afx, msg.afy, msg.afz),
-                msg.yaw,
-                msg.yaw_rate,
-                is_global,
-            ),
-            VehicleFrame(
-                state.pos_enu_m, state.attitude_rpy_rad[2], state.home_enu_m, self.config.origin
-            ),
+            tuple.__new__(SetpointMessage, fields), tuple.__new__(VehicleFrame, here)
         )
         if not isinstance(decoded, DecodedSetpoint):
             if decoded.invalid:

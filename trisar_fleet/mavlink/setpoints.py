@@ -97,7 +97,7 @@ def decode_velocity(  # noqa: PLR0917  (one positional per message field)
         if type_mask & MASK_POSITION != MASK_POSITION:
             return NotFlown("position setpoints are not flown, only velocity", invalid=False)
         return NotFlown(f"type_mask {type_mask} ignores velocity", invalid=False)
-    if not (all(map(math.isfinite, vel)) and max(map(abs, vel)) <= MAX_SPEED_M_S):
+    if not _plausible(vel):
         return NotFlown(f"velocity {vel} is not finite or not plausible", invalid=True)
     if frame in BODY_FRAMES:
         vel_ned = body_to_ned(vel, heading_ned_rad)
@@ -106,7 +106,7 @@ def decode_velocity(  # noqa: PLR0917  (one positional per message field)
     else:
         return NotFlown(f"coordinate frame {frame} is not supported", invalid=False)
     yaw_enu = None
-    yaw_ned = float("nan")
+    yaw_ned = math.nan
     if not type_mask & MASK_YAW:
         if not math.isfinite(yaw_rad):
             return NotFlown(f"yaw {yaw_rad} is not finite", invalid=True)
@@ -118,7 +118,14 @@ def decode_velocity(  # noqa: PLR0917  (one positional per message field)
             return NotFlown(f"yaw rate {yaw_rate_rad_s} is not finite", invalid=True)
         yaw_rate_enu = -yaw_rate_rad_s  # NED yaw is clockwise, ENU counter-clockwise
     setpoint = VelocitySetpoint(ned_to_enu(vel_ned), yaw_enu, yaw_rate_enu)  # velocity, yaw, rate
-    return DecodedSetpoint(setpoint, vel_ned, yaw_ned)
+    return tuple.__new__(DecodedSetpoint, (setpoint, vel_ned, yaw_ned))  # see VehicleState
+
+
+def _plausible(v: Vec3) -> bool:
+    """Return whether each component is finite and within MAX_SPEED_M_S (NaN compares false)."""
+    x, y, z = v
+    limit = MAX_SPEED_M_S
+    return -limit <= x <= limit and -limit <= y <= limit and -limit <= z <= limit
 
 
 LOCAL_POSITION_FRAMES = frozenset(
@@ -148,6 +155,10 @@ class VehicleFrame(NamedTuple):
     origin: GeodeticOrigin
 
 
+_VECTOR_BITS = MASK_POSITION | MASK_VELOCITY | MASK_ACCEL
+_VELOCITY_ONLY = MASK_POSITION | MASK_ACCEL  # position and acceleration ignored, velocity used
+
+
 def _used(type_mask: int, bits: int) -> bool | None:
     """Return True (all used), False (all ignored) or None (some: not a documented mask)."""
     ignored = type_mask & bits
@@ -156,12 +167,7 @@ def _used(type_mask: int, bits: int) -> bool | None:
 
 def decode_target(msg: SetpointMessage, here: VehicleFrame) -> DecodedSetpoint | NotFlown:
     """Return what a SET_POSITION_TARGET_* message commands (module doc), or why not."""
-    pos_used = _used(msg.type_mask, MASK_POSITION)
-    vel_used = _used(msg.type_mask, MASK_VELOCITY)
-    acc_used = _used(msg.type_mask, MASK_ACCEL)
-    if pos_used is None or vel_used is None or acc_used is None:
-        return NotFlown(f"type_mask {msg.type_mask} uses only part of a vector", invalid=False)
-    if vel_used and not pos_used and not acc_used:
+    if msg.type_mask & _VECTOR_BITS == _VELOCITY_ONLY:  # what _used would find, sooner
         return decode_velocity(
             msg.frame,
             msg.type_mask,
@@ -170,6 +176,11 @@ def decode_target(msg: SetpointMessage, here: VehicleFrame) -> DecodedSetpoint |
             msg.yaw_rate_rad_s,
             here.heading_ned_rad,
         )
+    pos_used = _used(msg.type_mask, MASK_POSITION)
+    vel_used = _used(msg.type_mask, MASK_VELOCITY)
+    acc_used = _used(msg.type_mask, MASK_ACCEL)
+    if pos_used is None or vel_used is None or acc_used is None:
+        return NotFlown(f"type_mask {msg.type_mask} uses only part of a vector", invalid=False)
     if not (pos_used or vel_used or acc_used):
         return NotFlown(f"type_mask {msg.type_mask} ignores every target", invalid=False)
     if acc_used and msg.type_mask & MASK_FORCE:
@@ -180,7 +191,7 @@ def decode_target(msg: SetpointMessage, here: VehicleFrame) -> DecodedSetpoint |
     vel_ned = _vector(msg.vel, body, here) if vel_used else None
     acc_ned = _vector(msg.accel, body, here) if acc_used else None
     for name, vec in (("velocity", vel_ned), ("acceleration", acc_ned)):
-        if vec is not None and not all(math.isfinite(c) and abs(c) <= MAX_SPEED_M_S for c in vec):
+        if vec is not None and not _plausible(vec):
             return NotFlown(f"{name} {vec} is not finite or not plausible", invalid=True)
     pos_enu: Vec3 | None = None
     if pos_used:
@@ -235,7 +246,7 @@ def _yaw(
     msg: SetpointMessage, body: bool, heading_ned_rad: float
 ) -> tuple[float, float | None, float | None] | NotFlown:
     """Return (yaw NED or NaN, yaw ENU or None, yaw rate ENU or None) of the message."""
-    yaw_ned, yaw_enu, rate_enu = float("nan"), None, None
+    yaw_ned, yaw_enu, rate_enu = math.nan, None, None
     if not msg.type_mask & MASK_YAW:
         if not math.isfinite(msg.yaw_rad):
             return NotFlown(f"yaw {msg.yaw_rad} is not finite", invalid=True)
