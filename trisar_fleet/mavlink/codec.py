@@ -30,6 +30,7 @@ MAX_DATAGRAM_BYTES = 2048
 
 Message = mavlink2.MAVLink_message
 _MAGICS = frozenset({mavlink2.PROTOCOL_MARKER_V1, mavlink2.PROTOCOL_MARKER_V2})
+_NOT_CLEAN = (mavlink2.MAVLink_bad_data, mavlink2.MAVLink_unknown)
 
 
 SEQ_MODULUS = 256
@@ -120,21 +121,20 @@ class FrameParser:
         """Return the clean messages of one datagram; count and drop everything else."""
         counters = self._counters
         counters.datagrams += 1
-        mav = self._mav
-        if not self._stream:
-            if not datagram or datagram[0] not in _MAGICS:  # a datagram starts with a frame
-                counters.bad_prefix += 1
-                return []
-            mav.buf = bytearray()
-            mav.buf_index = 0
-            mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
-        out: list[Message] = []
+        if not self._stream and (not datagram or datagram[0] not in _MAGICS):
+            counters.bad_prefix += 1  # a datagram starts with a frame
+            return []
         try:
-            msgs = self._whole_frame(datagram) or mav.parse_buffer(datagram) or []
+            whole = self._whole_frame(datagram)
+            if whole is not None and not isinstance(whole, _NOT_CLEAN):
+                counters.messages += 1  # the common datagram: none of the byte-wise parser's work
+                return [whole]
+            msgs = [whole] if whole is not None else self._parse_buffer(datagram)
         except (mavlink2.MAVError, struct.error, ValueError, IndexError, TypeError) as exc:
             counters.bad_frames += 1
             logger.debug("dropped an unparsable datagram: %s", exc)
-            return out
+            return []
+        out: list[Message] = []
         for msg in msgs:
             if isinstance(msg, mavlink2.MAVLink_bad_data):
                 if msg.reason == "Bad prefix":
@@ -148,12 +148,23 @@ class FrameParser:
                 counters.unknown_ids += 1
             else:
                 out.append(msg)
-        if mav.buf_len() > 0 and not self._stream:
-            counters.truncated += 1
         counters.messages += len(out)
         return out
 
-    def _whole_frame(self, datagram: bytes) -> list[Message] | None:
+    def _parse_buffer(self, datagram: bytes) -> list[Message]:
+        """Run pymavlink's byte-wise parser; a datagram starts it afresh, a stream goes on."""
+        mav = self._mav
+        if self._stream:
+            return mav.parse_buffer(datagram) or []
+        mav.buf = bytearray()
+        mav.buf_index = 0
+        mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
+        msgs = mav.parse_buffer(datagram) or []
+        if mav.buf_len() > 0:
+            self._counters.truncated += 1
+        return msgs
+
+    def _whole_frame(self, datagram: bytes) -> Message | None:
         """Decode a datagram that is exactly one unsigned frame on an unsigned link; else None.
 
         The common datagram (a setpoint, a heartbeat) skips pymavlink's byte-wise parser, with
@@ -180,12 +191,12 @@ class FrameParser:
             msg_id = frame[7] | frame[8] << 8 | frame[9] << 16
             msg = LAYOUTS[msg_id].decode(frame) if msg_id in mavlink2.mavlink_map else None
             if msg is not None:
-                return [msg]
+                return msg
         try:
-            return [mav.decode(frame)]
+            return mav.decode(frame)
         except mavlink2.MAVError as reason:
             mav.total_receive_errors += 1
-            return [mavlink2.MAVLink_bad_data(frame, reason.message)]
+            return mavlink2.MAVLink_bad_data(frame, reason.message)
 
 
 class FrameWriter:

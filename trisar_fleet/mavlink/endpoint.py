@@ -100,6 +100,7 @@ BATCH_MAX_BYTES = 1200  # a telemetry batch stays within one Ethernet frame on a
 # EnumType's __getattr__ hook, as dear as a call.
 _RUNNING, _GUIDED = Phase.RUNNING, FlightMode.GUIDED
 _GCS_TYPES = frozenset({mavlink2.MAV_TYPE_GCS})
+_GLOBAL_TARGET = mavlink2.MAVLink_set_position_target_global_int_message
 _AMSL_FRAMES = frozenset({mavlink2.MAV_FRAME_GLOBAL, mavlink2.MAV_FRAME_GLOBAL_INT})
 _SEVERITY_BY_NAME = {
     "emergency": 0,
@@ -645,7 +646,7 @@ class MavlinkEndpoint(Closing):
         if self.radio is None:  # else counted at the antenna (_arrived)
             self.last_setpoint_seq = msg.get_seq()
             self.setpoints_received += 1
-        is_global = msg.get_type() == "SET_POSITION_TARGET_GLOBAL_INT"
+        is_global = type(msg) is _GLOBAL_TARGET
         state = self._state
         fields = (  # in field order: NamedTuples built with tuple.__new__, as VehicleState
             msg.coordinate_frame,
@@ -669,8 +670,8 @@ class MavlinkEndpoint(Closing):
             logger.debug("sysid %d: setpoint not flown: %s", self._sysid, decoded.reason)
             return
         self._latest = decoded
-        self.offboard.setpoint(self._state.sim_time_s)
-        if self._state.mode is _GUIDED:
+        self.offboard.setpoint(state.sim_time_s)
+        if state.mode is _GUIDED:
             outcome = self._fly_setpoint(decoded)
             if isinstance(outcome, Accepted):
                 self._builder.target_ned = (decoded.vel_ned_m_s, decoded.yaw_ned_rad)

@@ -8,7 +8,6 @@ autopilot's transitions. A refusal changes nothing. Reasons read like ArduPilot'
 from __future__ import annotations
 
 import math
-import operator
 
 from trisar_fleet.contract.frames import yaw_ned_to_enu
 from trisar_fleet.contract.personality import STICK_MODES, FlightMode
@@ -133,7 +132,8 @@ def setpoint_failure(sp: VelocitySetpoint, absurd_m_s: float) -> Refused | None:
     vel = sp.vel_enu_m_s
     if len(vel) != 3 or not all(map(math.isfinite, vel)):
         return Refused(f"Setpoint: velocity {vel} is not finite")
-    speed = math.sqrt(sum(map(operator.mul, vel, vel)))
+    ve, vn, vu = vel
+    speed = math.sqrt(ve * ve + vn * vn + vu * vu)
     if speed > absurd_m_s:
         return Refused(f"Setpoint: speed {speed:.3g} m/s is absurd (> {absurd_m_s:.0f})")
     if sp.yaw_enu_rad is not None and not math.isfinite(sp.yaw_enu_rad):
