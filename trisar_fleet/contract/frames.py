@@ -11,7 +11,6 @@ Imports nothing but numpy-free standard library, so both sides and every core ca
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
@@ -30,9 +29,9 @@ _DEG_PER_RAD = 180.0 / math.pi
 class GeodeticOrigin:
     """The geodetic point that local (0, 0, 0) stands on; alt_m is above mean sea level.
 
-    Not slotted: the tangent plane at the origin is computed once and kept in the instance's
-    dict (`_plane`, a cached property), which dataclass fields, equality and repr do not see.
-    The FDM converts every control period.
+    Not slotted: the tangent plane at the origin is computed once, when it is built, and kept in
+    the instance's dict (`_plane`), where copies and pickles carry it and dataclass fields,
+    equality and repr do not see it. The FDM converts every control period.
     """
 
     lat_deg: float
@@ -46,14 +45,14 @@ class GeodeticOrigin:
             raise ValueError(f"origin lon_deg = {self.lon_deg} is outside [-180, 180]")
         if not math.isfinite(self.alt_m):
             raise ValueError(f"origin alt_m = {self.alt_m} is not finite")
+        object.__setattr__(self, "_plane", _plane_at(self.lat_deg))
 
-    @functools.cached_property
-    def _plane(self) -> tuple[float, float, float]:
-        """The meridional and prime-vertical radii (m) at the origin, and cos(lat)."""
-        s = math.sin(math.radians(self.lat_deg))
-        w = math.sqrt(1.0 - WGS84_E2 * s * s)
-        cos_lat = math.cos(math.radians(self.lat_deg))
-        return WGS84_A_M * (1.0 - WGS84_E2) / (w**3), WGS84_A_M / w, cos_lat
+
+def _plane_at(lat_deg: float) -> tuple[float, float, float]:
+    """Return the meridional and prime-vertical radii (m) at a latitude, and its cosine."""
+    s = math.sin(math.radians(lat_deg))
+    w = math.sqrt(1.0 - WGS84_E2 * s * s)
+    return WGS84_A_M * (1.0 - WGS84_E2) / (w**3), WGS84_A_M / w, math.cos(math.radians(lat_deg))
 
 
 DEFAULT_ORIGIN = GeodeticOrigin(-35.363261, 149.165230, 584.0)  # ArduPilot SITL's CMAC field
@@ -71,7 +70,7 @@ def ned_to_enu(v: Vec3) -> Vec3:
 
 def enu_to_geodetic(pos_enu_m: Vec3, origin: GeodeticOrigin) -> tuple[float, float, float]:
     """Return (lat_deg, lon_deg, alt_amsl_m) of a local ENU position."""
-    r_meridian, r_normal, cos_lat = origin._plane
+    r_meridian, r_normal, cos_lat = origin._plane  # type: ignore[attr-defined]
     lat = origin.lat_deg + pos_enu_m[1] / r_meridian * _DEG_PER_RAD
     lon = origin.lon_deg + pos_enu_m[0] / (r_normal * cos_lat) * _DEG_PER_RAD
     return lat, lon, origin.alt_m + pos_enu_m[2]
@@ -79,7 +78,7 @@ def enu_to_geodetic(pos_enu_m: Vec3, origin: GeodeticOrigin) -> tuple[float, flo
 
 def geodetic_to_enu(lat_deg: float, lon_deg: float, alt_m: float, origin: GeodeticOrigin) -> Vec3:
     """Return the local ENU position of a geodetic point (alt_m above mean sea level)."""
-    r_meridian, r_normal, cos_lat = origin._plane
+    r_meridian, r_normal, cos_lat = origin._plane  # type: ignore[attr-defined]
     dlon = (lon_deg - origin.lon_deg + 180.0) % 360.0 - 180.0
     east = dlon * _RAD_PER_DEG * r_normal * cos_lat
     north = (lat_deg - origin.lat_deg) * _RAD_PER_DEG * r_meridian
