@@ -33,6 +33,19 @@ class FlightMode(enum.Enum):
     AUTO = "auto"  # flies the uploaded mission: ArduCopter AUTO, PX4 AUTO.MISSION
 
 
+# The modes the hot paths test, bound once: on Python 3.11 a member read off its class
+# (FlightMode.GUIDED) goes through EnumType's __getattr__ hook, as dear as a call, and every
+# control period, setpoint and heartbeat tests the mode (docs/scaling.md#measured).
+MODE_AUTO, MODE_TAKEOFF, MODE_GUIDED, MODE_HOLD, MODE_LAND, MODE_RTL = (
+    FlightMode.AUTO,
+    FlightMode.TAKEOFF,
+    FlightMode.GUIDED,
+    FlightMode.HOLD,
+    FlightMode.LAND,
+    FlightMode.RTL,
+)
+
+
 class Personality(enum.Enum):
     """Which real flight stack a vehicle imitates on the wire."""
 

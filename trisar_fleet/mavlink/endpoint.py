@@ -28,7 +28,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.frames import GeodeticOrigin
 from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
-from trisar_fleet.contract.personality import FlightMode, Personality, mode_table
+from trisar_fleet.contract.personality import MODE_GUIDED, Personality, mode_table
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
 from trisar_fleet.contract.serial_port import SerialPort
 from trisar_fleet.contract.signing import SETUP_SIGNING_ID
@@ -68,7 +68,7 @@ from trisar_fleet.mavlink.params import (
     ScaledAlias,
 )
 from trisar_fleet.mavlink.radio import SETPOINT_IDS, Radio, first_frame
-from trisar_fleet.mavlink.reboot import Phase, RebootCycle, reboot_reply
+from trisar_fleet.mavlink.reboot import RUNNING, Phase, RebootCycle, reboot_reply
 from trisar_fleet.mavlink.schedule import ARDUCOPTER_RATES_HZ, TelemetrySchedule
 from trisar_fleet.mavlink.setpoints import (
     DecodedSetpoint,
@@ -96,9 +96,6 @@ HEARTBEAT_WALL_PERIOD_S = 1.0
 MAX_DATAGRAMS_PER_DRAIN = 256
 RECV_BUFFER_BYTES = 1 << 21  # bursts (MAVProxy param fetches, fuzzing) wait here, not dropped
 BATCH_MAX_BYTES = 1200  # a telemetry batch stays within one Ethernet frame on a real link
-# Read every pass, bound once: on Python 3.11 a member read off its Enum class goes through
-# EnumType's __getattr__ hook, as dear as a call.
-_RUNNING, _GUIDED = Phase.RUNNING, FlightMode.GUIDED
 _GCS_TYPES = frozenset({mavlink2.MAV_TYPE_GCS})
 _GLOBAL_TARGET = mavlink2.MAVLink_set_position_target_global_int_message
 _AMSL_FRAMES = frozenset({mavlink2.MAV_FRAME_GLOBAL, mavlink2.MAV_FRAME_GLOBAL_INT})
@@ -436,7 +433,7 @@ class MavlinkEndpoint(Closing):
 
     def _service(self, state: VehicleState, wall_s: float) -> None:
         phase = self.reboot.step(state.sim_time_s, wall_s)
-        if phase is not _RUNNING:  # a running autopilot is never silent
+        if phase is not RUNNING:  # a running autopilot is never silent
             if phase is Phase.POWER_OFF:
                 self._power_off(state)
             if self.reboot.silent:
@@ -500,7 +497,7 @@ class MavlinkEndpoint(Closing):
             self.radio.restart()
 
     def _offboard_loss(self, state: VehicleState) -> None:
-        if state.mode is not _GUIDED:
+        if state.mode is not MODE_GUIDED:
             return
         if not self.offboard.lost(state.sim_time_s, self._local.get("COM_OF_LOSS_T")):
             return
@@ -671,7 +668,7 @@ class MavlinkEndpoint(Closing):
             return
         self._latest = decoded
         self.offboard.setpoint(state.sim_time_s)
-        if state.mode is _GUIDED:
+        if state.mode is MODE_GUIDED:
             outcome = self._fly_setpoint(decoded)
             if isinstance(outcome, Accepted):
                 self._builder.target_ned = (decoded.vel_ned_m_s, decoded.yaw_ned_rad)

@@ -24,7 +24,7 @@ from typing import Any
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from trisar_fleet.contract.frames import GeodeticOrigin, Vec3, enu_to_geodetic, enu_to_ned
-from trisar_fleet.contract.personality import FlightMode, ModeTable, Personality
+from trisar_fleet.contract.personality import MODE_GUIDED, FlightMode, ModeTable, Personality
 from trisar_fleet.mavlink import rc
 from trisar_fleet.mavlink import schedule as ids
 from trisar_fleet.mavlink.capabilities import autopilot_version
@@ -68,7 +68,6 @@ EKF_SETTLED_FLAGS = (
 EKF_SETTLING_FLAGS = mavlink2.EKF_ATTITUDE | mavlink2.EKF_CONST_POS_MODE
 EKF_SETTLED_VARIANCE = 0.05
 NO_NAV = NavStatus(None, None, 0, 0, 1)
-_GUIDED = FlightMode.GUIDED  # every heartbeat asks, bound once (see autopilot._AUTO)
 MISSION_MODE_IN_MISSION = 1
 MISSION_MODE_SUSPENDED = 2
 
@@ -211,7 +210,7 @@ class MessageBuilder:
     def heartbeat(self, state: VehicleState) -> Fields:
         """HEARTBEAT: quad, personality's autopilot, custom mode from the mode table."""
         base = mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink2.MAV_MODE_FLAG_STABILIZE_ENABLED
-        if state.mode is _GUIDED:
+        if state.mode is MODE_GUIDED:
             base |= mavlink2.MAV_MODE_FLAG_GUIDED_ENABLED
         if state.armed:
             base |= mavlink2.MAV_MODE_FLAG_SAFETY_ARMED

@@ -33,7 +33,9 @@ class Phase(enum.Enum):
     BOOTED = "booted"  # this pass: the autopilot is up again
 
 
-_RUNNING = Phase.RUNNING  # every pass's answer, bound once (see autopilot._AUTO)
+# Every pass's answer, bound once: on Python 3.11 a member read off its Enum class goes through
+# EnumType's __getattr__ hook, as dear as a call (the endpoint tests it every pass too).
+RUNNING = Phase.RUNNING
 
 
 def reboot_reply(personality: Personality, params: tuple[float, ...], armed: bool) -> Reply:
@@ -88,7 +90,7 @@ class RebootCycle:
             self.boot_s = sim_s
             return Phase.POWER_OFF
         if self._until is None:
-            return _RUNNING
+            return RUNNING
         stood_still = wall_s - self._sim_moved_wall_s >= self.silent_s
         if sim_s < self._until and not stood_still:
             return Phase.SILENT

@@ -23,7 +23,16 @@ import logging
 import math
 
 from trisar_fleet.contract.frames import wrap_pi
-from trisar_fleet.contract.personality import STICK_MODES, FlightMode
+from trisar_fleet.contract.personality import (
+    MODE_AUTO,
+    MODE_GUIDED,
+    MODE_HOLD,
+    MODE_LAND,
+    MODE_RTL,
+    MODE_TAKEOFF,
+    STICK_MODES,
+    FlightMode,
+)
 from trisar_fleet.vehicle.auto import MissionState, SpeedOverride
 from trisar_fleet.vehicle.auto_flight import AutoFlight
 from trisar_fleet.vehicle.control import (
@@ -67,17 +76,6 @@ _ACTION_MODE = {
     FailsafeAction.LAND: FlightMode.LAND,
 }
 _MODE_RANK = {FlightMode.HOLD: 1, FlightMode.RTL: 2, FlightMode.LAND: 3}
-# What the control period and nav_target test the mode against, bound once: on Python 3.11 a
-# member read off its class (FlightMode.GUIDED) goes through EnumType's __getattr__ hook, as
-# dear as a call.
-_AUTO, _TAKEOFF, _GUIDED, _HOLD, _LAND, _RTL = (
-    FlightMode.AUTO,
-    FlightMode.TAKEOFF,
-    FlightMode.GUIDED,
-    FlightMode.HOLD,
-    FlightMode.LAND,
-    FlightMode.RTL,
-)
 
 
 class RtlPhase(enum.Enum):
@@ -263,12 +261,12 @@ class Autopilot(AutoFlight, ManualFlight):
     def nav_target(self) -> Vec3 | None:
         """Return the position the vehicle flies to now, if it flies to one."""
         mode = self.mode
-        if mode is _AUTO:
+        if mode is MODE_AUTO:
             return self.auto_target
-        if mode is _HOLD:
+        if mode is MODE_HOLD:
             return self._goto
         sp = self._sp
-        if mode is _GUIDED and isinstance(sp, PositionTarget):
+        if mode is MODE_GUIDED and isinstance(sp, PositionTarget):
             return sp.pos_enu_m
         return None
 
@@ -427,19 +425,19 @@ class Autopilot(AutoFlight, ManualFlight):
     def _mode_velocity(self, dt_s: float) -> tuple[Vec3, float] | None:
         """Return (velocity setpoint ENU, yaw rate NED) for the mode, None to idle on ground."""
         mode = self.mode
-        if mode is _AUTO:
+        if mode is MODE_AUTO:
             return self._auto_velocity(dt_s)  # takes off from the ground itself
-        if self.landed and mode is not _TAKEOFF:
+        if self.landed and mode is not MODE_TAKEOFF:
             return None
-        if mode is _TAKEOFF:
+        if mode is MODE_TAKEOFF:
             return self._takeoff_velocity()
-        if mode is _GUIDED:
+        if mode is MODE_GUIDED:
             return self._guided_velocity(dt_s)
-        if mode is _HOLD and self._goto is not None:
+        if mode is MODE_HOLD and self._goto is not None:
             return self._fly_to(self._goto, dt_s, self.guided_speed)
-        if mode is _LAND:
+        if mode is MODE_LAND:
             return self._land_velocity()
-        if mode is _RTL:
+        if mode is MODE_RTL:
             return self._rtl_velocity()
         return self._hold_velocity(0.0, dt_s)  # HOLD
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 from trisar_fleet.contract.frames import yaw_ned_to_enu
-from trisar_fleet.contract.personality import STICK_MODES, FlightMode
+from trisar_fleet.contract.personality import MODE_GUIDED, STICK_MODES, FlightMode
 from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionResult, MissionType
 from trisar_fleet.vehicle.types import (
@@ -34,7 +34,6 @@ ARMABLE_MODES = (
     FlightMode.TAKEOFF,
     FlightMode.AUTO,
 )
-_GUIDED = FlightMode.GUIDED  # every setpoint asks, bound once (see autopilot._AUTO)
 
 
 def arm(ap: Autopilot, battery_pct: float, force: bool) -> CommandOutcome:
@@ -121,7 +120,7 @@ def set_velocity(ap: Autopilot, sp: VelocitySetpoint) -> CommandOutcome:
 
 def fly_velocity(ap: Autopilot, sp: VelocitySetpoint) -> CommandOutcome:
     """Take a velocity setpoint setpoint_failure has passed, in GUIDED only."""
-    if ap.mode is not _GUIDED:
+    if ap.mode is not MODE_GUIDED:
         return Refused(f"Setpoint: not in GUIDED (mode {ap.mode.name})", temporary=True)
     ap.accept_setpoint(sp)
     return ACCEPTED

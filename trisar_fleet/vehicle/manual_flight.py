@@ -42,7 +42,7 @@ if TYPE_CHECKING:
 
 GESTURE_YAW = 0.9  # yaw stick beyond this (ArduPilot: 4000 of 4500 centidegrees)
 GESTURE_HOLD_S = {RcStyle.ARDUPILOT: 2.0, RcStyle.PX4: 1.0}  # ArduCopter 2 s, PX4 COM_RC_ARM_HYST
-_PX4_STYLE = RcStyle.PX4  # every control period reads it, bound once (see autopilot._AUTO)
+_PX4_STYLE = RcStyle.PX4  # every control period reads it, bound once (see personality.MODE_AUTO)
 MANUAL_IDLE_THROTTLE = 0.05
 _FS_THR_ACTION = {
     0: FailsafeAction.NONE,

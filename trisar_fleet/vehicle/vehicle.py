@@ -16,7 +16,7 @@ from collections.abc import Mapping
 
 from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.energy import EnergyModel
-from trisar_fleet.contract.personality import FlightMode, Personality, boot_mode
+from trisar_fleet.contract.personality import MODE_AUTO, FlightMode, Personality, boot_mode
 from trisar_fleet.vehicle import commands
 from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.battery import Battery
@@ -48,7 +48,6 @@ PWM_MAX = 2000
 THRUST_HEADROOM = 0.85
 """Collective thrust is capped below full so the mixer keeps roll and pitch authority."""
 _EPS_S = 1e-9
-_AUTO = FlightMode.AUTO  # bound once: nav_status reads it every step (see autopilot._AUTO)
 _SETPOINT_EVENT_GAP_S = 1.0
 
 
@@ -283,7 +282,7 @@ class Vehicle(Closing):
         """Return the navigation target and the mission's progress."""
         ap = self.autopilot
         cur = ap.cursor
-        leg = ap.auto_leg_from if ap.mode is _AUTO else None
+        leg = ap.auto_leg_from if ap.mode is MODE_AUTO else None
         fields = (ap.nav_target(), leg, cur.current, len(cur.items), int(cur.state))
         return tuple.__new__(NavStatus, fields)  # built every lockstep step: see VehicleState
 
