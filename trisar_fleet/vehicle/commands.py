@@ -112,14 +112,11 @@ def takeoff(ap: Autopilot, alt_m: float) -> CommandOutcome:
     return ACCEPTED
 
 
-def set_velocity(ap: Autopilot, sp: VelocitySetpoint) -> CommandOutcome:
-    """Take a GUIDED velocity setpoint after checking it is finite and plausible."""
-    bad = setpoint_failure(sp, ap.params.values["SP_ABSURD"])
-    return bad if bad is not None else fly_velocity(ap, sp)
-
-
 def fly_velocity(ap: Autopilot, sp: VelocitySetpoint) -> CommandOutcome:
-    """Take a velocity setpoint setpoint_failure has passed, in GUIDED only."""
+    """Take a velocity setpoint setpoint_failure has passed, in GUIDED only.
+
+    The check is the caller's (Vehicle.set_velocity), which also reports a bad setpoint.
+    """
     if ap.mode is not MODE_GUIDED:
         return Refused(f"Setpoint: not in GUIDED (mode {ap.mode.name})", temporary=True)
     ap.accept_setpoint(sp)
@@ -143,16 +140,13 @@ def setpoint_failure(sp: VelocitySetpoint, absurd_m_s: float) -> Refused | None:
     return None
 
 
-def set_target(ap: Autopilot, target: PositionTarget) -> CommandOutcome:
-    """Take a GUIDED position / velocity / acceleration target after checking it is usable."""
-    bad = target_failure(target, ap.params.values["SP_ABSURD"])
-    return bad if bad is not None else fly_target(ap, target)
-
-
 def fly_target(ap: Autopilot, target: PositionTarget) -> CommandOutcome:
-    """Take a target target_failure has passed, in GUIDED only (it may end a guided take-off)."""
+    """Take a target target_failure has passed, in GUIDED only (it may end a guided take-off).
+
+    The check is the caller's (Vehicle.set_target), which also reports a bad target.
+    """
     _end_guided_takeoff(ap)
-    if ap.mode is not FlightMode.GUIDED:
+    if ap.mode is not MODE_GUIDED:
         return Refused(f"Setpoint: not in GUIDED (mode {ap.mode.name})", temporary=True)
     ap.accept_setpoint(target)
     return ACCEPTED

@@ -186,21 +186,21 @@ def test_takeoff_reports_takeoff_and_refusals_change_nothing() -> None:
     ap = _autopilot()
     assert isinstance(commands.takeoff(ap, 10.0), Refused)  # disarmed
     assert ap.mode is FlightMode.MANUAL
-    assert isinstance(commands.set_velocity(ap, VelocitySetpoint((1.0, 0.0, 0.0))), Refused)
+    assert isinstance(commands.fly_velocity(ap, VelocitySetpoint((1.0, 0.0, 0.0))), Refused)
     commands.set_mode(ap, FlightMode.GUIDED)
     commands.arm(ap, 100.0, force=False)
     for bad in (math.nan, -1.0, 1e6):
         assert isinstance(commands.takeoff(ap, bad), Refused)
     assert ap.mode is FlightMode.GUIDED
     assert commands.takeoff(ap, 10.0) == Accepted() and ap.mode is FlightMode.TAKEOFF
-    assert isinstance(commands.set_velocity(ap, VelocitySetpoint((1.0, 0.0, 0.0))), Refused)
+    assert isinstance(commands.fly_velocity(ap, VelocitySetpoint((1.0, 0.0, 0.0))), Refused)
 
 
 @pytest.mark.parametrize("vel", [(math.nan, 0.0, 0.0), (0.0, 0.0, math.inf), (1e9, 0.0, 0.0)])
 def test_bad_setpoints_are_refused_in_guided(vel: tuple[float, float, float]) -> None:
     ap = _autopilot()
     commands.set_mode(ap, FlightMode.GUIDED)
-    out = commands.set_velocity(ap, VelocitySetpoint(vel))
+    out = commands.setpoint_failure(VelocitySetpoint(vel), ap.params.values["SP_ABSURD"])
     assert isinstance(out, Refused) and out.reason.startswith("Setpoint:")
     assert ap.last_sp_s == 0.0  # nothing taken
 
