@@ -117,7 +117,7 @@ def close_pairs(positions_enu_m: np.ndarray, radius_m: float) -> tuple[np.ndarra
     if n <= DENSE_PAIRS_MAX:
         i, j = _upper_pairs(n)
         diff = positions_enu_m[i] - positions_enu_m[j]
-        keep = np.vecdot(diff, diff) < radius_m * radius_m
+        keep = squared_norms(diff) < radius_m * radius_m
         return i[keep], j[keep]
     order = np.argsort(positions_enu_m[:, 0], kind="stable")
     xs = positions_enu_m[order, 0]
@@ -131,7 +131,7 @@ def close_pairs(positions_enu_m: np.ndarray, radius_m: float) -> tuple[np.ndarra
     offsets = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
     a, b = order[rows], order[rows + 1 + offsets]
     diff = positions_enu_m[a] - positions_enu_m[b]
-    keep = np.vecdot(diff, diff) < radius_m * radius_m
+    keep = squared_norms(diff) < radius_m * radius_m
     i, j = np.minimum(a[keep], b[keep]), np.maximum(a[keep], b[keep])
     sort = np.lexsort((j, i))
     return i[sort], j[sort]

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trisar_gcs.control.config import ControlConfig
-from trisar_gcs.control.geometry import box_pairs, clamp_speed, close_pairs, norms
+from trisar_gcs.control.geometry import box_pairs, clamp_speed, close_pairs, norms, squared_norms
 
 
 def target_heading(pos_enu_m: np.ndarray, target_enu_m: np.ndarray, v_max_m_s: float) -> np.ndarray:
@@ -116,7 +116,7 @@ class PenaltyPairs:
         flags = []
         if self.neighbour_rows.size:
             diff = step_m[self.neighbour_rows] + self.neighbour_rel_m[:, None, :]
-            flags.append(np.vecdot(diff, diff).ravel() < d_safe_m**2)
+            flags.append(squared_norms(diff).ravel() < d_safe_m**2)
         if self.box_rows.size:
             off = np.abs(step_m[self.box_rows] - self.box_centre_rel_m[:, None, :])
             flags.append((off <= self.box_half_m[:, None, :]).all(axis=-1).ravel())
