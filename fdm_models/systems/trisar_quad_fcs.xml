@@ -4,6 +4,11 @@
   attitude (P on Euler roll/pitch error) -> body rates (P on rate error, scaled by inertia)
   -> moments -> quad-X mixer -> per-motor thrust clip -> first-order motor lag.
 
+  Each loop is written inside the mixer term that uses it, and each term is computed once for
+  the four motors: a JSBSim component costs more than the arithmetic it does (docs/scaling.md).
+  min(max(x, lo), hi) clips as <clipto> does, and fcs/armed is 0 or 1, so multiplying each term
+  by it is exact: the floats are those of one component per loop.
+
   Inputs written by the Python autopilot (trisar_fleet.vehicle.fdm):
     fcs/armed                0 or 1; 0 stops every motor
     fcs/roll-cmd-rad         Euler roll setpoint (NED body, right wing down positive)
@@ -26,134 +31,88 @@
   <property value="8.0"> fcs/gain/motor-max-n </property>
   <property value="0.016"> fcs/gain/km-m </property>
 
-  <channel name="attitude">
-    <fcs_function name="fcs/p-cmd-rad_sec">
-      <function>
-        <product>
-          <property> fcs/gain/att-kp </property>
-          <difference> <property> fcs/roll-cmd-rad </property> <property> attitude/phi-rad </property> </difference>
-        </product>
-      </function>
-      <clipto> <min> -3.5 </min> <max> 3.5 </max> </clipto>
+  <channel name="inner-loops">
+    <!-- T_i = T/4 + (sx_i * M - sy_i * L) / (4 a) + s_i * N / (4 km), a = 0.159 m:
+         each term once, then their sum per motor. -->
+    <fcs_function name="fcs/mix-thrust-n">
+      <function> <product> <property> fcs/armed </property> <value> 0.25 </value> <property> fcs/thrust-cmd-n </property> </product> </function>
     </fcs_function>
-    <fcs_function name="fcs/q-cmd-rad_sec">
-      <function>
-        <product>
-          <property> fcs/gain/att-kp </property>
-          <difference> <property> fcs/pitch-cmd-rad </property> <property> attitude/theta-rad </property> </difference>
-        </product>
-      </function>
-      <clipto> <min> -3.5 </min> <max> 3.5 </max> </clipto>
-    </fcs_function>
-  </channel>
-
-  <channel name="rate">
-    <fcs_function name="fcs/roll-moment-nm">
-      <function>
-        <product>
-          <property> fcs/gain/rate-rp-kp </property>
-          <difference> <property> fcs/p-cmd-rad_sec </property> <property> velocities/p-rad_sec </property> </difference>
-        </product>
-      </function>
-      <clipto> <min> -1.2 </min> <max> 1.2 </max> </clipto>
-    </fcs_function>
-    <fcs_function name="fcs/pitch-moment-nm">
-      <function>
-        <product>
-          <property> fcs/gain/rate-rp-kp </property>
-          <difference> <property> fcs/q-cmd-rad_sec </property> <property> velocities/q-rad_sec </property> </difference>
-        </product>
-      </function>
-      <clipto> <min> -1.2 </min> <max> 1.2 </max> </clipto>
-    </fcs_function>
-    <fcs_function name="fcs/yaw-moment-cmd-nm">
-      <function>
-        <product>
-          <property> fcs/gain/rate-y-kp </property>
-          <difference> <property> fcs/yaw-rate-cmd-rad_sec </property> <property> velocities/r-rad_sec </property> </difference>
-        </product>
-      </function>
-      <clipto> <min> -0.15 </min> <max> 0.15 </max> </clipto>
-    </fcs_function>
-  </channel>
-
-  <channel name="mixer">
-    <!-- T_i = T/4 + (sx_i * M - sy_i * L) / (4 a) + s_i * N / (4 km), a = 0.159 m. -->
-    <fcs_function name="fcs/motor1-cmd-n">
+    <fcs_function name="fcs/mix-roll-n">
+      <!-- L / (4 a): roll moment = rate P on (roll-rate setpoint = attitude P, +-3.5 rad/s), +-1.2 N m -->
       <function>
         <product>
           <property> fcs/armed </property>
-          <sum>
-            <product> <value> 0.25 </value> <property> fcs/thrust-cmd-n </property> </product>
-            <product> <value> -1.5723 </value> <property> fcs/roll-moment-nm </property> </product>
-            <product> <value> 1.5723 </value> <property> fcs/pitch-moment-nm </property> </product>
-            <quotient> <product> <value> 0.25 </value> <property> fcs/yaw-moment-cmd-nm </property> </product> <property> fcs/gain/km-m </property> </quotient>
-          </sum>
+          <value> 1.5723 </value>
+          <min> <max>
+            <product>
+              <property> fcs/gain/rate-rp-kp </property>
+              <difference>
+                <min> <max>
+                  <product> <property> fcs/gain/att-kp </property> <difference> <property> fcs/roll-cmd-rad </property> <property> attitude/phi-rad </property> </difference> </product>
+                  <value> -3.5 </value> </max> <value> 3.5 </value> </min>
+                <property> velocities/p-rad_sec </property>
+              </difference>
+            </product>
+            <value> -1.2 </value> </max> <value> 1.2 </value> </min>
         </product>
       </function>
-      <clipto> <min> 0 </min> <max> fcs/gain/motor-max-n </max> </clipto>
     </fcs_function>
-    <fcs_function name="fcs/motor2-cmd-n">
+    <fcs_function name="fcs/mix-pitch-n">
+      <!-- M / (4 a): pitch moment = rate P on (pitch-rate setpoint = attitude P, +-3.5 rad/s), +-1.2 N m -->
       <function>
         <product>
           <property> fcs/armed </property>
-          <sum>
-            <product> <value> 0.25 </value> <property> fcs/thrust-cmd-n </property> </product>
-            <product> <value> 1.5723 </value> <property> fcs/roll-moment-nm </property> </product>
-            <product> <value> -1.5723 </value> <property> fcs/pitch-moment-nm </property> </product>
-            <quotient> <product> <value> 0.25 </value> <property> fcs/yaw-moment-cmd-nm </property> </product> <property> fcs/gain/km-m </property> </quotient>
-          </sum>
+          <value> 1.5723 </value>
+          <min> <max>
+            <product>
+              <property> fcs/gain/rate-rp-kp </property>
+              <difference>
+                <min> <max>
+                  <product> <property> fcs/gain/att-kp </property> <difference> <property> fcs/pitch-cmd-rad </property> <property> attitude/theta-rad </property> </difference> </product>
+                  <value> -3.5 </value> </max> <value> 3.5 </value> </min>
+                <property> velocities/q-rad_sec </property>
+              </difference>
+            </product>
+            <value> -1.2 </value> </max> <value> 1.2 </value> </min>
         </product>
       </function>
-      <clipto> <min> 0 </min> <max> fcs/gain/motor-max-n </max> </clipto>
     </fcs_function>
-    <fcs_function name="fcs/motor3-cmd-n">
+    <fcs_function name="fcs/mix-yaw-n">
+      <!-- N / (4 km): yaw moment = rate P on the yaw-rate setpoint, +-0.15 N m -->
       <function>
-        <product>
-          <property> fcs/armed </property>
-          <sum>
-            <product> <value> 0.25 </value> <property> fcs/thrust-cmd-n </property> </product>
-            <product> <value> 1.5723 </value> <property> fcs/roll-moment-nm </property> </product>
-            <product> <value> 1.5723 </value> <property> fcs/pitch-moment-nm </property> </product>
-            <quotient> <product> <value> -0.25 </value> <property> fcs/yaw-moment-cmd-nm </property> </product> <property> fcs/gain/km-m </property> </quotient>
-          </sum>
-        </product>
+        <quotient>
+          <product>
+            <property> fcs/armed </property>
+            <value> 0.25 </value>
+            <min> <max>
+              <product> <property> fcs/gain/rate-y-kp </property> <difference> <property> fcs/yaw-rate-cmd-rad_sec </property> <property> velocities/r-rad_sec </property> </difference> </product>
+              <value> -0.15 </value> </max> <value> 0.15 </value> </min>
+          </product>
+          <property> fcs/gain/km-m </property>
+        </quotient>
       </function>
-      <clipto> <min> 0 </min> <max> fcs/gain/motor-max-n </max> </clipto>
     </fcs_function>
-    <fcs_function name="fcs/motor4-cmd-n">
-      <function>
-        <product>
-          <property> fcs/armed </property>
-          <sum>
-            <product> <value> 0.25 </value> <property> fcs/thrust-cmd-n </property> </product>
-            <product> <value> -1.5723 </value> <property> fcs/roll-moment-nm </property> </product>
-            <product> <value> -1.5723 </value> <property> fcs/pitch-moment-nm </property> </product>
-            <quotient> <product> <value> -0.25 </value> <property> fcs/yaw-moment-cmd-nm </property> </product> <property> fcs/gain/km-m </property> </quotient>
-          </sum>
-        </product>
-      </function>
+    <summer name="fcs/motor1-cmd-n">
+      <input> fcs/mix-thrust-n </input> <input> -fcs/mix-roll-n </input> <input> fcs/mix-pitch-n </input> <input> fcs/mix-yaw-n </input>
       <clipto> <min> 0 </min> <max> fcs/gain/motor-max-n </max> </clipto>
-    </fcs_function>
-  </channel>
-
-  <channel name="motors">
+    </summer>
+    <summer name="fcs/motor2-cmd-n">
+      <input> fcs/mix-thrust-n </input> <input> fcs/mix-roll-n </input> <input> -fcs/mix-pitch-n </input> <input> fcs/mix-yaw-n </input>
+      <clipto> <min> 0 </min> <max> fcs/gain/motor-max-n </max> </clipto>
+    </summer>
+    <summer name="fcs/motor3-cmd-n">
+      <input> fcs/mix-thrust-n </input> <input> fcs/mix-roll-n </input> <input> fcs/mix-pitch-n </input> <input> -fcs/mix-yaw-n </input>
+      <clipto> <min> 0 </min> <max> fcs/gain/motor-max-n </max> </clipto>
+    </summer>
+    <summer name="fcs/motor4-cmd-n">
+      <input> fcs/mix-thrust-n </input> <input> -fcs/mix-roll-n </input> <input> -fcs/mix-pitch-n </input> <input> -fcs/mix-yaw-n </input>
+      <clipto> <min> 0 </min> <max> fcs/gain/motor-max-n </max> </clipto>
+    </summer>
     <!-- First-order motor and prop spin-up lag, time constant 40 ms. -->
     <lag_filter name="fcs/motor1-thrust-n"> <input> fcs/motor1-cmd-n </input> <c1> 25 </c1> </lag_filter>
     <lag_filter name="fcs/motor2-thrust-n"> <input> fcs/motor2-cmd-n </input> <c1> 25 </c1> </lag_filter>
     <lag_filter name="fcs/motor3-thrust-n"> <input> fcs/motor3-cmd-n </input> <c1> 25 </c1> </lag_filter>
     <lag_filter name="fcs/motor4-thrust-n"> <input> fcs/motor4-cmd-n </input> <c1> 25 </c1> </lag_filter>
-    <fcs_function name="fcs/yaw-moment-nm">
-      <function>
-        <product>
-          <property> fcs/gain/km-m </property>
-          <difference>
-            <sum> <property> fcs/motor1-thrust-n </property> <property> fcs/motor2-thrust-n </property> </sum>
-            <sum> <property> fcs/motor3-thrust-n </property> <property> fcs/motor4-thrust-n </property> </sum>
-          </difference>
-        </product>
-      </function>
-    </fcs_function>
   </channel>
 
 </system>

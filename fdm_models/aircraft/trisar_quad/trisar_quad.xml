@@ -118,9 +118,19 @@
       <location unit="M"> <x> 0.159 </x> <y> 0.159 </y> <z> 0.0 </z> </location>
       <direction> <x> 0 </x> <y> 0 </y> <z> -1 </z> </direction>
     </force>
-    <!-- Prop drag reaction about body z, in lbf*ft: CCW rotors yaw the body right (NED +N). -->
+    <!-- Prop drag reaction about body z, km ((T1 + T2) - (T3 + T4)) N m in lbf*ft: CCW rotors
+         yaw the body right (NED +N). -->
     <moment name="rotor_yaw" frame="BODY">
-      <function> <product> <property> fcs/yaw-moment-nm </property> <value> 0.737562 </value> </product> </function>
+      <function>
+        <product>
+          <property> fcs/gain/km-m </property>
+          <difference>
+            <sum> <property> fcs/motor1-thrust-n </property> <property> fcs/motor2-thrust-n </property> </sum>
+            <sum> <property> fcs/motor3-thrust-n </property> <property> fcs/motor4-thrust-n </property> </sum>
+          </difference>
+          <value> 0.737562 </value>
+        </product>
+      </function>
       <direction> <x> 0 </x> <y> 0 </y> <z> 1 </z> </direction>
     </moment>
   </external_reactions>
