@@ -26,6 +26,12 @@ class Cluster:
     address: str
     scheduler: subprocess.Popen[bytes]
     workers: list[subprocess.Popen[bytes]]
+    log_dir: Path
+
+    def log_tails(self, chars: int = 1500) -> str:
+        """The end of the scheduler's and each worker's log, for a failure's message."""
+        logs = sorted(self.log_dir.glob("*.log"))
+        return "\n".join(f"--- {p.name}:\n{p.read_text(errors='replace')[-chars:]}" for p in logs)
 
 
 def _spawn(module: str, *args: str, log: Path) -> subprocess.Popen[bytes]:
@@ -73,7 +79,7 @@ def dask_cluster(log_dir: Path, n_workers: int = 2) -> Iterator[Cluster]:
                 _spawn("distributed.cli.dask_worker", *args, log=log_dir / f"worker-{i}.log")
             )
         _wait_for_workers(address, n_workers)
-        yield Cluster(address, scheduler, workers)
+        yield Cluster(address, scheduler, workers, log_dir)
     finally:
         gently = scheduler.poll() is None  # a worker without its scheduler hangs in closing
         for proc in [*workers, scheduler]:

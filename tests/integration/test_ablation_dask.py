@@ -39,10 +39,20 @@ def _ablation(out: Path, episodes: int, *extra: str) -> list[str]:
 
 # Dask's own knob for how long the client waits to (re)connect: 30 s by default, short here
 ENV = {**os.environ, "DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "5s"}
+RUN_TIMEOUT_S = 150.0
 
 
-def _run(cmd: list[str]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=150, env=ENV)
+def _run(cmd: list[str], cluster: Cluster | None = None) -> subprocess.CompletedProcess[str]:
+    """Run a study; one that hangs fails the test with its own and the cluster's last words."""
+    try:
+        return subprocess.run(
+            cmd, check=False, capture_output=True, text=True, timeout=RUN_TIMEOUT_S, env=ENV
+        )
+    except subprocess.TimeoutExpired as exc:
+        raw = exc.stderr or b""  # what it wrote so far, as bytes even with text=True
+        stderr = raw.decode(errors="replace") if isinstance(raw, bytes) else raw
+        logs = cluster.log_tails() if cluster is not None else ""
+        pytest.fail(f"study still running after {RUN_TIMEOUT_S:.0f} s\n{stderr[-2000:]}\n{logs}")
 
 
 def _signal_after_first_episode(
@@ -96,7 +106,7 @@ def test_dask_study_equals_the_local_one_across_a_ctrl_c(
     assert done.returncode == EXIT_INTERRUPTED, done.stderr[-2000:]
     assert _study_plugins(cluster.address) == []  # every worker closed its fleet
     kept = [p for p in (dask / "episodes").iterdir() if not p.name.startswith(".")]
-    resumed = _run(cmd)
+    resumed = _run(cmd, cluster)
     assert resumed.returncode == 0, resumed.stderr
     assert f"{len(kept)} already recorded, {12 - len(kept)} run, 0 failed" in resumed.stdout
     assert "ETA" in resumed.stderr
