@@ -20,7 +20,10 @@ from trisar_gcs.plans import load_plan
 
 dronekit = pytest.importorskip("dronekit")
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
-SPEEDUP = 4.0
+# DroneKit heartbeats once a wall second: at 4x that is 4 s of sim time against FS_GCS_TIMEOUT's
+# 5 s, and a heartbeat a quarter of a second late on a loaded machine sent the drone home (the
+# GCS failsafe, as ArduPilot SITL at --speedup 4 would). At 2x a late one has 1.5 s.
+SPEEDUP = 2.0
 ALT_M = 10.0
 GOTO_SPEED_M_S = 5.0
 
