@@ -115,22 +115,22 @@ def bench(sizes: list[int]) -> list[dict[str, Any]]:
         pos, tgt = _state(n, np.random.default_rng(n))
         has = np.ones(n, dtype=bool)
         rng = np.random.default_rng(0)
-        vec, vec_cpu, vec_speed = _time(
+        ours, ours_cpu, ours_speed = _time(
             lambda pos=pos, tgt=tgt, has=has, rng=rng: control_step(pos, tgt, has, cfg, rng)
         )
         base, base_cpu, base_speed = _time(
             lambda pos=pos, tgt=tgt, rng=rng: naive_step(pos, tgt, cfg, rng)
         )
-        v, b = stats_ms(vec), stats_ms(base)
+        v, b = stats_ms(ours), stats_ms(base)
         rows.append(
             {
                 "agents": n,
-                "vectorised": v,
+                "controller": v,
                 "per_agent_loop": b,
-                "vectorised_cpu": stats_ms(vec_cpu),
+                "controller_cpu": stats_ms(ours_cpu),
                 "per_agent_loop_cpu": stats_ms(base_cpu),
                 "speedup": b["median_ms"] / v["median_ms"],
-                "mean_speed_m_s": {"vectorised": vec_speed, "per_agent_loop": base_speed},
+                "mean_speed_m_s": {"controller": ours_speed, "per_agent_loop": base_speed},
                 "target_median_ms": TARGET_MS.get(n),
             }
         )
@@ -161,39 +161,39 @@ def _show(results: dict[str, Any]) -> None:
         ok = (
             ""
             if target is None
-            else ("met" if r["vectorised"]["median_ms"] <= target else "MISSED")
+            else ("met" if r["controller"]["median_ms"] <= target else "MISSED")
         )
         rows.append(
             [
                 r["agents"],
-                r["vectorised"]["median_ms"],
-                r["vectorised"]["p95_ms"],
-                r["vectorised_cpu"]["median_ms"],
-                r["vectorised"]["n"],
+                r["controller"]["median_ms"],
+                r["controller"]["p95_ms"],
+                r["controller_cpu"]["median_ms"],
+                r["controller"]["n"],
                 r["per_agent_loop"]["median_ms"],
                 r["per_agent_loop"]["p95_ms"],
                 r["per_agent_loop_cpu"]["median_ms"],
                 r["per_agent_loop"]["n"],
                 r["speedup"],
-                r["mean_speed_m_s"]["vectorised"],
+                r["mean_speed_m_s"]["controller"],
                 r["mean_speed_m_s"]["per_agent_loop"],
                 "-" if target is None else f"<= {target} ms {ok}",
             ]
         )
     print_table(
-        "One control step (PSO + repulsion), ms: vectorised vs per-agent Python loop",
+        "One control step (PSO + repulsion), ms: the controller vs a per-agent Python loop",
         [
             "agents",
-            "vec median",
-            "vec p95",
-            "vec cpu",
+            "median",
+            "p95",
+            "cpu",
             "n",
             "loop median",
             "loop p95",
             "loop cpu",
             "n",
             "speedup",
-            "vec |v|",
+            "|v|",
             "loop |v|",
             "target",
         ],

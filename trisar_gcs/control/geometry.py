@@ -1,18 +1,16 @@
 """Vectorised geometry shared by controller and metrics: boxes, close pairs, speed clamps.
 
-Pure: numpy only (scipy.spatial would pull in socket), no clock. Points are local ENU metres.
+Pure: numpy (scipy.spatial would pull in socket) and the compiled pair searches of `kernels.py`,
+no clock. Points are local ENU metres.
 """
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-# Up to this many agents all N (N - 1) / 2 pairs are measured at once (fewest numpy calls).
-DENSE_PAIRS_MAX = 32
 # Up to this many (point, box) pairs inside_boxes compares all three axes in one array.
 SMALL_BOX_CELLS = 256
 # Up to this many 3-vectors squared_norms takes np.vecdot (one call beats three below it).
@@ -71,33 +69,12 @@ def box_pairs(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Return (point, box) index arrays of every point (N, 3) inside a box inflated by margin_m.
 
-    The pairs of np.nonzero(inside_boxes(...)), in its order. Beyond SMALL_BOX_CELLS only x is
-    compared over all (N, M) cells and y, z over the pairs x lets through, and the cells are
-    found by flatnonzero: a 2-D np.nonzero costs ten times as much, and with it the full test
-    was most of the box work of a control step at 200 agents and 160 boxes. The same floats are
-    compared, so both paths agree exactly.
+    The pairs of np.nonzero(inside_boxes(...)), in its order (compiled: `kernels.box_pairs`).
     """
-    if points_enu_m.shape[0] * boxes.count <= SMALL_BOX_CELLS:
-        return np.nonzero(inside_boxes(points_enu_m, boxes, margin_m))
-    x = points_enu_m[:, 0, None]
-    lo_x, hi_x = boxes.min_enu_m[:, 0] - margin_m, boxes.max_enu_m[:, 0] + margin_m
-    rows, idx = np.divmod(np.flatnonzero((x >= lo_x) & (x <= hi_x)), boxes.count)
-    return keep_box_pairs(points_enu_m, boxes, rows, idx, margin_m)
+    from trisar_gcs.control import kernels  # numba, loaded on first use (kernels.py says why)
 
-
-def keep_box_pairs(
-    points_enu_m: np.ndarray, boxes: BoxArrays, rows: np.ndarray, idx: np.ndarray, margin_m: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Keep the (point, box) pairs whose point is inside its box inflated by margin_m, in order.
-
-    The test inside_boxes makes, pair by pair: narrows box_pairs found with a wider margin.
-    """
-    if rows.size == 0:
-        return rows, idx
-    p = points_enu_m[rows]
-    lo, hi = boxes.min_enu_m[idx] - margin_m, boxes.max_enu_m[idx] + margin_m
-    keep = ((p >= lo) & (p <= hi)).all(axis=-1)
-    return rows[keep], idx[keep]
+    points = np.ascontiguousarray(points_enu_m, dtype=float)
+    return kernels.box_pairs(points, boxes.min_enu_m, boxes.max_enu_m, float(margin_m))
 
 
 def nearest_box_points(points_enu_m: np.ndarray, boxes: BoxArrays) -> np.ndarray:
@@ -108,42 +85,13 @@ def nearest_box_points(points_enu_m: np.ndarray, boxes: BoxArrays) -> np.ndarray
 def close_pairs(positions_enu_m: np.ndarray, radius_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Return index arrays (i, j), i < j, of every pair strictly closer than radius_m.
 
-    Pairs come in lexicographic order. Small fleets (N <= DENSE_PAIRS_MAX) measure all pairs
-    at once; larger ones sort and sweep along x, measuring only pairs whose x differ by less
-    than radius_m, so the cost grows with the number of near pairs, not with N^2. Both paths
-    compare the same squared distances, so they return the same pairs (tested).
+    Pairs come in lexicographic order. The search sorts along x and measures only pairs whose
+    x differ by less than radius_m, so its cost grows with the number of near pairs, not with
+    N^2 (compiled: `kernels.close_pairs`).
     """
-    n = positions_enu_m.shape[0]
-    if n <= DENSE_PAIRS_MAX:
-        i, j = _upper_pairs(n)
-        diff = positions_enu_m[i] - positions_enu_m[j]
-        keep = squared_norms(diff) < radius_m * radius_m
-        return i[keep], j[keep]
-    order = np.argsort(positions_enu_m[:, 0], kind="stable")
-    xs = positions_enu_m[order, 0]
-    first = np.arange(1, n + 1)
-    counts = np.maximum(np.searchsorted(xs, xs + radius_m, side="left") - first, 0)
-    total = int(counts.sum())
-    if total == 0:
-        empty = np.empty(0, dtype=np.intp)
-        return empty, empty
-    rows = np.repeat(np.arange(n), counts)
-    offsets = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
-    a, b = order[rows], order[rows + 1 + offsets]
-    diff = positions_enu_m[a] - positions_enu_m[b]
-    keep = squared_norms(diff) < radius_m * radius_m
-    i, j = np.minimum(a[keep], b[keep]), np.maximum(a[keep], b[keep])
-    sort = np.lexsort((j, i))
-    return i[sort], j[sort]
+    from trisar_gcs.control import kernels  # numba, loaded on first use (kernels.py says why)
 
-
-@functools.cache
-def _upper_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Return (i, j) of every pair i < j of n items, lexicographic, read-only (cached per n)."""
-    i, j = np.triu_indices(n, k=1)
-    i.setflags(write=False)
-    j.setflags(write=False)
-    return i, j
+    return kernels.close_pairs(np.ascontiguousarray(positions_enu_m, dtype=float), float(radius_m))
 
 
 def squared_norms(vectors: np.ndarray) -> np.ndarray:

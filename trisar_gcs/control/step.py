@@ -3,7 +3,7 @@
 The paper's two avoidance levels, `repulsion` and `off`, are this step with avoidance as the
 scenario writes it or switched off; the episode loop reaches them through the controller
 registry (`trisar_gcs.control.registry`), the control benchmark calls `control_step` directly,
-so what is measured is what flies. Pure core: numpy only.
+so what is measured is what flies. Pure core: numpy, and the compiled loops of `kernels.py`.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import numpy as np
 
 from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import box_pairs, clamp_speed, close_pairs
-from trisar_gcs.control.pso import penalty_reach_m, pso_velocities
+from trisar_gcs.control.pso import pso_velocities
 from trisar_gcs.control.repulsion import repulsion_velocities
 
 
@@ -30,20 +30,25 @@ def control_step(
     Agents without a target hold (zero PSO output) but are still pushed by repulsion when it is
     on. Pass only live agents: every row is a neighbour of every other.
     """
-    avoid = config.avoidance
-    near = near_boxes = None
-    if avoid.pso_penalties or avoid.repulsion:  # one pair search of each kind serves both
-        reach = max(penalty_reach_m(config), avoid.d_safe_m)
-        near = close_pairs(pos_enu_m, reach)
-        if config.boxes.count:
-            near_boxes = box_pairs(pos_enu_m, config.boxes, reach)
-    vel = pso_velocities(
-        pos_enu_m, target_enu_m, has_target, config, rng, near=near, near_boxes=near_boxes
-    )
-    if avoid.repulsion:
-        push = repulsion_velocities(pos_enu_m, config.boxes, avoid, near, near_boxes)
+    vel = pso_velocities(pos_enu_m, target_enu_m, has_target, config, rng)
+    if config.avoidance.repulsion:
+        push = repulsion_velocities(pos_enu_m, config.boxes, config.avoidance)
         vel = clamp_speed(vel + push, config.v_max_m_s)
     return vel
+
+
+def warm_up(config: ControlConfig) -> None:
+    """Compile or load the control step's loops (`kernels.py`) before an episode's clock runs.
+
+    Two agents a metre apart, one with a target, flown with `config` (its boxes are the arrays
+    every step passes) and a generator of its own: the episode's draws are not touched. The
+    first run after an install compiles for some seconds; later ones load the cache.
+    """
+    pos = np.array([[0.0, 0.0, 10.0], [1.0, 0.0, 10.0]])
+    control_step(pos, pos + 5.0, np.array([True, False]), config, np.random.default_rng(0))
+    close_pairs(pos, 1.0)
+    if config.boxes.count:
+        box_pairs(pos, config.boxes, 1.0)
 
 
 def repulsion_step(

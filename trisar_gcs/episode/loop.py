@@ -24,6 +24,7 @@ from trisar_gcs.allocation.registry import make_allocator
 from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import BoxArrays
 from trisar_gcs.control.registry import controller
+from trisar_gcs.control.step import warm_up
 from trisar_gcs.episode.blackboard import Blackboard
 from trisar_gcs.episode.fleet import Fleet, FleetSnapshot
 from trisar_gcs.episode.metrics import EpisodeMetrics, MetricsAccumulator
@@ -78,6 +79,7 @@ class _Episode:
         self.allocator: Allocator = make_allocator(variant.allocator, scenario.ga)
         self.controller = controller(variant.avoidance)
         self.config = control_config(scenario)
+        warm_up(self.config)  # the compiled loops load now, not in the first step
         self.board = Blackboard(self.targets, self.ids)
         self.search = np.array([a.role is Role.SEARCH for a in scenario.agents])
         self.station = np.array([a.station_enu_m or (0.0, 0.0, 0.0) for a in scenario.agents])

@@ -29,7 +29,8 @@ from pathlib import Path
 from typing import Any
 
 from trisar_gcs.backends import BACKENDS, EpisodeFleets, StudySlot, study_backends
-from trisar_gcs.episode.loop import run_episode
+from trisar_gcs.control.step import warm_up
+from trisar_gcs.episode.loop import control_config, run_episode
 from trisar_gcs.episode.outputs import write_episode
 from trisar_gcs.episode.variants import Variant
 from trisar_gcs.experiments.chaos import Fault, FaultTrigger
@@ -170,6 +171,7 @@ def serve(args: argparse.Namespace) -> int:
     slot = StudySlot(args.fleet, args.port_base, args.out / "logs", args.cpu_offset)
     fleets = study_fleets(scenario, slot)
     try:
+        warm_up(control_config(scenario))  # ready means no episode waits for a compile
         _answer({"ready": True})
         for line in sys.stdin:
             if line.strip():

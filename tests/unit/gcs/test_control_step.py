@@ -1,7 +1,7 @@
 """The PSO and the control step against the paper's algorithm written out one particle at a time.
 
-`pso_velocities` is vectorised over agents and particles and only looks for penalties near each
-agent; the reference below is the algorithm as the paper states it, particle by particle, with
+`pso_velocities` runs compiled loops over agents and particles and only looks for penalties near
+each agent; the reference below is the algorithm as the paper states it, particle by particle, with
 the penalties counted over every other agent and box, drawing from the generator in the order
 the module documents (the P start noises of every agent, then r1 and r2 per iteration, agent and
 particle). Same seed, same draws: the two must pick the same velocities.
@@ -18,13 +18,7 @@ import pytest
 from trisar_gcs.control.config import ControlConfig, ControlInput
 from trisar_gcs.control.geometry import BoxArrays, close_pairs
 from trisar_gcs.control.params import AvoidanceParams, PsoParams
-from trisar_gcs.control.pso import (
-    PenaltyPairs,
-    candidate_cost,
-    penalty_reach_m,
-    pso_velocities,
-    target_heading,
-)
+from trisar_gcs.control.pso import penalty_reach_m, pso_velocities
 from trisar_gcs.control.registry import controller
 from trisar_gcs.control.repulsion import repulsion_velocities
 from trisar_gcs.control.repulsion_code import peer_push, repulsion_code_step, zone_push
@@ -93,6 +87,13 @@ SCENES = {
         np.array([[30.0, 0, 10], [1.0, -30, 10], [-1.0, 0, 10], [30.0, -2, 10]]),
         np.array([True, True, True, True]),
     ),
+    # Penalties are looked for only near each agent: crowded, beside the box, every other
+    # agent holding, and the reference counting over all of them.
+    "thirty in a crowd": (
+        np.random.default_rng(11).uniform([-2.0, -8.0, 5.0], [12.0, 8.0, 15.0], (30, 3)),
+        np.random.default_rng(12).uniform([-30.0, -30.0, 5.0], [30.0, 30.0, 15.0], (30, 3)),
+        np.arange(30) % 2 == 0,
+    ),
 }
 
 
@@ -109,43 +110,64 @@ def test_the_pso_picks_what_the_papers_algorithm_picks(
     np.testing.assert_allclose(got, _reference(pos, target, has, cfg, seed), atol=1e-9)
 
 
-def test_near_the_target_the_heading_is_the_offset_itself() -> None:
-    base = target_heading(np.zeros((2, 3)), np.array([[0.3, 0.4, 0.0], [0.0, 0.0, -0.2]]), V_MAX)
-    np.testing.assert_allclose(base, [[0.3, 0.4, 0.0], [0.0, 0.0, -0.2]])
-
-
 def test_the_penalty_reach_is_d_safe_plus_one_full_speed_step() -> None:
     cfg = ControlConfig(12.0, 0.2, PsoParams(), AvoidanceParams(d_safe_m=3.0))
     assert penalty_reach_m(cfg) == pytest.approx(3.0 + 12.0 * 0.2)
 
 
-def _pairs(pos: list, boxes: BoxArrays) -> tuple[PenaltyPairs, ControlConfig]:
-    cfg = ControlConfig(V_MAX, DT, PsoParams(particles=1), AvoidanceParams(d_safe_m=2.5), boxes)
-    return PenaltyPairs.find(np.array(pos, dtype=float), np.array([0]), cfg), cfg
+def _cost(
+    step: list[float],
+    offset: list[float],
+    neighbours: tuple[list[float], ...] = (),
+    box: tuple[list[float], list[float]] | None = None,
+    penalty: float = 1.0,
+) -> float:
+    """One candidate's cost, scored as the PSO scores it with d_safe 2.5 and dt 1 s.
+
+    step = v dt, offset = p - target, each neighbour as p - p_neighbour, the box as its centre
+    - p and its half extents.
+    """
+    from trisar_gcs.control import kernels
+
+    centre, half = (
+        (np.array([box[0]]), np.array([box[1]]) + 2.5) if box else (np.empty((0, 3)),) * 2
+    )
+    cost = np.empty((1, 1))
+    kernels.score(
+        np.array([[step]], dtype=float),
+        np.array([offset], dtype=float),
+        1.0,
+        cost,
+        np.zeros(len(neighbours), dtype=np.intp),
+        np.array(neighbours, dtype=float).reshape(-1, 3),
+        np.zeros(len(centre), dtype=np.intp),
+        centre,
+        half,
+        2.5,
+        penalty,
+    )
+    return float(cost[0, 0])
 
 
 def test_a_neighbour_exactly_d_safe_from_q_is_not_penalised_one_just_inside_is() -> None:
-    pairs, _ = _pairs([[0.0, 0, 0], [3.5, 0, 0]], BoxArrays.from_corners([]))
-    steps = np.array([[[1.0, 0.0, 0.0]], [[1.25, 0.0, 0.0]]])  # q 2.5 m and 2.25 m from it
-    assert pairs.hits(steps[:1], 2.5).tolist() == [[0.0]]
-    assert pairs.hits(steps[1:], 2.5).tolist() == [[1.0]]
+    # The neighbour at (3.5, 0, 0): a step of 1 m leaves q 2.5 m from it, one of 1.25 m 2.25 m.
+    assert _cost([1.0, 0, 0], [1.0, 0, 0], ([-3.5, 0, 0],), penalty=100.0) == 2.0
+    assert _cost([1.25, 0, 0], [1.0, 0, 0], ([-3.5, 0, 0],), penalty=100.0) == 102.25
 
 
 def test_q_exactly_on_a_box_inflated_by_d_safe_is_penalised() -> None:
-    # The box's west face at x = 3 inflated to x = 0.5: a step of 0.5 m puts q on it.
-    pairs, _ = _pairs([[0.0, 0, 10]], BOXES)
-    assert pairs.hits(np.array([[[0.5, 0.0, 0.0]]]), 2.5).tolist() == [[1.0]]
-    assert pairs.hits(np.array([[[0.25, 0.0, 0.0]]]), 2.5).tolist() == [[0.0]]
+    # BOXES seen from (0, 0, 10): its west face at x = 3 inflated to x = 0.5.
+    box = ([5.5, 0.0, 0.0], [2.5, 5.0, 10.0])
+    assert _cost([0.5, 0, 0], [0.0, 0, 0], box=box, penalty=100.0) == 100.5
+    assert _cost([0.25, 0, 0], [0.0, 0, 0], box=box, penalty=100.0) == 0.25
 
 
 def test_a_candidates_cost_is_its_distance_to_the_target_plus_a_penalty_per_hit() -> None:
     # q = (0.5, 0, 10) lies on the inflated box and 2 m from a neighbour: two penalties.
-    pairs, cfg = _pairs([[0.0, 0, 10], [0.5, 2.0, 10]], BOXES)
-    cfg = replace(cfg, pso=PsoParams(particles=1, collision_penalty=7.0))
-    vel = np.array([[[5.0, 0.0, 0.0]]])  # 0.5 m in one step
-    offset = (np.array([0.0, 0, 10]) - np.array([0.5, 4.0, 10]))[None, None, :]
-    assert candidate_cost(vel, offset, pairs, cfg).tolist() == [[pytest.approx(4.0 + 2 * 7.0)]]
-    assert candidate_cost(vel, offset, None, cfg).tolist() == [[pytest.approx(4.0)]]
+    box = ([5.5, 0.0, 0.0], [2.5, 5.0, 10.0])
+    offset = [-0.5, -4.0, 0.0]  # the target at (0.5, 4, 10): 4 m from q
+    assert _cost([0.5, 0, 0], offset, ([-0.5, -2.0, 0],), box, 7.0) == pytest.approx(4.0 + 2 * 7.0)
+    assert _cost([0.5, 0, 0], offset) == pytest.approx(4.0)
 
 
 # Two agents 1 m apart (inside d_safe), both holding: repulsion pushes them apart.
@@ -191,11 +213,10 @@ REPULSE = AvoidanceParams()  # d_safe 2.5 m, k_rep 3 m/s: 1.8 m/s at 1 m
 NO_BOXES = BoxArrays.from_corners([])
 
 
-def test_a_shared_pair_search_wider_than_d_safe_adds_no_push_for_the_pairs_beyond_it() -> None:
+def test_a_pair_beyond_d_safe_but_within_the_pso_s_reach_is_not_pushed() -> None:
     pos = np.array([[0.0, 0, 10], [3.0, 0, 10]])  # 3 m apart: a pair for the PSO's 4 m reach
-    near = close_pairs(pos, penalty_reach_m(ControlConfig(V_MAX, DT)))
-    assert near[0].size == 1
-    assert np.all(repulsion_velocities(pos, NO_BOXES, REPULSE, near) == 0.0)
+    assert close_pairs(pos, penalty_reach_m(ControlConfig(V_MAX, DT)))[0].size == 1
+    assert np.all(repulsion_velocities(pos, NO_BOXES, REPULSE) == 0.0)
 
 
 def test_a_neighbours_push_and_a_boxs_push_add_up() -> None:

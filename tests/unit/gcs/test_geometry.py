@@ -75,18 +75,9 @@ def test_box_pairs_are_the_cells_inside_boxes_marks_in_its_order(box_path: str) 
     want = np.nonzero(inside_boxes(points, boxes, 2.5))
     assert rows.size > 1 and (rows[0], idx[0]) == (0, 3)
     assert np.array_equal(rows, want[0]) and np.array_equal(idx, want[1])
-    narrowed = geometry.keep_box_pairs(points, boxes, *box_pairs(points, boxes, 6.0), 2.5)
-    assert all(np.array_equal(got, w) for got, w in zip(narrowed, want, strict=True))
 
 
-@pytest.fixture(params=["dense", "sweep"])
-def path(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
-    """Run close_pairs on all pairs at once, or on its sort-and-sweep path."""
-    monkeypatch.setattr(geometry, "DENSE_PAIRS_MAX", 1000 if request.param == "dense" else 0)
-    return str(request.param)
-
-
-def test_pairs_exactly_the_radius_apart_are_not_close(path: str) -> None:
+def test_pairs_exactly_the_radius_apart_are_not_close() -> None:
     # 40 agents 2.5 m apart on x; agent 40 is (1.5, 2) from agent 0: 2.5 m (a 3-4-5 triangle)
     # though only 1.5 m apart along x; agent 41 at (1.5, -1.5) is 2.12 m from 0, and agent 1
     # at 2.5 m is 2.24 m from 40 and 1.80 m from 41.
@@ -99,7 +90,7 @@ def test_pairs_exactly_the_radius_apart_are_not_close(path: str) -> None:
     assert i.dtype == np.intp and j.dtype == np.intp
 
 
-def test_no_close_pairs_gives_empty_index_arrays(path: str) -> None:
+def test_no_close_pairs_gives_empty_index_arrays() -> None:
     pos = np.zeros((40, 3))
     pos[:, 0] = 10.0 * np.arange(40)
     i, j = close_pairs(pos, 2.5)

@@ -67,7 +67,8 @@ GCS_CORES = (
     "trisar_gcs.links.mavframe",
     "trisar_gcs.links.bridge",
     # Not listed: experiments.stats (and analysis, reading through it) import scipy.stats, which
-    # pulls in the standard library's socket via email.utils.
+    # pulls in the standard library's socket via email.utils; control.kernels imports numba,
+    # which pulls it in too (the control modules import kernels inside their functions).
 )
 
 FLEET_CORES = (

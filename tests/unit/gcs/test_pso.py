@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from trisar_gcs.control.config import ControlConfig
-from trisar_gcs.control.geometry import BoxArrays, clamp_speed, close_pairs
+from trisar_gcs.control.geometry import BoxArrays, close_pairs
 from trisar_gcs.control.params import AvoidanceParams, PsoParams
-from trisar_gcs.control.pso import PenaltyPairs, pso_velocities, target_heading
+from trisar_gcs.control.pso import pso_velocities
 
 V_MAX = 15.0
 DT = 0.1
@@ -64,7 +64,10 @@ def test_agents_without_a_target_hold_with_zero_velocity() -> None:
 
 
 def test_heading_base_is_distance_limited_near_the_target() -> None:
-    base = target_heading(np.zeros((2, 3)), np.array([[3.0, 4.0, 0.0], [300.0, 0.0, 0.0]]), V_MAX)
+    # One candidate, no noise, no iteration: the PSO returns the target heading itself.
+    cfg = ControlConfig(V_MAX, DT, PsoParams(particles=1, iterations=0, noise_std_m_s=0.0))
+    target = np.array([[3.0, 4.0, 0.0], [300.0, 0.0, 0.0]])
+    base = pso_velocities(np.zeros((2, 3)), target, np.ones(2, bool), cfg, np.random.default_rng(0))
     np.testing.assert_allclose(base, [[3.0, 4.0, 0.0], [15.0, 0.0, 0.0]])
 
 
@@ -108,33 +111,10 @@ def test_same_seed_same_velocities_and_every_agent_gets_its_own_best() -> None:
 
 
 @pytest.mark.parametrize(("n", "spread"), [(0, 1.0), (1, 1.0), (2, 1.0), (30, 8.0), (300, 60.0)])
-@pytest.mark.parametrize("dense_max", [0, 1000])
-def test_close_pairs_equal_brute_force_on_both_paths(
-    n: int, spread: float, dense_max: int, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    from trisar_gcs.control import geometry
-
-    monkeypatch.setattr(geometry, "DENSE_PAIRS_MAX", dense_max)
+def test_close_pairs_equal_brute_force(n: int, spread: float) -> None:
     pos = np.random.default_rng(n).uniform(0, spread, (n, 3))
     d = np.linalg.norm(pos[:, None, :] - pos[None, :, :], axis=-1)
     expected = [(i, j) for i in range(n) for j in range(i + 1, n) if d[i, j] < 2.5]
     i, j = close_pairs(pos, 2.5)
     assert list(zip(i.tolist(), j.tolist(), strict=True)) == expected  # lexicographic
     assert n < 30 or expected
-
-
-def test_prefiltered_penalties_equal_brute_force_counts() -> None:
-    rng = np.random.default_rng(11)
-    pos = rng.uniform(0, 25, (40, 3))
-    boxes = BoxArrays.from_corners([((5.0, 5.0, 0.0), (12.0, 12.0, 10.0))])
-    cfg = ControlConfig(V_MAX, DT, PsoParams(), AvoidanceParams(), boxes)
-    owner = np.arange(0, 40, 2)
-    vel = clamp_speed(rng.normal(0, 12, (owner.size, 10, 3)), V_MAX)
-    q = pos[owner][:, None, :] + vel * DT
-    got = PenaltyPairs.find(pos, owner, cfg).hits(vel * DT, 2.5)
-    d = np.linalg.norm(q[:, :, None, :] - pos[None, None, :, :], axis=-1) < 2.5
-    d[np.arange(owner.size), :, owner] = False
-    lo, hi = np.array([2.5, 2.5, -2.5]), np.array([14.5, 14.5, 12.5])
-    expected = d.sum(-1) + np.all((q >= lo) & (q <= hi), axis=-1)
-    assert expected.sum() > 0
-    np.testing.assert_array_equal(got, expected)
