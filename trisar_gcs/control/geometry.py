@@ -73,8 +73,8 @@ def box_pairs(
     """
     from trisar_gcs.control import kernels  # numba, loaded on first use (kernels.py says why)
 
-    points = np.ascontiguousarray(points_enu_m, dtype=float)
-    return kernels.box_pairs(points, boxes.min_enu_m, boxes.max_enu_m, float(margin_m))
+    lo, hi = kernels.frozen(boxes.min_enu_m), kernels.frozen(boxes.max_enu_m)
+    return kernels.box_pairs(kernels.frozen(points_enu_m), lo, hi, float(margin_m))
 
 
 def nearest_box_points(points_enu_m: np.ndarray, boxes: BoxArrays) -> np.ndarray:
@@ -91,7 +91,7 @@ def close_pairs(positions_enu_m: np.ndarray, radius_m: float) -> tuple[np.ndarra
     """
     from trisar_gcs.control import kernels  # numba, loaded on first use (kernels.py says why)
 
-    return kernels.close_pairs(np.ascontiguousarray(positions_enu_m, dtype=float), float(radius_m))
+    return kernels.close_pairs(kernels.frozen(positions_enu_m), float(radius_m))
 
 
 def squared_norms(vectors: np.ndarray) -> np.ndarray:

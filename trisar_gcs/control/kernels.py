@@ -26,6 +26,17 @@ import numpy as np
 from numba import njit
 
 
+def frozen(array: np.ndarray) -> np.ndarray:
+    """Return `array` as a read-only C-contiguous float64 view (a copy only if it must convert).
+
+    Each argument type is its own compiled signature, and a fleet snapshot's arrays are
+    read-only while others are not: one type for both means one compile, done by `warm_up`.
+    """
+    view = np.ascontiguousarray(array, dtype=float).view()
+    view.flags.writeable = False
+    return view
+
+
 @njit(cache=True)
 def _squared(x: float, y: float, z: float) -> float:
     """|v|^2 as np.vecdot adds it: (x^2 + y^2) + z^2."""

@@ -22,9 +22,9 @@ def repulsion_velocities(
     from trisar_gcs.control import kernels  # numba, loaded on first use (kernels.py says why)
 
     return kernels.repulsion(
-        np.ascontiguousarray(pos_enu_m, dtype=float),
-        boxes.min_enu_m,
-        boxes.max_enu_m,
-        avoidance.d_safe_m,
-        avoidance.k_rep_m_s,
+        kernels.frozen(pos_enu_m),
+        kernels.frozen(boxes.min_enu_m),
+        kernels.frozen(boxes.max_enu_m),
+        float(avoidance.d_safe_m),
+        float(avoidance.k_rep_m_s),
     )

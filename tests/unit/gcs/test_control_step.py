@@ -275,3 +275,24 @@ def test_the_peer_push_of_integer_positions_is_a_float_one() -> None:
     got = peer_push(np.array([[0, 0, 10], [1, 0, 10]]), 2.5)
     assert got.dtype == np.float64
     np.testing.assert_allclose(got[:, 0], [-10.0, 10.0])  # min(10, 2 (2.5 / 1)^2)
+
+
+def test_after_the_warm_up_no_step_waits_for_a_compile() -> None:
+    # Integer limits, writable boxes, and positions as ints, read-only (a fleet snapshot's) or
+    # strided: each would be a signature of its own if the wrappers passed them on as they are.
+    from trisar_gcs.control import kernels
+    from trisar_gcs.control.geometry import box_pairs
+    from trisar_gcs.control.step import warm_up
+
+    boxes = BoxArrays(np.array([[3.0, -5.0, 0.0]]), np.array([[8.0, 5.0, 20.0]]))
+    cfg = ControlConfig(15, 1, PsoParams(), AvoidanceParams(d_safe_m=3), boxes)
+    warm_up(cfg)
+    compiled = [kernels.pso, kernels.repulsion, kernels.close_pairs, kernels.box_pairs]
+    before = [len(k.signatures) for k in compiled]
+    read_only = np.array([[0.0, 0, 10], [1.0, 0, 10], [4.0, 0, 10]])
+    read_only.setflags(write=False)
+    for pos in (np.array([[0, 0, 10], [1, 0, 10], [4, 0, 10]]), read_only, read_only[::-1]):
+        control_step(pos, pos + 5, np.array([True, False, True]), cfg, np.random.default_rng(0))
+        close_pairs(pos, 2.0)
+        box_pairs(pos, boxes, 1.0)
+    assert [len(k.signatures) for k in compiled] == before
