@@ -46,6 +46,7 @@ from trisar_gcs.mission.scenario import Role, Scenario
 logger = logging.getLogger(__name__)
 
 NS_PER_MS = 1e6
+WARM_UP_NOTICE_S = 2.0  # a cache load takes well under this; a compile (after an install) more
 # progress(step, targets reached, targets in total), called after every control step.
 Progress = Callable[[int, int, int], None]
 
@@ -79,7 +80,10 @@ class _Episode:
         self.allocator: Allocator = make_allocator(variant.allocator, scenario.ga)
         self.controller = controller(variant.avoidance)
         self.config = control_config(scenario)
+        started = time.perf_counter()
         warm_up(self.config)  # the compiled loops load now, not in the first step
+        if (took_s := time.perf_counter() - started) > WARM_UP_NOTICE_S:
+            logger.info("compiled the control step's loops in %.1f s (cached from now on)", took_s)
         self.board = Blackboard(self.targets, self.ids)
         self.search = np.array([a.role is Role.SEARCH for a in scenario.agents])
         self.station = np.array([a.station_enu_m or (0.0, 0.0, 0.0) for a in scenario.agents])
