@@ -242,13 +242,13 @@ def pso(
     offset = np.empty((rows, 3))
     vel = np.empty((rows, size, 3))
     for k in range(rows):
-        a = owner[k]
-        dx, dy, dz = target[a, 0] - pos[a, 0], target[a, 1] - pos[a, 1], target[a, 2] - pos[a, 2]
+        o = owner[k]
+        dx, dy, dz = target[o, 0] - pos[o, 0], target[o, 1] - pos[o, 1], target[o, 2] - pos[o, 2]
         dist = math.sqrt(_squared(dx, dy, dz))
         scale, speed = max(dist, 1e-12), min(v_max, dist)
         bx, by, bz = dx / scale * speed, dy / scale * speed, dz / scale * speed
         for axis in range(3):
-            offset[k, axis] = pos[a, axis] - target[a, axis]
+            offset[k, axis] = pos[o, axis] - target[o, axis]
         for p in range(size):
             _clamp_into(
                 vel[k, p], bx + noise[k, p, 0], by + noise[k, p, 1], bz + noise[k, p, 2], v_max
@@ -299,13 +299,19 @@ def _push_into(out: np.ndarray, x: float, y: float, z: float, d_safe: float, k_r
 
 
 @njit(cache=True)
+def _beyond(c: float, low: float, high: float) -> float:
+    """How far c lies beyond [low, high] (signed, 0 inside): c - clip(c, low, high)."""
+    return c - min(max(c, low), high)
+
+
+@njit(cache=True)
 def repulsion(
     pos: np.ndarray, box_lo: np.ndarray, box_hi: np.ndarray, d_safe: float, k_rep: float
 ) -> np.ndarray:
     """Return the linear repulsion (N, 3) from neighbours and boxes; see repulsion.py.
 
-    Each agent's pushes are summed in pair order, from its pairs as the lower index, then
-    subtracted those as the higher, then added those of boxes: the numpy code's bincounts.
+    Each agent's pushes are summed in pair order as the numpy code's bincounts summed them:
+    those of its pairs as the lower index, minus those as the higher, plus those of boxes.
     """
     n = pos.shape[0]
     out = np.zeros((n, 3))
@@ -324,10 +330,9 @@ def repulsion(
             from_boxes = np.zeros((n, 3))
             for q in range(at.size):
                 k, b = at[q], box[q]
-                away = np.empty(3)
-                for axis in range(3):
-                    c = pos[k, axis]
-                    away[axis] = c - min(max(c, box_lo[b, axis]), box_hi[b, axis])
-                _push_into(from_boxes[k], away[0], away[1], away[2], d_safe, k_rep)
+                x = _beyond(pos[k, 0], box_lo[b, 0], box_hi[b, 0])
+                y = _beyond(pos[k, 1], box_lo[b, 1], box_hi[b, 1])
+                z = _beyond(pos[k, 2], box_lo[b, 2], box_hi[b, 2])
+                _push_into(from_boxes[k], x, y, z, d_safe, k_rep)
             out = out + from_boxes
     return out
