@@ -44,6 +44,14 @@ def _squared(x: float, y: float, z: float) -> float:
 
 
 @njit(cache=True)
+def _with_room(keys: np.ndarray, count: int) -> np.ndarray:
+    """Return `keys`, or a copy twice its size once full, so that keys[count] can be written."""
+    if count < keys.size:
+        return keys
+    return np.concatenate((keys, np.empty(keys.size, dtype=np.int64)))
+
+
+@njit(cache=True)
 def close_pairs(pos: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """Return (i, j), i < j, lexicographic, of every pair with |p_i - p_j|^2 < radius^2.
 
@@ -65,8 +73,7 @@ def close_pairs(pos: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]
             lo, hi = min(a, b), max(a, b)
             d2 = _squared(pos[lo, 0] - pos[hi, 0], pos[lo, 1] - pos[hi, 1], pos[lo, 2] - pos[hi, 2])
             if d2 < r2:
-                if count == keys.size:
-                    keys = np.concatenate((keys, np.empty(keys.size, dtype=np.int64)))
+                keys = _with_room(keys, count)
                 keys[count] = lo * n + hi
                 count += 1
     found = np.sort(keys[:count])
@@ -93,8 +100,7 @@ def box_pairs(
                     inside = False
                     break
             if inside:
-                if count == keys.size:
-                    keys = np.concatenate((keys, np.empty(keys.size, dtype=np.int64)))
+                keys = _with_room(keys, count)
                 keys[count] = k * m + b
                 count += 1
     found = keys[:count]

@@ -129,9 +129,9 @@ def _cost(
     """
     from trisar_gcs.control import kernels
 
-    centre, half = (
-        (np.array([box[0]]), np.array([box[1]]) + 2.5) if box else (np.empty((0, 3)),) * 2
-    )
+    centre, half = np.empty((0, 3)), np.empty((0, 3))
+    if box:
+        centre, half = np.array([box[0]]), np.array([box[1]]) + 2.5
     cost = np.empty((1, 1))
     kernels.score(
         np.array([[step]], dtype=float),
