@@ -13,17 +13,47 @@ The random draws stay with the callers, in numpy, in the documented order.
 
 Callers import this module inside their functions: numba costs about 0.4 s to import, and it
 loads the standard library's socket (so this module is not a layering-test core). Compiled code
-is cached beside the module (`cache=True`); `control.step.warm_up` compiles or loads it before
-an episode's clock runs.
+is cached on disk where numba finds a writable place (`_compiled`); `control.step.warm_up`
+compiles or loads it before an episode's clock runs.
 Pure: numpy and numba only.
 """
 
 from __future__ import annotations
 
+import functools
+import logging
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numba import njit
+
+logger = logging.getLogger(__name__)
+
+
+@functools.cache
+def _warn_uncached() -> None:
+    logger.warning(
+        "numba finds no writable cache directory (beside %s, NUMBA_CACHE_DIR or the user's "
+        "cache): the control loops compile afresh in each process, some seconds each time; "
+        "set NUMBA_CACHE_DIR to a writable directory",
+        __file__,
+    )
+
+
+def _compiled(function: Callable[..., Any]) -> Any:
+    """numba's njit with its machine code cached on disk, or uncached where it cannot be.
+
+    numba caches beside the module, else in NUMBA_CACHE_DIR or the user's cache directory.
+    With none of them writable (a read-only install and home, as in some containers) a cached
+    njit raises at decoration, which would make the ground station fail on import.
+    """
+    try:
+        return njit(cache=True)(function)
+    except RuntimeError:  # "cannot cache function ...: no locator available for file ..."
+        _warn_uncached()
+        return njit(function)
 
 
 def frozen(array: np.ndarray) -> np.ndarray:
@@ -37,13 +67,13 @@ def frozen(array: np.ndarray) -> np.ndarray:
     return view
 
 
-@njit(cache=True)
+@_compiled
 def _squared(x: float, y: float, z: float) -> float:
     """|v|^2 as np.vecdot adds it: (x^2 + y^2) + z^2."""
     return (x * x + y * y) + z * z
 
 
-@njit(cache=True)
+@_compiled
 def _with_room(keys: np.ndarray, count: int) -> np.ndarray:
     """Return `keys`, or a copy twice its size once full, so that keys[count] can be written."""
     if count < keys.size:
@@ -51,7 +81,7 @@ def _with_room(keys: np.ndarray, count: int) -> np.ndarray:
     return np.concatenate((keys, np.empty(keys.size, dtype=np.int64)))
 
 
-@njit(cache=True)
+@_compiled
 def close_pairs(pos: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """Return (i, j), i < j, lexicographic, of every pair with |p_i - p_j|^2 < radius^2.
 
@@ -80,7 +110,7 @@ def close_pairs(pos: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]
     return found // n, found % n
 
 
-@njit(cache=True)
+@_compiled
 def box_pairs(
     pos: np.ndarray, lo: np.ndarray, hi: np.ndarray, margin: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -107,14 +137,14 @@ def box_pairs(
     return found // m, found % m
 
 
-@njit(cache=True)
+@_compiled
 def _clamp_into(out: np.ndarray, x: float, y: float, z: float, v_max: float) -> None:
     """out = v scaled back to v_max if longer: v * (v_max / sqrt(max(|v|^2, v_max^2)))."""
     f = v_max / math.sqrt(max(_squared(x, y, z), v_max * v_max))
     out[0], out[1], out[2] = x * f, y * f, z * f
 
 
-@njit(cache=True)
+@_compiled
 def score(
     vel: np.ndarray,
     offset: np.ndarray,
@@ -176,7 +206,7 @@ def score(
             cost[k, p] = cost[k, p] + penalty * hits[k, p]
 
 
-@njit(cache=True)
+@_compiled
 def _first_min(values: np.ndarray) -> int:
     """Index of the first smallest value, as argmin picks it."""
     best = 0
@@ -186,7 +216,7 @@ def _first_min(values: np.ndarray) -> int:
     return best
 
 
-@njit(cache=True)
+@_compiled
 def pso(
     pos: np.ndarray,
     target: np.ndarray,
@@ -293,7 +323,7 @@ def pso(
     return out
 
 
-@njit(cache=True)
+@_compiled
 def _push_into(out: np.ndarray, x: float, y: float, z: float, d_safe: float, k_rep: float) -> None:
     """out += k_rep * (x, y, z) / d * (d_safe - d) / d_safe, nothing where d = 0 or d >= d_safe."""
     dist = math.sqrt(_squared(x, y, z))
@@ -304,13 +334,13 @@ def _push_into(out: np.ndarray, x: float, y: float, z: float, d_safe: float, k_r
         out[2] += z * gain
 
 
-@njit(cache=True)
+@_compiled
 def _beyond(c: float, low: float, high: float) -> float:
     """How far c lies beyond [low, high] (signed, 0 inside): c - clip(c, low, high)."""
     return c - min(max(c, low), high)
 
 
-@njit(cache=True)
+@_compiled
 def repulsion(
     pos: np.ndarray, box_lo: np.ndarray, box_hi: np.ndarray, d_safe: float, k_rep: float
 ) -> np.ndarray:
