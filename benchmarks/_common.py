@@ -63,6 +63,11 @@ def stats_ms(samples_ns: Sequence[int]) -> dict[str, float]:
     }
 
 
+def median_of(rows: Iterable[dict[str, Any]], key: str) -> float:
+    """Return the median of one field over result rows (episodes, repeats)."""
+    return float(np.median([r[key] for r in rows]))
+
+
 def time_ns(fn: Callable[[], object]) -> tuple[int, object]:
     """Return (elapsed ns, result) of one call."""
     from time import perf_counter_ns

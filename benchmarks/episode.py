@@ -29,6 +29,7 @@ episodes: on a shared machine it drifts by tens of percent within minutes.
     python -m benchmarks.episode [--repeats 3] [--sizes 5 10 25 50 100 200] [--max-steps 60]
                                  [--scaling-repeats 3]
                                  [--vehicles-per-process 20] [--no-realtime] [--json]
+                                 [--plot scaling.png]
 """
 
 from __future__ import annotations
@@ -39,11 +40,12 @@ import select
 import time
 import uuid
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from benchmarks._common import emit, parser, print_table
+from benchmarks._common import emit, median_of, parser, print_table
 from benchmarks.drone_cpu import cpu_s
 from benchmarks.vehicle import bare_jsbsim_speedup
 from trisar_fleet.contract.clock import ClockMode
@@ -246,12 +248,8 @@ def _echo_latencies(stack: FleetStack, dt_s: float, duration_s: float) -> list[f
     return latencies
 
 
-def _median(rows: list[dict[str, Any]], key: str) -> float:
-    return float(np.median([r[key] for r in rows]))
-
-
 def _medians(rows: list[dict[str, Any]], *keys: str) -> list[float]:
-    return [_median(rows, key) for key in keys]
+    return [median_of(rows, key) for key in keys]
 
 
 def _show(results: dict[str, Any]) -> None:
@@ -301,9 +299,9 @@ def _show(results: dict[str, Any]) -> None:
                 0.0,
                 0.0,
                 0.0,
-                _median(kin, "episode_sim_s"),
-                _median(kin, "episode_wall_s"),
-                _median(kin, "rtf"),
+                median_of(kin, "episode_sim_s"),
+                median_of(kin, "episode_wall_s"),
+                median_of(kin, "rtf"),
                 math.nan,
                 math.nan,
                 math.nan,
@@ -429,6 +427,9 @@ def main() -> None:
         help="wall seconds of setpoint-latency probing (10)",
     )
     p.add_argument("--no-realtime", action="store_true", help="skip the realtime section")
+    p.add_argument(
+        "--plot", type=Path, metavar="PNG", help="also draw the scaling table into this PNG"
+    )
     args = p.parse_args()
     base = load_scenario(default_scenario_path())
     cpus = len(spread_cpus()) or 1  # the CPUs the launcher pins drones to in turn
@@ -450,6 +451,10 @@ def main() -> None:
         "kinematic": kinematic,
         "scaling": scaling,
     }
+    if args.plot is not None:
+        from benchmarks.scaling_plot import plot_scaling  # matplotlib, only when drawn
+
+        plot_scaling(scaling, results["host_reference"], args.plot)
     if not args.no_realtime:
         results["realtime"] = realtime_figures(base, REALTIME_STEPS, args.latency_s)
     emit(args.json, results, _show)
