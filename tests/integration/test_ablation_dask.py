@@ -25,6 +25,7 @@ pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
 
 SEED = 4242
 EPISODES = 3  # per variant: 12 episodes, enough for a kill to land mid-study
+CTRL_C_ATTEMPTS = 3
 
 
 @pytest.fixture
@@ -97,13 +98,27 @@ def local(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+def _interrupted_study(cluster: Cluster, tmp_path: Path) -> tuple[Path, list[str]]:
+    """Ctrl-C a Dask study once its first episode is recorded; return its output and command.
+
+    Both workers compute from the start, so the other episodes can all land within a few
+    milliseconds of the first; a test process slow to react (the suite runs four) may send the
+    signal only after the study ended, whole (exit 0). Such a try shows nothing: a fresh one.
+    """
+    for attempt in range(1, CTRL_C_ATTEMPTS + 1):
+        out = tmp_path / f"dask{attempt}"
+        cmd = _ablation(out, EPISODES, "--dask-scheduler", cluster.address)
+        done = _signal_after_first_episode(cmd, out, None, signal.SIGINT)
+        if done.returncode != 0:
+            assert done.returncode == EXIT_INTERRUPTED, done.stderr[-2000:]
+            return out, cmd
+    pytest.fail(f"the study ended before its Ctrl-C landed, {CTRL_C_ATTEMPTS} times in a row")
+
+
 def test_dask_study_equals_the_local_one_across_a_ctrl_c(
     cluster: Cluster, local: Path, tmp_path: Path
 ) -> None:
-    dask = tmp_path / "dask"
-    cmd = _ablation(dask, EPISODES, "--dask-scheduler", cluster.address)
-    done = _signal_after_first_episode(cmd, dask, None, signal.SIGINT)
-    assert done.returncode == EXIT_INTERRUPTED, done.stderr[-2000:]
+    dask, cmd = _interrupted_study(cluster, tmp_path)
     assert _study_plugins(cluster.address) == []  # every worker closed its fleet
     kept = [p for p in (dask / "episodes").iterdir() if not p.name.startswith(".")]
     resumed = _run(cmd, cluster)
