@@ -35,7 +35,6 @@ episodes: on a shared machine it drifts by tens of percent within minutes.
 from __future__ import annotations
 
 import math
-import os
 import select
 import time
 import uuid
@@ -105,7 +104,8 @@ def lockstep_episodes(scenario: Scenario, repeats: int, per_process: int = 1) ->
     """Fly `repeats` episodes on one lockstep fleet; return start-up and per-episode figures.
 
     CPU is counted over each measured episode (after take-off): the drone processes' from
-    /proc, the ground station's own (all its threads, Zenoh's included) from os.times.
+    /proc, the ground station's own (all its threads, Zenoh's included) from time.process_time
+    (nanoseconds: os.times counts 10 ms ticks, a sixth of a ms a step over 60 steps).
     """
     rows = []
     n = len(scenario.agents)
@@ -118,11 +118,12 @@ def lockstep_episodes(scenario: Scenario, repeats: int, per_process: int = 1) ->
 
             def mark(phase: str, marks: dict[str, float] = marks) -> None:
                 if phase == "mission":  # take-off done, the measured episode starts
-                    marks.update(gcs=_own_cpu_s(), drones=_drones_cpu_s(pids))
+                    marks.update(gcs=time.process_time(), drones=_drones_cpu_s(pids))
 
             fleet = stack.episode_fleet(_ids(scenario), land_at_finish=False, on_phase=mark)
             result = run_episode(scenario, Variant.FULL, SEED + r, fleet, backend="jsbsim")
-            gcs_s, drones_s = _own_cpu_s() - marks["gcs"], _drones_cpu_s(pids) - marks["drones"]
+            gcs_s = time.process_time() - marks["gcs"]
+            drones_s = _drones_cpu_s(pids) - marks["drones"]
             timing = fleet.record_info()["timing"]
             steps = result.record.steps
             alloc_s = result.record.timing.allocation_ms / 1e3
@@ -152,11 +153,6 @@ def lockstep_episodes(scenario: Scenario, repeats: int, per_process: int = 1) ->
         "memory_mb_per_vehicle": memory / n,
         "episodes": rows,
     }
-
-
-def _own_cpu_s() -> float:
-    t = os.times()
-    return t.user + t.system
 
 
 def kinematic_episodes(scenario: Scenario, repeats: int) -> list[dict[str, Any]]:
