@@ -8,14 +8,19 @@ one-line summary on stdout and progress on stderr. Backends come from the one re
 from __future__ import annotations
 
 import argparse
+import threading
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from trisar_fleet.contract import argtypes
 from trisar_gcs.backends import BACKENDS, DEFAULT_BACKEND, launching_backends
 
+if TYPE_CHECKING:
+    from trisar_gcs.mission.scenario import Scenario
+
 DEFAULT_SEED = 1
 DEFAULT_OUT_ROOT = Path("runs")
+COMPILE_NOTICE_S = 1.0  # loading the cached loops takes well under this; a compile, seconds
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -101,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
     args.out_dir = out  # backends may write beside the record (tlogs)
     backend = BACKENDS[args.backend]
     quiet = getattr(args, "quiet", False)
+    _warm_up(scenario, quiet)
     with (
         backend.open_fleet(args, scenario) as fleet,
         episode_progress(quiet, scenario.thresholds.max_steps) as progress,
@@ -111,6 +117,30 @@ def run(args: argparse.Namespace) -> int:
     path = write_episode(result, out, plot=not args.no_plot)
     print(summary_line(result.record.to_dict(), path))
     return 0
+
+
+def _warm_up(scenario: Scenario, quiet: bool) -> None:
+    """Compile or load the control step's loops before any fleet starts.
+
+    The first run after an install compiles them for some seconds; done inside the episode,
+    launched drones would wait for their first tick through it, warning that the clock is
+    silent. A line says so when it takes that long (docs/scaling.md#the-control-step-compiled).
+    """
+    from trisar_gcs.control.step import warm_up
+    from trisar_gcs.episode.loop import control_config
+    from trisar_gcs.progress import note
+
+    notice = threading.Timer(
+        COMPILE_NOTICE_S,
+        note,
+        ("compiling the control step's loops (the first run after an install; cached after)",),
+    )
+    if not quiet:
+        notice.start()
+    try:
+        warm_up(control_config(scenario))
+    finally:
+        notice.cancel()
 
 
 def summary_line(rec: dict[str, Any], path: Path) -> str:
