@@ -47,8 +47,10 @@ import numpy as np
 from benchmarks._common import emit, median_of, parser, print_table
 from benchmarks.drone_cpu import cpu_s
 from benchmarks.vehicle import bare_jsbsim_speedup
+from trisar_fleet.contract.argtypes import physics_rate
 from trisar_fleet.contract.clock import ClockMode
 from trisar_fleet.contract.launcher import spread_cpus
+from trisar_fleet.contract.rates import DEFAULT_PHYSICS_HZ
 from trisar_gcs.episode.kinematic import KinematicFleet
 from trisar_gcs.episode.loop import run_episode
 from trisar_gcs.episode.variants import Variant
@@ -76,10 +78,19 @@ def even_per_process(vehicles: int, most: int, cpus: int) -> int:
     return -(-vehicles // processes)
 
 
-def _config(scenario: Scenario, lockstep: bool = True, per_process: int = 1) -> StackConfig:
+def _config(
+    scenario: Scenario,
+    lockstep: bool = True,
+    per_process: int = 1,
+    physics_hz: float = DEFAULT_PHYSICS_HZ,
+) -> StackConfig:
     clock = ClockMode.LOCKSTEP if lockstep else ClockMode.REALTIME
     return StackConfig.for_scenario(
-        scenario, f"bench{uuid.uuid4().hex[:8]}", clock=clock, vehicles_per_process=per_process
+        scenario,
+        f"bench{uuid.uuid4().hex[:8]}",
+        clock=clock,
+        vehicles_per_process=per_process,
+        physics_hz=physics_hz,
     )
 
 
@@ -100,7 +111,12 @@ def _drones_cpu_s(pids: list[int]) -> float:
     return sum(cpu_s(pid) for pid in pids)
 
 
-def lockstep_episodes(scenario: Scenario, repeats: int, per_process: int = 1) -> dict[str, Any]:
+def lockstep_episodes(
+    scenario: Scenario,
+    repeats: int,
+    per_process: int = 1,
+    physics_hz: float = DEFAULT_PHYSICS_HZ,
+) -> dict[str, Any]:
     """Fly `repeats` episodes on one lockstep fleet; return start-up and per-episode figures.
 
     CPU is counted over each measured episode (after take-off): the drone processes' from
@@ -109,7 +125,7 @@ def lockstep_episodes(scenario: Scenario, repeats: int, per_process: int = 1) ->
     """
     rows = []
     n = len(scenario.agents)
-    with FleetStack(_config(scenario, per_process=per_process)) as stack:
+    with FleetStack(_config(scenario, per_process=per_process, physics_hz=physics_hz)) as stack:
         assert stack.launcher is not None
         pids = [proc.pid for proc in stack.launcher.procs]
         for r in range(repeats):
@@ -348,6 +364,7 @@ def _show(results: dict[str, Any]) -> None:
     )
     print("targets: 50 vehicles >= 10x, 100 >= 5x, 200 >= 2x real time")
     ref = results["host_reference"]
+    print(f"physics: JSBSim at {results['physics_hz']:g} Hz in the drones of both tables")
     print(
         f"host speed: bare JSBSim {ref['before']:.0f}x real time before the lockstep runs, "
         f"{ref['after']:.0f}x after (a quiet host gives about 900x; a shared host drifts, "
@@ -422,6 +439,14 @@ def main() -> None:
         default=10.0,
         help="wall seconds of setpoint-latency probing (10)",
     )
+    p.add_argument(
+        "--physics-hz",
+        type=physics_rate,
+        default=DEFAULT_PHYSICS_HZ,
+        metavar="HZ",
+        help="the drones' JSBSim rate in the lockstep sections (default %(default)s; "
+        "docs/scaling.md#physics-rate)",
+    )
     p.add_argument("--no-realtime", action="store_true", help="skip the realtime section")
     p.add_argument(
         "--plot", type=Path, metavar="PNG", help="also draw the scaling table into this PNG"
@@ -434,15 +459,17 @@ def main() -> None:
         return sorted({1, even_per_process(vehicles, args.vehicles_per_process, cpus)})
 
     before = bare_jsbsim_speedup()
-    lockstep = [lockstep_episodes(base, args.repeats, k) for k in layouts(len(base.agents))]
+    hz = args.physics_hz
+    lockstep = [lockstep_episodes(base, args.repeats, k, hz) for k in layouts(len(base.agents))]
     kinematic = kinematic_episodes(base, args.repeats)
     scaling = [  # both layouts of a size back to back: the host drifts less between them
-        lockstep_episodes(scaled_scenario(base, n, args.max_steps), args.scaling_repeats, k)
+        lockstep_episodes(scaled_scenario(base, n, args.max_steps), args.scaling_repeats, k, hz)
         for n in args.sizes
         for k in layouts(n)
     ]
     results: dict[str, Any] = {
         "host_reference": {"before": before, "after": bare_jsbsim_speedup()},
+        "physics_hz": hz,
         "lockstep": lockstep,
         "kinematic": kinematic,
         "scaling": scaling,

@@ -95,6 +95,7 @@ def config_from_args(args: argparse.Namespace, k: int = 0) -> DroneConfig:
         origin=args.origin or DEFAULT_ORIGIN,
         tlog=_per_vehicle(args, "tlog", k, None),
         loop_hz=args.loop_hz,
+        physics_hz=args.physics_hz,
         clock_timeout_s=args.clock_timeout,
         parent_pid=args.parent_pid,
         geofence=None if box is None else Geofence(box[:3], box[3:]),

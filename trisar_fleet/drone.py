@@ -39,6 +39,7 @@ from trisar_fleet.contract.frames import DEFAULT_ORIGIN, GeodeticOrigin
 from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
 from trisar_fleet.contract.linkstats import LinkStats
 from trisar_fleet.contract.personality import Personality
+from trisar_fleet.contract.rates import DEFAULT_PHYSICS_HZ
 from trisar_fleet.contract.simcontrol import ClockTick, SimReset, VehicleStart
 from trisar_fleet.contract.telemetry import encode_record
 from trisar_fleet.contract.zenoh_config import ZenohSettings
@@ -94,6 +95,7 @@ class DroneConfig:
     origin: GeodeticOrigin = DEFAULT_ORIGIN
     tlog: Path | None = None
     loop_hz: float = DEFAULT_LOOP_HZ
+    physics_hz: float = DEFAULT_PHYSICS_HZ  # JSBSim steps per second (contract/rates.py)
     clock_timeout_s: float = 0.0  # 0: wait for the clock forever (warning periodically)
     parent_pid: int | None = None  # stop when this process is no longer our parent
     geofence: Geofence | None = None
@@ -154,7 +156,10 @@ def default_vehicle_factory(config: DroneConfig) -> Any:
     from trisar_fleet.vehicle.vehicle import Vehicle
 
     return Vehicle(
-        start_enu_m=config.spawn_enu_m, yaw_enu_rad=config.yaw_enu_rad, geofence=config.geofence
+        start_enu_m=config.spawn_enu_m,
+        yaw_enu_rad=config.yaw_enu_rad,
+        geofence=config.geofence,
+        physics_hz=config.physics_hz,
     )
 
 

@@ -14,6 +14,7 @@ import pytest
 from pymavlink import mavutil
 
 from tests.integration.mission_helpers import TRISAR, drone_pids, run_trisar
+from tests.records import assert_same_episode
 from trisar_gcs.episode.record import read_record
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(180)]
@@ -37,6 +38,7 @@ def test_trisar_run_flies_the_mission_on_jsbsim_in_lockstep(tmp_path: Path) -> N
     info = rec["backend_info"]
     assert info["clock"] == "lockstep" and info["personality"] == "arducopter"
     assert info["losses"] == []
+    assert "physics_hz" not in info  # the default rate; a record keeps any other
     # The take-off phase is recorded apart: every vehicle reached its ring start point.
     assert sorted(info["start_phase"]["at_start_s"]) == ["1", "2", "3", "4", "5"]
     assert rec["start_phase"]["sim_time_s"] == pytest.approx(info["start_phase"]["sim_time_s"])
@@ -55,6 +57,18 @@ def test_trisar_run_flies_the_mission_on_jsbsim_in_lockstep(tmp_path: Path) -> N
         kinds.add(msg.get_type())
     log.close()
     assert {"HEARTBEAT", "SET_POSITION_TARGET_LOCAL_NED", "COMMAND_ACK"} <= kinds
+
+
+def test_a_run_at_another_physics_rate_is_recorded_and_repeats_itself(tmp_path: Path) -> None:
+    runs = [tmp_path / "a", tmp_path / "b"]
+    for out in runs:
+        args = ["run", "--physics-hz", "100", "--seed", "5", "--no-plot", "--no-tlogs"]
+        done = run_trisar([*args, "--out", str(out)])
+        assert done.returncode == 0, done.stderr[-2000:]
+    rec = read_record(runs[0])
+    assert rec["completed"] is True
+    assert rec["backend_info"]["physics_hz"] == 100.0
+    assert_same_episode(*runs)
 
 
 def test_ctrl_c_stops_every_process(tmp_path: Path) -> None:

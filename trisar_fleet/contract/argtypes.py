@@ -15,6 +15,7 @@ from collections.abc import Callable
 from typing import Any, NoReturn
 
 from trisar_fleet.contract.errors import TrisarError
+from trisar_fleet.contract.rates import check_physics_hz
 from trisar_fleet.contract.zenoh_config import check_endpoint
 
 SEED_MAX = 2**63 - 1  # numpy's generators take any non-negative int; the record keeps it as JSON
@@ -51,6 +52,14 @@ def _number(text: str, kind: type) -> Any:
     if kind is float and not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
     return value
+
+
+def physics_rate(text: str) -> float:
+    """A JSBSim rate in Hz: a whole multiple of the control rate, in range (contract/rates.py)."""
+    try:
+        return check_physics_hz(_number(text, float))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def int_in(low: int, high: int | None = None, name: str = "integer") -> Callable[[str], int]:

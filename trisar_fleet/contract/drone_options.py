@@ -28,6 +28,7 @@ from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.contract.link_impairment import LinkImpairment
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST
+from trisar_fleet.contract.rates import DEFAULT_PHYSICS_HZ
 from trisar_fleet.contract.serial_port import parse_serial
 from trisar_fleet.contract.signing import SIGNING_KEY_HELP, signing_key_arg
 
@@ -323,6 +324,16 @@ DRONE_OPTIONS: tuple[DroneOption, ...] = (
         "record every MAVLink frame to this .tlog; once per vehicle of the process (default off)",
         metavar="PATH",
         per_vehicle=True,
+    ),
+    DroneOption(
+        "--physics-hz",
+        argtypes.physics_rate,
+        DEFAULT_PHYSICS_HZ,
+        "JSBSim steps per second, a whole multiple of the 50 Hz autopilot; 100 halves the "
+        "physics' CPU for some fidelity (docs/scaling.md#physics-rate; default %(default)s)",
+        render=repr,
+        metavar="HZ",
+        fleet_wide=True,
     ),
     DroneOption(
         "--loop-hz",

@@ -34,6 +34,7 @@ from trisar_fleet.contract.frames import GeodeticOrigin, Vec3
 from trisar_fleet.contract.link_impairment import LinkImpairment
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import DEFAULT_MAVLINK_HOST, gcs_port, system_id
+from trisar_fleet.contract.rates import DEFAULT_PHYSICS_HZ, check_physics_hz
 
 logger = logging.getLogger(__name__)
 DEFAULT_READY_TIMEOUT_S = 30.0
@@ -88,6 +89,7 @@ class FleetSpec:
     first_instance: int = 0
     cpus: tuple[int, ...] = ()  # process p is pinned to cpus[p % len(cpus)]; empty: not pinned
     vehicles_per_process: int = 1
+    physics_hz: float = DEFAULT_PHYSICS_HZ
     extra_args: tuple[str, ...] = ()
     python: str = field(default_factory=lambda: sys.executable)
 
@@ -98,6 +100,7 @@ class FleetSpec:
             raise ValueError(f"{len(self.spawns)} spawns given for {self.count} drones")
         if self.vehicles_per_process < 1:
             raise ValueError(f"vehicles_per_process = {self.vehicles_per_process} must be >= 1")
+        check_physics_hz(self.physics_hz)
         if self.param_file and self.count > 1 and "{sysid}" not in self.param_file:
             raise ValueError(
                 f"--param-file {self.param_file!r} would be shared by {self.count} drones: "
@@ -143,6 +146,7 @@ class FleetSpec:
             "link_up": self.link_up,
             "link_down": self.link_down,
             "link_seed": self.link_seed,
+            "physics_hz": self.physics_hz,
             "param_file": self.param_file,
             "wipe": self.wipe_params,
             "cpu": self.cpus[p % len(self.cpus)] if self.cpus else None,

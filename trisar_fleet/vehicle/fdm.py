@@ -22,11 +22,11 @@ from trisar_fleet.contract.frames import (
     geodetic_to_enu,
     yaw_enu_to_ned,
 )
+from trisar_fleet.contract.rates import DEFAULT_PHYSICS_HZ, PHYSICS_HZ_MAX, PHYSICS_HZ_MIN
 from trisar_fleet.vehicle.errors import FdmError
 from trisar_fleet.vehicle.types import FdmSample, Vec3
 
 MODEL_NAME = "trisar_quad"
-DEFAULT_PHYSICS_HZ = 200.0
 FT_M = 0.3048
 # The FDM flies about a fixed geodetic point; local ENU is the tangent plane there.
 FDM_ORIGIN = GeodeticOrigin(lat_deg=0.0, lon_deg=0.0, alt_m=0.0)
@@ -69,8 +69,10 @@ class QuadFdm(Closing):
     """One JSBSim quadcopter; a context manager, `close()` releases the FDM."""
 
     def __init__(self, physics_hz: float = DEFAULT_PHYSICS_HZ, model: str = MODEL_NAME) -> None:
-        if not (math.isfinite(physics_hz) and 50.0 <= physics_hz <= 2000.0):
-            raise ValueError(f"physics_hz = {physics_hz} is outside [50, 2000]")
+        if not (math.isfinite(physics_hz) and PHYSICS_HZ_MIN <= physics_hz <= PHYSICS_HZ_MAX):
+            raise ValueError(
+                f"physics_hz = {physics_hz} is outside [{PHYSICS_HZ_MIN:g}, {PHYSICS_HZ_MAX:g}]"
+            )
         jsbsim.FGJSBBase().debug_lvl = 0  # silences the banner printed by the constructor
         root = fdm_models.root_dir()
         self._fdm = jsbsim.FGFDMExec(str(root), None)

@@ -17,11 +17,12 @@ from collections.abc import Mapping
 from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.energy import EnergyModel
 from trisar_fleet.contract.personality import MODE_AUTO, FlightMode, Personality, boot_mode
+from trisar_fleet.contract.rates import CONTROL_HZ, DEFAULT_PHYSICS_HZ
 from trisar_fleet.vehicle import commands
 from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.battery import Battery
 from trisar_fleet.vehicle.control import clip
-from trisar_fleet.vehicle.fdm import DEFAULT_PHYSICS_HZ, QuadFdm
+from trisar_fleet.vehicle.fdm import QuadFdm
 from trisar_fleet.vehicle.manual_flight import Gesture
 from trisar_fleet.vehicle.mission import MissionItem, MissionRefusal, MissionStore, MissionType
 from trisar_fleet.vehicle.params import ParamTable
@@ -40,7 +41,6 @@ from trisar_fleet.vehicle.types import (
     VelocitySetpoint,
 )
 
-DEFAULT_CONTROL_HZ = 50.0
 VehicleParams = ParamTable
 """The interface's name for the parameter table a Vehicle is built with."""
 PWM_MIN = 1000  # SERVO_OUTPUT_RAW: ArduCopter's MOT_PWM_MIN / MAX
@@ -63,7 +63,7 @@ class Vehicle(Closing):
         *,
         energy: EnergyModel | None = None,
         physics_hz: float = DEFAULT_PHYSICS_HZ,
-        control_hz: float = DEFAULT_CONTROL_HZ,
+        control_hz: float = CONTROL_HZ,
     ) -> None:
         """Build the vehicle resting on the ground at start_enu_m, disarmed, in MANUAL.
 

@@ -73,7 +73,7 @@ def add_arguments(group: argparse._ArgumentGroup) -> None:
         help="steady wind, local ENU m/s (default 0,0,0)",
     )
     add_signing_argument(group)
-    for dest in ("link_up", "link_down", "link_seed"):  # the drone's own options, one table
+    for dest in ("link_up", "link_down", "link_seed", "physics_hz"):  # the drones' own, one table
         OPTION_BY_DEST[dest].add_to(group)
     group.add_argument(
         "--vehicles-per-process",
@@ -148,6 +148,7 @@ def open_fleet(args: argparse.Namespace, scenario: Scenario) -> Iterator[Any]:
         link_down=args.link_down,
         link_seed=args.link_seed,
         vehicles_per_process=args.vehicles_per_process,
+        physics_hz=args.physics_hz,
         quiet_streams=not args.keep_streams,
     )
 

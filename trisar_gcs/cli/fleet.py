@@ -109,6 +109,7 @@ def run(args: argparse.Namespace) -> int:
             param_file=args.param_file,
             wipe_params=args.wipe,
             vehicles_per_process=args.vehicles_per_process,
+            physics_hz=args.physics_hz,
         )
     except ValueError as exc:  # before any process or router starts
         print(f"trisar fleet up: error: {exc}", file=sys.stderr, flush=True)

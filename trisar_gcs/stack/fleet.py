@@ -125,6 +125,7 @@ class MavlinkFleet:
         self.startup_wall_s = float("nan")  # set by whoever started the processes
         self.wind_enu_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)  # as the stack set it
         self.link_info: dict[str, Any] = {}  # the launched drones' impaired radio, if any
+        self.physics_hz: float | None = None  # the launched drones' JSBSim rate, if not 200 Hz
         self._episode_t0: tuple[float, float] | None = None  # (sim s, wall s) after take-off
         self._episode_span: tuple[float, float] | None = None  # (sim s, wall s) of the episode
 
@@ -339,6 +340,7 @@ class MavlinkFleet:
             "personality": self._links[0].personality.value,
             "wind_enu_m_s": list(self.wind_enu_m_s),
             **({"link": self.link_info} if self.link_info else {}),
+            **({"physics_hz": self.physics_hz} if self.physics_hz is not None else {}),
             "start_phase": None
             if start is None
             else {

@@ -24,6 +24,7 @@ from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec, spread_cpus
 from trisar_fleet.contract.link_impairment import PERFECT_LINK, LinkImpairment
 from trisar_fleet.contract.personality import Personality
 from trisar_fleet.contract.ports import gcs_port
+from trisar_fleet.contract.rates import DEFAULT_PHYSICS_HZ
 from trisar_fleet.contract.signing import SigningKeyFile
 from trisar_fleet.contract.simcontrol import SimReset, SimWind, VehicleStart
 from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
@@ -62,6 +63,8 @@ class StackConfig:
             turn (launcher.spread_cpus); parallel fleets take different offsets.
         vehicles_per_process: launched vehicles per drone process (K; default 1, one process per
             drone); each vehicle keeps its own MAVLink port, system id and Zenoh keys.
+        physics_hz: launched drones' JSBSim rate (contract/rates.py); the record keeps one
+            other than the default.
         quiet_streams: from take-off to the end of an episode, ask launched drones to stop the
             MAVLink streams the episode does not read (`stack.streams`); False keeps every
             stream at its rate, for another ground station watching the same links.
@@ -90,6 +93,7 @@ class StackConfig:
     link_down: LinkImpairment | None = None
     link_seed: int = 0
     vehicles_per_process: int = 1
+    physics_hz: float = DEFAULT_PHYSICS_HZ
     quiet_streams: bool = True
 
     @classmethod
@@ -214,6 +218,7 @@ class FleetStack:
             link_down=cfg.link_down,
             link_seed=cfg.link_seed,
             vehicles_per_process=cfg.vehicles_per_process,
+            physics_hz=cfg.physics_hz,
         )
         ready = self._on_drone_ready
         self.launcher = FleetLauncher(spec, on_ready=None if ready is None else lambda _d: ready())
@@ -256,6 +261,8 @@ class FleetStack:
         fleet.startup_wall_s = self.startup_wall_s
         fleet.wind_enu_m_s = self.wind_enu_m_s
         fleet.link_info = self._link_info()
+        if self.launcher is not None and self.config.physics_hz != DEFAULT_PHYSICS_HZ:
+            fleet.physics_hz = self.config.physics_hz
         return fleet
 
     def _link_info(self) -> dict[str, object]:

@@ -77,6 +77,7 @@ FLEET_CORES = (
     "trisar_fleet.contract.energy",
     "trisar_fleet.contract.keys",
     "trisar_fleet.contract.ports",
+    "trisar_fleet.contract.rates",
     "trisar_fleet.contract.clock",
     "trisar_fleet.contract.drone_options",
     "trisar_fleet.contract.personality",
