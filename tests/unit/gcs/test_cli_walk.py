@@ -27,6 +27,7 @@ BAD_VALUES: dict[str, list[str]] = {
     "non-negative number": [*NOT_A_NUMBER, "-1"],
     "number": NOT_A_NUMBER,
     "rate": [*NOT_A_NUMBER, "0.5", "5000"],
+    "physics_rate": [*NOT_A_NUMBER, "75", "0", "5000"],
     "log_level": ["LOUD"],
     "MAVLink URL": ["foo:bar", "udpin:127.0.0.1:99999", "/dev/ttyUSB0,12345"],
     "zenoh endpoint": ["127.0.0.1:7447", "tcp/nohost"],
