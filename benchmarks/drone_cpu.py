@@ -33,7 +33,9 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 from benchmarks._common import emit, parser, print_table
 from benchmarks.vehicle import bare_jsbsim_speedup
 from trisar_fleet.contract import keys
+from trisar_fleet.contract.argtypes import physics_rate
 from trisar_fleet.contract.launcher import FleetLauncher, FleetSpec
+from trisar_fleet.contract.rates import DEFAULT_PHYSICS_HZ
 from trisar_fleet.contract.telemetry import VehicleTelemetry
 from trisar_fleet.contract.zenoh_config import ZenohMode, ZenohSettings
 
@@ -250,7 +252,9 @@ class States:
         self._sub.undeclare()
 
 
-def measure_fleet(count: int, per_process: int, window_s: float) -> dict[str, Any]:
+def measure_fleet(
+    count: int, per_process: int, window_s: float, physics_hz: float = DEFAULT_PHYSICS_HZ
+) -> dict[str, Any]:
     """Start `count` vehicles, K per process, take them off; measure a hovering window."""
     from trisar_fleet.bus import open_session
     from trisar_fleet.contract.free_ports import free_port_block, free_tcp_endpoint
@@ -268,6 +272,7 @@ def measure_fleet(count: int, per_process: int, window_s: float) -> dict[str, An
         zenoh_connect=(endpoint,),
         spawns=tuple((6.0 * (i % 20), 6.0 * (i // 20), 0.0) for i in range(count)),
         vehicles_per_process=per_process,
+        physics_hz=physics_hz,
     )
     thread = threading.Thread(target=gcs.run, daemon=True)
     thread.start()
@@ -355,7 +360,8 @@ def show(results: dict[str, Any]) -> None:
         for r in results["rows"]
     ]
     print_table(
-        f"Realtime hovering, window {results['window_s']:g} s (targets: CPU <= {TARGET_PCT:g} % "
+        f"Realtime hovering at {results['physics_hz']:g} Hz physics, window "
+        f"{results['window_s']:g} s (targets: CPU <= {TARGET_PCT:g} % "
         f"of one core per vehicle, every RTF >= 0.99, start-up of 200 <= {TARGET_START_S:g} s)",
         [
             "case",
@@ -383,6 +389,14 @@ def main(argv: list[str] | None = None) -> int:
         help="fleets as VEHICLES:PER_PROCESS, comma-separated (default %(default)s)",
     )
     p.add_argument("--window-s", type=float, default=10.0, help="measurement window per case")
+    p.add_argument(
+        "--physics-hz",
+        type=physics_rate,
+        default=DEFAULT_PHYSICS_HZ,
+        metavar="HZ",
+        help="the fleets' JSBSim rate, the baselines' staying at the default "
+        "(default %(default)s; docs/scaling.md#physics-rate)",
+    )
     p.add_argument("--baseline", choices=["fdm", "vehicle"], help=argparse_hidden())
     args = p.parse_args(argv)
     if args.baseline:
@@ -393,10 +407,15 @@ def main(argv: list[str] | None = None) -> int:
     packing = measure_packing()
     rows = [measure_baseline("fdm", args.window_s), measure_baseline("vehicle", args.window_s)]
     for count, per_process in fleets:
-        rows.append(measure_fleet(count, per_process, args.window_s))
+        rows.append(measure_fleet(count, per_process, args.window_s, args.physics_hz))
         print(f"measured {rows[-1]['case']}", file=sys.stderr, flush=True)
     host = {"before": before, "after": bare_jsbsim_speedup(5.0, 3)}
-    results = {"window_s": args.window_s, "loop_hz": LOOP_HZ, "host_speed": host}
+    results = {
+        "window_s": args.window_s,
+        "loop_hz": LOOP_HZ,
+        "physics_hz": args.physics_hz,
+        "host_speed": host,
+    }
     emit(args.json, {**results, "packing": packing, "rows": rows}, show)
     return 0
 
