@@ -1,11 +1,10 @@
 """The vehicle's two fixed rates: its autopilot's control period and the physics inside it.
 
-The autopilot closes its outer loops at CONTROL_HZ (as PX4's position controller runs at its
-estimator's 50 Hz); JSBSim steps the physics, with the model's rate loop, mixer and motor lag,
-a whole number of times per control period. The default 200 Hz is four steps a period. Half of
-it (`--physics-hz 100`) halves JSBSim's share of a drone's CPU, at a cost in fidelity the docs
-measure (docs/scaling.md#physics-rate); lockstep episodes at different rates are different
-episodes, so the record keeps a rate other than the default.
+The autopilot closes its outer loops at CONTROL_HZ; JSBSim steps the physics, with the model's
+rate loop, mixer and motor lag, a whole number of times per control period. The default 200 Hz
+is four steps a period. Half of it (`--physics-hz 100`) halves JSBSim's share of a drone's CPU,
+at a cost in fidelity the docs measure (docs/scaling.md#physics-rate); lockstep episodes at
+different rates are different episodes, so the record keeps a rate other than the default.
 """
 
 from __future__ import annotations
