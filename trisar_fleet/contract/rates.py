@@ -17,10 +17,15 @@ PHYSICS_HZ_MIN = 50.0
 PHYSICS_HZ_MAX = 2000.0
 
 
+def whole_multiple(physics_hz: float, control_hz: float) -> bool:
+    """True when physics_hz is control_hz times a whole number >= 1 (steps per period)."""
+    steps = physics_hz / control_hz
+    return math.isfinite(steps) and steps >= 1.0 and abs(steps - round(steps)) < 1e-9
+
+
 def check_physics_hz(hz: float) -> float:
     """Return hz as a float; ValueError unless a whole multiple of CONTROL_HZ within range."""
-    steps = hz / CONTROL_HZ if math.isfinite(hz) else math.nan
-    if not (PHYSICS_HZ_MIN <= hz <= PHYSICS_HZ_MAX and abs(steps - round(steps)) < 1e-9):
+    if not (PHYSICS_HZ_MIN <= hz <= PHYSICS_HZ_MAX and whole_multiple(hz, CONTROL_HZ)):
         raise ValueError(
             f"physics rate {hz:g} Hz must be a whole multiple of the {CONTROL_HZ:g} Hz control "
             f"rate, from {PHYSICS_HZ_MIN:g} to {PHYSICS_HZ_MAX:g} Hz"

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from trisar_fleet.contract.closing import Closing
 from trisar_fleet.contract.energy import EnergyModel
 from trisar_fleet.contract.personality import MODE_AUTO, FlightMode, Personality, boot_mode
-from trisar_fleet.contract.rates import CONTROL_HZ, DEFAULT_PHYSICS_HZ
+from trisar_fleet.contract.rates import CONTROL_HZ, DEFAULT_PHYSICS_HZ, whole_multiple
 from trisar_fleet.vehicle import commands
 from trisar_fleet.vehicle.autopilot import Autopilot
 from trisar_fleet.vehicle.battery import Battery
@@ -74,10 +74,9 @@ class Vehicle(Closing):
         if isinstance(params, Mapping):
             for name, value in params.items():
                 self.params.set(name, value)
-        n_sub = physics_hz / control_hz
-        if not (math.isfinite(n_sub) and n_sub >= 1.0 and abs(n_sub - round(n_sub)) < 1e-9):
+        if not whole_multiple(physics_hz, control_hz):
             raise ValueError(f"physics_hz {physics_hz} is no multiple of control_hz {control_hz}")
-        self._n_sub = round(n_sub)
+        self._n_sub = round(physics_hz / control_hz)
         self._fdm = QuadFdm(physics_hz)
         self.period_s = self._n_sub * self._fdm.dt_s
         self.battery = Battery(energy)
